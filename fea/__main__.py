@@ -1,0 +1,3 @@
+from fea.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,70 @@
+"""Command line: ``python -m fea simulate ...``.
+
+Exit status: 0 on success, 2 for bad input (settings, schedule, record),
+1 for a solver failure. Errors are logged on one line that names the value.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+import time
+from pathlib import Path
+
+from fea.cache import SimulationCache, publish, simulate_cached
+from fea.errors import ConvergenceError
+from fea.plants import PLANTS
+from fea.record import atomic_path
+from fea.schedule import load_schedule
+from fea.settings import load_settings_file
+
+log = logging.getLogger("fea")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m fea", description="gelcrawl forward simulators")
+    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sim = sub.add_parser("simulate", help="simulate one temperature schedule and write a record")
+    sim.add_argument("--plant", required=True, choices=sorted(PLANTS), help="which simulator")
+    sim.add_argument("--settings", required=True, type=Path, help="plant settings (YAML mapping)")
+    sim.add_argument("--schedule", required=True, type=Path, help="schedule W.json (breakpoints)")
+    sim.add_argument("--out", required=True, type=Path, help="record to write (HDF5)")
+    sim.add_argument("--cache", type=Path, default=None, help="content-addressed cache folder")
+    sim.add_argument("--provenance", type=Path, default=None,
+                     help="also write a JSON note of the key, cache hit and wall time")
+    return parser
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    start = time.perf_counter()
+    settings = load_settings_file(args.settings)
+    schedule = load_schedule(args.schedule)
+    cache = SimulationCache(args.cache) if args.cache is not None else None
+    record, hit = simulate_cached(args.plant, settings, schedule, cache)
+    publish(record, args.out, cache)
+    wall = time.perf_counter() - start
+    log.info("%s %s -> %s (%s, %.2f s)", args.plant, args.schedule, args.out,
+             "cache hit" if hit else "simulated", wall)
+    if args.provenance is not None:
+        note = {"key": record.key, "cache_hit": hit, "plant": args.plant,
+                "wall_time_s": wall, "solver_stats": record.solver_stats}
+        with atomic_path(args.provenance) as tmp:
+            tmp.write_text(json.dumps(note, indent=2, sort_keys=True) + "\n")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
+                        format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    try:
+        return _simulate(args)
+    except ConvergenceError as exc:
+        log.error("simulation failed: %s", exc)
+        return 1
+    except ValueError as exc:
+        log.error("bad input: %s", exc)
+        return 2

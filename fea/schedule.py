@@ -1,0 +1,191 @@
+"""Temperature schedules: piecewise-linear breakpoints, the input of every plant.
+
+A schedule file (``W.json``) is a JSON object::
+
+    {
+      "time_s":        [t0, t1, ...],        # strictly increasing, seconds
+      "temperature_C": [T0, T1, ...],        # bath temperature at each breakpoint
+      "cycle_start_s": [s0, s1, ...],        # optional metadata: start of each cycle
+      "cycle_params":  [[...], [...], ...],  # optional metadata: one row per cycle
+      "param_names":   ["T_low", ...]        # names of the cycle_params columns
+    }
+
+Between breakpoints the temperature is linear; the simulation runs from the
+first to the last breakpoint. The cycle metadata is passed through to the
+record untouched; simulators never interpret it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from fea.errors import ScheduleError
+
+__all__ = ["Schedule", "load_schedule"]
+
+
+def _as_float_array(values, name: str, ndim: int) -> np.ndarray:
+    try:
+        arr = np.asarray(values, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ScheduleError(f"schedule field {name!r} must be numeric, got {values!r:.80}") from exc
+    if arr.ndim != ndim and not (ndim == 2 and arr.size == 0):
+        raise ScheduleError(f"schedule field {name!r} must be {ndim}-D, got shape {arr.shape}")
+    bad = np.flatnonzero(~np.isfinite(arr.ravel()))
+    if bad.size:
+        raise ScheduleError(
+            f"schedule field {name!r} has a non-finite value at flat index {int(bad[0])}: "
+            f"{arr.ravel()[bad[0]]!r}"
+        )
+    return arr
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """A piecewise-linear bath-temperature schedule plus pass-through cycle metadata.
+
+    Parameters
+    ----------
+    time_s : ndarray, shape (n,)
+        Breakpoint times in seconds, strictly increasing, n >= 2.
+    temperature_C : ndarray, shape (n,)
+        Bath temperature at each breakpoint, degrees Celsius (the swimmer reads
+        it as its input in the same unit).
+    cycle_start_s : ndarray, shape (k,)
+        Start time of each cycle in seconds (metadata; may be empty).
+    cycle_params : ndarray, shape (k, p)
+        Waveform parameters of each cycle (metadata; may be empty).
+    param_names : tuple of str, length p
+        Column names of ``cycle_params``.
+    """
+
+    time_s: np.ndarray
+    temperature_C: np.ndarray
+    cycle_start_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    cycle_params: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    param_names: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        t = _as_float_array(self.time_s, "time_s", 1)
+        T = _as_float_array(self.temperature_C, "temperature_C", 1)
+        if t.shape != T.shape:
+            raise ScheduleError(
+                f"schedule 'time_s' has {t.size} breakpoints but 'temperature_C' has {T.size}"
+            )
+        if t.size < 2:
+            raise ScheduleError(f"schedule needs at least 2 breakpoints, got {t.size}")
+        steps = np.diff(t)
+        if np.any(steps <= 0):
+            i = int(np.flatnonzero(steps <= 0)[0])
+            raise ScheduleError(
+                "schedule 'time_s' must be strictly increasing; "
+                f"time_s[{i}] = {t[i]!r} is followed by time_s[{i + 1}] = {t[i + 1]!r}"
+            )
+        starts = _as_float_array(self.cycle_start_s, "cycle_start_s", 1)
+        params = _as_float_array(self.cycle_params, "cycle_params", 2)
+        names = tuple(str(n) for n in self.param_names)
+        if params.size == 0:
+            params = np.zeros((starts.size, len(names)))
+        if params.shape != (starts.size, len(names)):
+            raise ScheduleError(
+                f"schedule 'cycle_params' has shape {params.shape}, expected "
+                f"({starts.size} cycles, {len(names)} param_names)"
+            )
+        if starts.size and (np.any(np.diff(starts) <= 0) or starts[0] < t[0] or starts[-1] >= t[-1]):
+            raise ScheduleError(
+                f"schedule 'cycle_start_s' must increase strictly inside [{t[0]}, {t[-1]}), "
+                f"got {starts.tolist()}"
+            )
+        for name, value in (("time_s", t), ("temperature_C", T), ("cycle_start_s", starts), ("cycle_params", params)):
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "param_names", names)
+
+    @property
+    def duration_s(self) -> float:
+        """Total simulated time in seconds."""
+        return float(self.time_s[-1] - self.time_s[0])
+
+    def temperature_at(self, t: np.ndarray) -> np.ndarray:
+        """Bath temperature at times ``t`` (s), linear between breakpoints.
+
+        Parameters
+        ----------
+        t : array_like, shape (m,)
+            Query times in seconds inside ``[time_s[0], time_s[-1]]``.
+
+        Returns
+        -------
+        ndarray, shape (m,)
+            Temperature in degrees Celsius.
+        """
+        t = np.asarray(t, dtype=float)
+        lo, hi = self.time_s[0], self.time_s[-1]
+        tol = 1e-9 * max(1.0, abs(hi))
+        if np.any(t < lo - tol) or np.any(t > hi + tol):
+            raise ScheduleError(f"query times must lie in [{lo}, {hi}] s, got [{t.min()}, {t.max()}]")
+        return np.interp(t, self.time_s, self.temperature_C)
+
+    def output_grid(self, dt_s: float) -> np.ndarray:
+        """Uniform output times from the first breakpoint, spacing ``dt_s``, ending at the last.
+
+        The last point is the schedule end even when the duration is not a
+        multiple of ``dt_s`` (it is then closer than ``dt_s`` to its neighbour).
+        """
+        if not (dt_s > 0 and math.isfinite(dt_s)):
+            raise ScheduleError(f"output step must be positive and finite, got {dt_s!r} s")
+        n = int(math.floor(self.duration_s / dt_s + 1e-9))
+        grid = self.time_s[0] + dt_s * np.arange(n + 1)
+        if self.time_s[-1] - grid[-1] > 1e-9 * dt_s:
+            grid = np.append(grid, self.time_s[-1])
+        return grid
+
+    def to_json_dict(self) -> dict:
+        """The schedule as the JSON-ready mapping documented in the module docstring."""
+        return {
+            "time_s": self.time_s.tolist(),
+            "temperature_C": self.temperature_C.tolist(),
+            "cycle_start_s": self.cycle_start_s.tolist(),
+            "cycle_params": self.cycle_params.tolist(),
+            "param_names": list(self.param_names),
+        }
+
+    @classmethod
+    def from_json_dict(cls, data: dict, source: str = "<schedule>") -> "Schedule":
+        """Build a schedule from the documented mapping; unknown or missing keys are errors."""
+        if not isinstance(data, dict):
+            raise ScheduleError(f"{source}: a schedule must be a JSON object, got {type(data).__name__}")
+        known = {"time_s", "temperature_C", "cycle_start_s", "cycle_params", "param_names"}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ScheduleError(f"{source}: unknown schedule key(s) {unknown}; expected some of {sorted(known)}")
+        missing = [k for k in ("time_s", "temperature_C") if k not in data]
+        if missing:
+            raise ScheduleError(f"{source}: schedule is missing required key(s) {missing}")
+        try:
+            return cls(
+                time_s=data["time_s"],
+                temperature_C=data["temperature_C"],
+                cycle_start_s=data.get("cycle_start_s", []),
+                cycle_params=data.get("cycle_params", []),
+                param_names=tuple(data.get("param_names", [])),
+            )
+        except ScheduleError as exc:
+            raise ScheduleError(f"{source}: {exc}") from None
+
+
+def load_schedule(path: str | Path) -> Schedule:
+    """Read a ``W.json`` schedule file, with errors that name the file."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ScheduleError(f"schedule file not found: {path}") from None
+    except json.JSONDecodeError as exc:
+        raise ScheduleError(f"schedule file {path} is not valid JSON: {exc}") from None
+    return Schedule.from_json_dict(data, source=str(path))

@@ -1,0 +1,120 @@
+"""Validated plant settings built from plain mappings (the ``S.yaml`` file).
+
+A plant's settings are a frozen dataclass whose fields carry range metadata::
+
+    drag_ratio: float = bounded(2.0, low=1.0, doc="...")
+
+:func:`settings_from_mapping` rejects unknown keys, wrong types and
+out-of-range values with a message that names the key, the value and the
+expected range; :func:`settings_to_mapping` gives the canonical mapping (every
+key, defaults filled in) that the cache key is computed from.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import typing
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from fea.errors import SettingsError
+
+__all__ = ["bounded", "settings_from_mapping", "settings_to_mapping", "load_settings_file"]
+
+
+def bounded(default: Any, *, low: float | None = None, high: float | None = None,
+            low_open: bool = False, length: int | None = None, doc: str = "") -> Any:
+    """A dataclass field with a default, an allowed range and a description."""
+    meta = {"low": low, "high": high, "low_open": low_open, "length": length, "doc": doc}
+    if isinstance(default, (list, tuple)):
+        return dataclasses.field(default_factory=lambda: tuple(default), metadata=meta)
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def _check_number(plant: str, key: str, value: Any, kind: type, meta: dict) -> float | int:
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if kind is int:
+        ok = ok and float(value).is_integer()
+    if not ok:
+        raise SettingsError(
+            f"{plant} setting {key!r} must be {'an integer' if kind is int else 'a number'}, got {value!r}"
+        )
+    value = kind(value)
+    if not math.isfinite(value):
+        raise SettingsError(f"{plant} setting {key!r} must be finite, got {value!r}")
+    low, high = meta["low"], meta["high"]
+    too_low = low is not None and (value <= low if meta["low_open"] else value < low)
+    too_high = high is not None and value > high
+    if too_low or too_high:
+        lo_txt = "-inf" if low is None else f"{low}"
+        hi_txt = "inf" if high is None else f"{high}"
+        bracket = "(" if meta["low_open"] or low is None else "["
+        raise SettingsError(
+            f"{plant} setting {key!r} = {value!r} is out of range; expected a value in {bracket}{lo_txt}, {hi_txt}]"
+        )
+    return value
+
+
+def settings_from_mapping(cls: type, mapping: dict | None, plant: str) -> Any:
+    """Validate ``mapping`` against the settings dataclass ``cls`` and build it.
+
+    Raises
+    ------
+    SettingsError
+        For an unknown key, a wrong type, a wrong length or an out-of-range value.
+    """
+    mapping = {} if mapping is None else mapping
+    if not isinstance(mapping, dict):
+        raise SettingsError(f"{plant} settings must be a mapping, got {type(mapping).__name__}")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(mapping) - set(fields))
+    if unknown:
+        raise SettingsError(f"unknown {plant} setting(s) {unknown}; known settings are {sorted(fields)}")
+    hints = typing.get_type_hints(cls)
+    values = {}
+    for key, value in mapping.items():
+        meta, hint = fields[key].metadata, hints[key]
+        if typing.get_origin(hint) is tuple:
+            kind = typing.get_args(hint)[0]
+            if not isinstance(value, (list, tuple)) or len(value) != meta["length"]:
+                raise SettingsError(
+                    f"{plant} setting {key!r} must be a list of {meta['length']} numbers, got {value!r}"
+                )
+            values[key] = tuple(_check_number(plant, f"{key}[{i}]", v, kind, meta) for i, v in enumerate(value))
+        elif hint in (int, float):
+            values[key] = _check_number(plant, key, value, hint, meta)
+        elif hint is str:
+            if not isinstance(value, str):
+                raise SettingsError(f"{plant} setting {key!r} must be a string, got {value!r}")
+            values[key] = value
+        else:  # pragma: no cover - guards future field types
+            raise TypeError(f"unsupported settings field type {hint!r} for {key!r}")
+    return cls(**values)
+
+
+def settings_to_mapping(settings: Any) -> dict:
+    """Canonical plain mapping of a settings dataclass (tuples become lists)."""
+    out = {}
+    for f in dataclasses.fields(settings):
+        value = getattr(settings, f.name)
+        out[f.name] = list(value) if isinstance(value, tuple) else value
+    return out
+
+
+def load_settings_file(path: str | Path) -> dict:
+    """Read a YAML settings file into a mapping; an empty file is an empty mapping."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise SettingsError(f"settings file not found: {path}") from None
+    except yaml.YAMLError as exc:
+        raise SettingsError(f"settings file {path} is not valid YAML: {exc}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise SettingsError(f"settings file {path} must hold a mapping, got {type(data).__name__}")
+    return data
