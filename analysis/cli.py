@@ -1,0 +1,77 @@
+"""Command line: ``python -m analysis {schedule,features,check-config}``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+
+import yaml
+
+from analysis.config import ConfigError, deep_merge, resolve_runs
+from analysis.pipeline import write_record_features, write_sim_schedule
+from analysis.waveforms import build_schedule, parameter_names
+from fea.record import atomic_path
+
+log = logging.getLogger("analysis")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m analysis", description="gelcrawl data-side tools")
+    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sch = sub.add_parser("schedule", help="write a W.json schedule from cycle parameters or samples.json")
+    src = sch.add_mutually_exclusive_group(required=True)
+    src.add_argument("--cycle", type=float, nargs="+",
+                     help="one cycle's parameters, in the parameterisation's order")
+    src.add_argument("--samples", type=Path, help="a samples.json written by the workflow (with --sim)")
+    sch.add_argument("--sim", help="simulation id inside --samples, e.g. train03")
+    sch.add_argument("--parameterisation", choices=["six", "symmetric"], default="symmetric")
+    sch.add_argument("--cycles", type=int, default=1, help="how many times to repeat the cycle")
+    sch.add_argument("--initial-temperature", type=float, default=50.0, help="degC at time 0")
+    sch.add_argument("--out", type=Path, required=True)
+    feat = sub.add_parser("features", help="extract features from a record")
+    feat.add_argument("--record", type=Path, required=True)
+    feat.add_argument("--out", type=Path, required=True)
+    feat.add_argument("--sim-id", default="")
+    feat.add_argument("--warmup-cycles", type=int, default=0)
+    chk = sub.add_parser("check-config", help="validate config files and print the resolved runs")
+    chk.add_argument("configfiles", type=Path, nargs="+", help="merged left to right, like snakemake")
+    return parser
+
+
+def _run(args: argparse.Namespace) -> int:
+    if args.command == "schedule" and args.samples is not None:
+        if not args.sim:
+            raise ValueError("--samples needs --sim, the simulation id to extract")
+        write_sim_schedule(args.samples, args.sim, args.out)
+    elif args.command == "schedule":
+        names = parameter_names(args.parameterisation)
+        if len(args.cycle) != len(names):
+            raise ValueError(f"--cycle needs {len(names)} values {list(names)}, got {len(args.cycle)}")
+        schedule = build_schedule([args.cycle] * args.cycles, args.parameterisation, args.initial_temperature)
+        with atomic_path(args.out) as tmp:
+            tmp.write_text(json.dumps(schedule.to_json_dict()) + "\n")
+        log.info("wrote %s: %d cycles, %.2f h", args.out, args.cycles, schedule.duration_s / 3600)
+    elif args.command == "features":
+        write_record_features(args.record, args.out, args.sim_id, args.warmup_cycles)
+    elif args.command == "check-config":
+        merged: dict = {}
+        for path in args.configfiles:
+            merged = deep_merge(merged, yaml.safe_load(path.read_text()) or {})
+        runs = resolve_runs(merged)
+        print(json.dumps(runs, indent=2, sort_keys=True))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
+                        format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    try:
+        return _run(args)
+    except (ConfigError, ValueError, KeyError, OSError) as exc:
+        log.error("bad input: %s", exc)
+        return 2

@@ -1,0 +1,106 @@
+"""File-level steps of the workflow; each workflow script or CLI call runs one of these.
+
+These functions read and write files; the numerics they call are pure.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import re
+from pathlib import Path
+
+import yaml
+
+from analysis.box import Box
+from analysis.config import initial_box
+from analysis.features import extract_features, read_features, write_features
+from analysis.plan import plan_iteration, schedule_from_samples, write_plan
+from analysis.summary import iteration_summary, write_summary
+from fea.record import atomic_path, read_record
+
+__all__ = ["log_to", "write_box", "write_samples", "write_sim_schedule", "write_plant_settings",
+           "write_record_features", "write_run_summary"]
+
+log = logging.getLogger(__name__)
+
+
+def log_to(path: str | Path) -> None:
+    """Send this process's log lines to ``path`` (workflow scripts call this first)."""
+    logging.basicConfig(filename=path, filemode="w", level=logging.INFO, force=True,
+                        format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+
+
+def write_box(waveform: dict, iteration: int, out: str | Path) -> None:
+    """Write iteration ``iteration``'s search box (iteration 0: the configured initial box)."""
+    if iteration != 0:
+        raise ValueError(f"iteration {iteration}: only iteration 0 is defined until the optimisation loop exists")
+    box = initial_box(waveform)
+    with atomic_path(out) as tmp:
+        box.to_json(tmp)
+    log.info("iteration %d box %s", iteration, box.to_mapping())
+
+
+def write_samples(box_path: str | Path, out: str | Path, *, seed: int, sampling: dict, waveform: dict,
+                  iteration: int, run: str) -> None:
+    """Plan the iteration's simulations and write ``samples.json``."""
+    box = Box.from_json(box_path)
+    plans = plan_iteration(
+        box, parameterisation=waveform["parameterisation"], seed=seed, iteration=iteration,
+        n_train=sampling["train_simulations"], n_test=sampling["test_simulations"],
+        cycles=sampling["cycles_per_simulation"], warmup_cycles=sampling["warmup_cycles"],
+        initial_temperature_C=waveform["initial_temperature_C"],
+    )
+    write_plan(plans, box, out, parameterisation=waveform["parameterisation"],
+               initial_temperature_C=waveform["initial_temperature_C"], run=run, iteration=iteration,
+               seed=seed)
+    log.info("run %s iteration %d: planned %d simulations", run, iteration, len(plans))
+
+
+def write_sim_schedule(samples_path: str | Path, sim_id: str, out: str | Path) -> None:
+    """Write the ``W.json`` schedule of one planned simulation."""
+    schedule = schedule_from_samples(json.loads(Path(samples_path).read_text()), sim_id)
+    with atomic_path(out) as tmp:
+        tmp.write_text(json.dumps(schedule.to_json_dict()) + "\n")
+
+
+def write_plant_settings(settings: dict, out: str | Path) -> None:
+    """Write a run's plant settings as the YAML file the simulator CLI reads."""
+    with atomic_path(out) as tmp:
+        tmp.write_text(yaml.safe_dump(dict(settings), sort_keys=True))
+
+
+def write_record_features(record_path: str | Path, out: str | Path, sim_id: str, warmup_cycles: int) -> None:
+    """Extract the features of one record."""
+    write_features(out, extract_features(read_record(record_path), sim_id=sim_id, warmup_cycles=warmup_cycles))
+
+
+def _by_iteration(paths: list[str]) -> dict[int, list[str]]:
+    grouped: dict[int, list[str]] = {}
+    for p in paths:
+        m = re.search(r"[/\\]iter(\d+)[/\\]", str(p))
+        if m is None:
+            raise ValueError(f"path {p} carries no iter<k> folder")
+        grouped.setdefault(int(m.group(1)), []).append(str(p))
+    return grouped
+
+
+def write_run_summary(run: dict, features: list[str], notes: list[str], out_json: str | Path,
+                      out_md: str | Path) -> None:
+    """Summarise every iteration of a run into ``summary.json`` and ``summary.md``.
+
+    ``features`` and ``notes`` are paths inside ``iter<k>/`` folders, in matching order.
+    """
+    feats, notes_ = _by_iteration(features), _by_iteration(notes)
+    iterations = {}
+    for k in sorted(feats):
+        f = [read_features(p) for p in feats[k]]
+        n = [json.loads(Path(p).read_text()) for p in notes_[k]]
+        iterations[str(k)] = iteration_summary(f, n)
+    summary = {"run": run["run"], "plant": run["plant"], "seed": run["seed"],
+               "parameterisation": run["waveform"]["parameterisation"], "iterations": iterations}
+    write_summary(summary, out_json, out_md)
+    last = iterations[str(max(feats))]
+    log.info("run %s: %d cycles simulated, dx per cycle mean %.4f %%BL, cache hits %d of %d", run["run"],
+             last["cycles_simulated"], last["dx_percent_per_cycle"]["mean"], last["cache"]["hits"],
+             last["simulations"])

@@ -1,0 +1,87 @@
+"""The sampling plan of one iteration: which cycles each simulation runs.
+
+Each simulation is a warm-up (``warmup_cycles`` cycles at the box centre,
+which bring the body from its as-cured state onto the orbit and are never
+fitted) followed by ``cycles`` cycles, each drawn uniformly from the box.
+Every simulation draws from its own generator seeded by
+``(seed, iteration, role, index)``, so adding test simulations never changes
+the training cycles, and the same config always gives the same plan.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from analysis.box import Box, sample_cycles
+from analysis.waveforms import build_schedule
+from fea.record import atomic_path
+from fea.schedule import Schedule
+
+__all__ = ["SimulationPlan", "simulation_ids", "plan_iteration", "write_plan", "schedule_from_samples"]
+
+_ROLES = {"train": 0, "test": 1}
+
+
+@dataclass(frozen=True)
+class SimulationPlan:
+    """One planned simulation: its id, role and per-cycle parameters (k, p)."""
+
+    sim_id: str
+    role: str
+    params: np.ndarray
+    warmup_cycles: int
+    schedule: Schedule
+
+
+def simulation_ids(n_train: int, n_test: int) -> list[str]:
+    """Ids ``train00, train01, ..., test00, ...`` in plan order."""
+    return [f"train{j:02d}" for j in range(n_train)] + [f"test{j:02d}" for j in range(n_test)]
+
+
+def plan_iteration(box: Box, *, parameterisation: str, seed: int, iteration: int, n_train: int,
+                   n_test: int, cycles: int, warmup_cycles: int,
+                   initial_temperature_C: float) -> list[SimulationPlan]:
+    """Plan the simulations of one iteration (see module docstring)."""
+    plans = []
+    for sim_id in simulation_ids(n_train, n_test):
+        role = sim_id.rstrip("0123456789")
+        index = int(sim_id[len(role):])
+        rng = np.random.default_rng([int(seed), int(iteration), _ROLES[role], index])
+        warm = np.tile(box.centre, (warmup_cycles, 1))
+        params = np.vstack([warm, sample_cycles(box, cycles, rng)])
+        schedule = build_schedule(params, parameterisation, initial_temperature_C)
+        plans.append(SimulationPlan(sim_id, role, params, warmup_cycles, schedule))
+    return plans
+
+
+def write_plan(plans: list[SimulationPlan], box: Box, samples_path: str | Path, *,
+               parameterisation: str, initial_temperature_C: float, **meta) -> None:
+    """Write ``samples.json`` atomically: the box and every simulation's cycle parameters."""
+    doc = {
+        **meta,
+        "parameterisation": parameterisation,
+        "initial_temperature_C": float(initial_temperature_C),
+        "param_names": list(box.names),
+        "box": box.to_mapping(),
+        "simulations": [
+            {"id": p.sim_id, "role": p.role, "warmup_cycles": p.warmup_cycles,
+             "cycle_params": p.params.tolist()}
+            for p in plans
+        ],
+    }
+    with atomic_path(samples_path) as tmp:
+        tmp.write_text(json.dumps(doc, indent=1) + "\n")
+
+
+def schedule_from_samples(samples: dict, sim_id: str) -> Schedule:
+    """The schedule of simulation ``sim_id`` in a ``samples.json`` document."""
+    for sim in samples["simulations"]:
+        if sim["id"] == sim_id:
+            return build_schedule(sim["cycle_params"], samples["parameterisation"],
+                                  samples["initial_temperature_C"])
+    known = [s["id"] for s in samples["simulations"]]
+    raise KeyError(f"simulation {sim_id!r} is not in the samples; known ids are {known}")

@@ -1,0 +1,39 @@
+# gelcrawl default configuration: the main job (`snakemake --workflow-profile workflow/profiles/default`).
+# Every key is described, with its default, in workflow/schemas/config.schema.yaml;
+# unknown keys are rejected before any job runs.
+
+plant: swimmer            # simulator: swimmer (analytic three-link stand-in, seconds per run)
+seed: 20261214            # run seed; iteration k samples from (seed, k, role, simulation index)
+cache_dir: cache          # content-addressed simulation cache shared by every run (global only)
+active_runs: []           # runs to execute; [] = every entry of `runs` (global only)
+
+runs:                     # named runs; each deep-merges its overrides onto the keys below
+  main: {}                # the default run: the base settings unchanged
+
+waveform:
+  parameterisation: symmetric   # symmetric (T_low, T_high, t_cycle, eta_ramp) or six (T_low, t_cool, eta_cool, T_high, t_heat, eta_heat)
+  initial_temperature_C: 50.0   # bath temperature at time 0, degC (as-cured state, T_cure = 50 C)
+  full_ranges:                  # [low, high] of every parameter; no box ever leaves these
+    T_low: [20.0, 41.0]         # cooling target, degC
+    t_cool: [2.0, 8.0]          # cooling half-cycle, h (six)
+    eta_cool: [0.03125, 1.0]    # fraction of t_cool spent ramping, in [1/32, 1] (six)
+    T_high: [45.0, 65.0]        # heating target, degC
+    t_heat: [0.5, 3.0]          # heating half-cycle, h (six)
+    eta_heat: [0.03125, 1.0]    # fraction of t_heat spent ramping, in [1/32, 1] (six)
+    t_cycle: [2.0, 8.0]         # cycle time, h (symmetric: each half is t_cycle / 2)
+    eta_ramp: [0.03125, 1.0]    # ramp fraction of each half, in [1/32, 1] (symmetric)
+  initial_box: {}               # iteration-0 box per parameter, e.g. {T_low: [25, 35]}; others use full_ranges
+
+sampling:
+  train_simulations: 10         # simulations fitted per iteration
+  test_simulations: 2           # held-out simulations per iteration (metrics only)
+  cycles_per_simulation: 10     # perturbed cycles per simulation, each drawn uniformly from the box
+  warmup_cycles: 1              # leading cycles at the box centre, never fitted
+
+swimmer:                        # analytic swimmer settings (fea/swimmer.py)
+  drag_ratio: 2.0               # lateral / longitudinal drag per unit length
+  joint_rate_per_h: [4.0, 1.0]  # joint relaxation rates c_1, c_2, 1/h
+  gain_rad_per_C: [0.06, -0.06] # steady-state joint angle per degC, rad/C
+  reference_C: 42.5             # input at which both steady-state angles are zero, degC
+  output_dt_s: 120.0            # output grid spacing, s
+  substeps: 4                   # RK4 pose steps per output interval

@@ -1,0 +1,15 @@
+# Features (shape, pose, body velocity, phase) of every simulation.
+
+
+rule features:
+    input:
+        "results/{run}/iter{iter}/records/{sim}.h5",
+    output:
+        "results/{run}/iter{iter}/features/{sim}.h5",
+    params:
+        warmup=lambda w: run_cfg(w)["sampling"]["warmup_cycles"],
+    log:
+        "logs/{run}/iter{iter}/features_{sim}.log",
+    shell:
+        "{PYTHON:q} -m analysis features --record {input:q} --out {output:q} --sim-id {wildcards.sim}"
+        " --warmup-cycles {params.warmup} 2> {log:q}"

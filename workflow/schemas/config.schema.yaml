@@ -1,0 +1,149 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  gelcrawl workflow configuration. Every key has a default; unknown keys are
+  rejected. Each entry of `runs` deep-merges its overrides onto the base keys
+  (everything except cache_dir, active_runs and runs) and is validated again.
+type: object
+additionalProperties: false
+properties:
+  plant:
+    description: Simulator used for every simulation of a run (swimmer = analytic three-link stand-in).
+    type: string
+    enum: [swimmer]
+    default: swimmer
+  seed:
+    description: Run seed; the samples of iteration k are drawn from (seed, k, role, simulation index).
+    type: integer
+    minimum: 0
+    default: 20261214
+  cache_dir:
+    description: Folder of the content-addressed simulation cache, shared by all runs (global only).
+    type: string
+    minLength: 1
+    default: cache
+  active_runs:
+    description: Names of the runs to execute; an empty list executes every entry of `runs` (global only).
+    type: array
+    items: {type: string}
+    default: []
+  runs:
+    description: Named runs, each an independent optimisation; the value holds overrides of the base keys.
+    type: object
+    propertyNames: {pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"}
+    additionalProperties:
+      type: [object, "null"]
+    default: {main: {}}
+  waveform:
+    description: The temperature cycle parameterisation and its ranges.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      parameterisation:
+        description: "six (T_low, t_cool, eta_cool, T_high, t_heat, eta_heat) or symmetric (T_low, T_high, t_cycle, eta_ramp)."
+        type: string
+        enum: [six, symmetric]
+        default: symmetric
+      initial_temperature_C:
+        description: Bath temperature at time 0, degC (the as-cured state is at T_cure = 50 C).
+        type: number
+        default: 50.0
+      full_ranges:
+        description: "Full range [low, high] of every parameter, in degC, h or ramp fraction; boxes never leave it."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          T_low: {description: "cooling target, degC", $ref: "#/$defs/range", default: [20.0, 41.0]}
+          t_cool: {description: "cooling half-cycle, h", $ref: "#/$defs/range", default: [2.0, 8.0]}
+          eta_cool: {description: "cooling ramp fraction, in [1/32, 1]", $ref: "#/$defs/range", default: [0.03125, 1.0]}
+          T_high: {description: "heating target, degC", $ref: "#/$defs/range", default: [45.0, 65.0]}
+          t_heat: {description: "heating half-cycle, h", $ref: "#/$defs/range", default: [0.5, 3.0]}
+          eta_heat: {description: "heating ramp fraction, in [1/32, 1]", $ref: "#/$defs/range", default: [0.03125, 1.0]}
+          t_cycle: {description: "symmetric case: cycle time, h", $ref: "#/$defs/range", default: [2.0, 8.0]}
+          eta_ramp: {description: "symmetric case: ramp fraction of each half, in [1/32, 1]", $ref: "#/$defs/range", default: [0.03125, 1.0]}
+      initial_box:
+        description: "Iteration-0 box per parameter; a parameter left out uses its full range. Must lie inside full_ranges."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          T_low: {$ref: "#/$defs/range"}
+          t_cool: {$ref: "#/$defs/range"}
+          eta_cool: {$ref: "#/$defs/range"}
+          T_high: {$ref: "#/$defs/range"}
+          t_heat: {$ref: "#/$defs/range"}
+          eta_heat: {$ref: "#/$defs/range"}
+          t_cycle: {$ref: "#/$defs/range"}
+          eta_ramp: {$ref: "#/$defs/range"}
+  sampling:
+    description: Simulation budget of every iteration.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      train_simulations:
+        description: Simulations used for fitting.
+        type: integer
+        minimum: 1
+        default: 10
+      test_simulations:
+        description: Held-out simulations, never fitted, used for the metrics.
+        type: integer
+        minimum: 0
+        default: 2
+      cycles_per_simulation:
+        description: Perturbed cycles per simulation after the warm-up, each drawn uniformly from the box.
+        type: integer
+        minimum: 1
+        default: 10
+      warmup_cycles:
+        description: Leading cycles at the box centre, excluded from fitting (the body starts as cured).
+        type: integer
+        minimum: 0
+        default: 1
+  swimmer:
+    description: Settings of the analytic three-link swimmer (see fea/swimmer.py).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      drag_ratio:
+        description: Lateral over longitudinal drag per unit length, >= 1.
+        type: number
+        minimum: 1
+        default: 2.0
+      joint_rate_per_h:
+        description: Relaxation rates c_1, c_2 of the two joints, 1/h (> 0).
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+        default: [4.0, 1.0]
+      gain_rad_per_C:
+        description: Steady-state joint angle per degC of input, rad/C.
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+        default: [0.06, -0.06]
+      reference_C:
+        description: Input at which both steady-state angles are zero, degC.
+        type: number
+        default: 42.5
+      output_dt_s:
+        description: Spacing of the output grid, s.
+        type: number
+        exclusiveMinimum: 0
+        default: 120.0
+      substeps:
+        description: RK4 pose steps per output interval.
+        type: integer
+        minimum: 1
+        default: 4
+$defs:
+  range:
+    type: array
+    items: {type: number}
+    minItems: 2
+    maxItems: 2
