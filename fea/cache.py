@@ -70,6 +70,35 @@ class SimulationCache:
         log.info("cache hit %s: %s", key[:12], path)
         return record
 
+    def verify(self, remove_stale: bool = False) -> dict:
+        """Check every entry: readable, complete and stored under its own key.
+
+        Returns
+        -------
+        dict
+            ``valid`` (count), ``invalid`` (paths with the reason) and ``stale``
+            (temporary files left by killed writers; removed if ``remove_stale``).
+        """
+        valid, invalid, stale = 0, [], []
+        for path in sorted(self.root.glob("*/*")):
+            if path.name.startswith(".") and path.name.endswith(".tmp"):
+                stale.append(str(path))
+                if remove_stale:
+                    path.unlink(missing_ok=True)
+                continue
+            if path.suffix != ".h5":
+                continue
+            try:
+                record = read_record(path)
+            except RecordError as exc:
+                invalid.append({"path": str(path), "reason": str(exc)})
+                continue
+            if record.key != path.stem:
+                invalid.append({"path": str(path), "reason": f"stored key {record.key} differs from file name"})
+            else:
+                valid += 1
+        return {"valid": valid, "invalid": invalid, "stale": stale}
+
     def store(self, record: Record) -> Path:
         """Write ``record`` (which must carry its key) atomically; return its path."""
         if not record.key:

@@ -35,7 +35,19 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--cache", type=Path, default=None, help="content-addressed cache folder")
     sim.add_argument("--provenance", type=Path, default=None,
                      help="also write a JSON note of the key, cache hit and wall time")
+    chk = sub.add_parser("check-cache", help="verify every cache entry; exit 1 if any is invalid")
+    chk.add_argument("--cache", type=Path, required=True, help="cache folder")
+    chk.add_argument("--remove-stale", action="store_true",
+                     help="delete temporary files left by killed writers")
     return parser
+
+
+def _check_cache(args: argparse.Namespace) -> int:
+    if not args.cache.is_dir():
+        raise ValueError(f"cache folder not found: {args.cache}")
+    report = SimulationCache(args.cache).verify(remove_stale=args.remove_stale)
+    print(json.dumps(report, indent=2))
+    return 1 if report["invalid"] else 0
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -61,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
     try:
-        return _simulate(args)
+        return _check_cache(args) if args.command == "check-cache" else _simulate(args)
     except ConvergenceError as exc:
         log.error("simulation failed: %s", exc)
         return 1

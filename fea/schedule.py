@@ -40,7 +40,7 @@ def _as_float_array(values, name: str, ndim: int) -> np.ndarray:
     if bad.size:
         raise ScheduleError(
             f"schedule field {name!r} has a non-finite value at flat index {int(bad[0])}: "
-            f"{arr.ravel()[bad[0]]!r}"
+            f"{float(arr.ravel()[bad[0]])!r}"
         )
     return arr
 
@@ -84,7 +84,7 @@ class Schedule:
             i = int(np.flatnonzero(steps <= 0)[0])
             raise ScheduleError(
                 "schedule 'time_s' must be strictly increasing; "
-                f"time_s[{i}] = {t[i]!r} is followed by time_s[{i + 1}] = {t[i + 1]!r}"
+                f"time_s[{i}] = {float(t[i])!r} is followed by time_s[{i + 1}] = {float(t[i + 1])!r}"
             )
         starts = _as_float_array(self.cycle_start_s, "cycle_start_s", 1)
         params = _as_float_array(self.cycle_params, "cycle_params", 2)

@@ -7,9 +7,10 @@ rule features:
     output:
         "results/{run}/iter{iter}/features/{sim}.h5",
     params:
+        python=PYTHON,
         warmup=lambda w: run_cfg(w)["sampling"]["warmup_cycles"],
     log:
         "logs/{run}/iter{iter}/features_{sim}.log",
     shell:
-        "{PYTHON:q} -m analysis features --record {input:q} --out {output:q} --sim-id {wildcards.sim}"
+        "{params.python:q} -m analysis features --record {input:q} --out {output:q} --sim-id {wildcards.sim}"
         " --warmup-cycles {params.warmup} 2> {log:q}"

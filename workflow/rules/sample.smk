@@ -44,7 +44,9 @@ rule schedule:
         "results/{run}/iter{iter}/samples.json",
     output:
         "results/{run}/iter{iter}/schedules/{sim}.json",
+    params:
+        python=PYTHON,
     log:
         "logs/{run}/iter{iter}/schedule_{sim}.log",
     shell:
-        "{PYTHON:q} -m analysis schedule --samples {input:q} --sim {wildcards.sim} --out {output:q} 2> {log:q}"
+        "{params.python:q} -m analysis schedule --samples {input:q} --sim {wildcards.sim} --out {output:q} 2> {log:q}"

@@ -9,6 +9,7 @@ rule simulate:
         record="results/{run}/iter{iter}/records/{sim}.h5",
         note="results/{run}/iter{iter}/records/{sim}.json",
     params:
+        python=PYTHON,
         plant=lambda w: run_cfg(w)["plant"],
         cache=lambda w: run_cfg(w)["cache_dir"],
     log:
@@ -17,6 +18,6 @@ rule simulate:
     resources:
         mem_mb=500,
     shell:
-        "{PYTHON:q} -m fea simulate --plant {params.plant} --settings {input.settings:q}"
+        "{params.python:q} -m fea simulate --plant {params.plant} --settings {input.settings:q}"
         " --schedule {input.schedule:q} --out {output.record:q} --cache {params.cache:q}"
         " --provenance {output.note:q} 2> {log:q}"
