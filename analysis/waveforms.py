@@ -121,7 +121,7 @@ def validate_params(params, parameterisation: str) -> np.ndarray:
             expected = "a finite temperature in degC"
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            raise WaveformError(f"cycle {i}: {name} = {col[i]!r} is invalid; expected {expected}")
+            raise WaveformError(f"cycle {i}: {name} = {float(col[i])!r} is invalid; expected {expected}")
     return arr
 
 
