@@ -56,7 +56,9 @@ def _run(args: argparse.Namespace) -> int:
             tmp.write_text(json.dumps(schedule.to_json_dict()) + "\n")
         log.info("wrote %s: %d cycles, %.2f h", args.out, args.cycles, schedule.duration_s / 3600)
     elif args.command == "features":
-        write_record_features(args.record, args.out, args.sim_id, args.warmup_cycles)
+        features = write_record_features(args.record, args.out, args.sim_id, args.warmup_cycles)
+        log.info("%s: displacement per cycle (%% body length): %s", args.record,
+                 " ".join(f"{v:.4f}" for v in features.dx_percent))
     elif args.command == "check-config":
         merged: dict = {}
         for path in args.configfiles:

@@ -70,9 +70,11 @@ def write_plant_settings(settings: dict, out: str | Path) -> None:
         tmp.write_text(yaml.safe_dump(dict(settings), sort_keys=True))
 
 
-def write_record_features(record_path: str | Path, out: str | Path, sim_id: str, warmup_cycles: int) -> None:
-    """Extract the features of one record."""
-    write_features(out, extract_features(read_record(record_path), sim_id=sim_id, warmup_cycles=warmup_cycles))
+def write_record_features(record_path: str | Path, out: str | Path, sim_id: str, warmup_cycles: int):
+    """Extract the features of one record, write them and return them."""
+    features = extract_features(read_record(record_path), sim_id=sim_id, warmup_cycles=warmup_cycles)
+    write_features(out, features)
+    return features
 
 
 def _by_iteration(paths: list[str]) -> dict[int, list[str]]:
