@@ -14,8 +14,10 @@
     /cycle_params    (k, p)            attrs: names
     attrs: sim_id, record_key, body_length_m, warmup_cycles, plant
 
-Derivatives here are second-order central differences of the recorded
-signals; the model issue adds zero-phase smoothing before differencing.
+Derivatives (``r_dot`` and ``xi``) come from the zero-phase low-passed
+signals of :mod:`analysis.smoothing` (cutoff ``cutoff_harmonics`` over the
+shortest cycle time); ``r``, ``pose`` and the cycle displacements are the
+recorded values.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from analysis.smoothing import cutoff_for_cycles, smooth_derivative
 from analysis.waveforms import cycle_bounds, input_phase
 from fea import se2
 from fea.record import Record, atomic_path
@@ -87,7 +90,8 @@ def cycle_displacements(time_s: np.ndarray, pose: np.ndarray, start_s: np.ndarra
     return se2.relative(_pose_at(time_s, pose, start_s), _pose_at(time_s, pose, end_s))
 
 
-def extract_features(record: Record, sim_id: str = "", warmup_cycles: int = 0) -> Features:
+def extract_features(record: Record, sim_id: str = "", warmup_cycles: int = 0,
+                     cutoff_harmonics: float = 12.0, filter_order: int = 4) -> Features:
     """Features of one record (see module docstring).
 
     Parameters
@@ -98,6 +102,8 @@ def extract_features(record: Record, sim_id: str = "", warmup_cycles: int = 0) -
         Label stored with the features.
     warmup_cycles : int
         Leading cycles to be excluded from fitting and statistics.
+    cutoff_harmonics, filter_order : float, int
+        Low-pass cutoff in harmonics of the shortest cycle, and Butterworth order.
     """
     t = record.time_s
     if len(t) < 3:
@@ -109,10 +115,12 @@ def extract_features(record: Record, sim_id: str = "", warmup_cycles: int = 0) -
         )
     pose = record.pose.copy()
     pose[:, 2] = np.unwrap(pose[:, 2])
-    r_dot = np.gradient(record.shape, t, axis=0)
-    xi = se2.body_velocity(pose, np.gradient(pose, t, axis=0))
-    phase, cycle = input_phase(t, record.schedule)
     start, _, end = cycle_bounds(record.schedule)
+    cutoff = cutoff_for_cycles(end - start, cutoff_harmonics)
+    _, r_dot = smooth_derivative(t, record.shape, cutoff, filter_order)
+    pose_smooth, pose_rate = smooth_derivative(t, pose, cutoff, filter_order)
+    xi = se2.body_velocity(pose_smooth, pose_rate)
+    phase, cycle = input_phase(t, record.schedule)
     return Features(
         sim_id=sim_id,
         plant=record.plant,
