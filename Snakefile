@@ -21,6 +21,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/sample.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/features.smk"
+include: "workflow/rules/fit.smk"
 include: "workflow/rules/summary.smk"
 
 

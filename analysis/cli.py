@@ -37,6 +37,11 @@ def _parser() -> argparse.ArgumentParser:
     feat.add_argument("--out", type=Path, required=True)
     feat.add_argument("--sim-id", default="")
     feat.add_argument("--warmup-cycles", type=int, default=0)
+    feat.add_argument("--cutoff-harmonics", type=float, default=12.0,
+                      help="low-pass cutoff, harmonics of the shortest cycle")
+    feat.add_argument("--filter-order", type=int, default=4)
+    feat.add_argument("--phase", choices=["input", "phaser"], default="input")
+    feat.add_argument("--phaser-order", type=int, default=10)
     chk = sub.add_parser("check-config", help="validate config files and print the resolved runs")
     chk.add_argument("configfiles", type=Path, nargs="+", help="merged left to right, like snakemake")
     return parser
@@ -56,7 +61,9 @@ def _run(args: argparse.Namespace) -> int:
             tmp.write_text(json.dumps(schedule.to_json_dict()) + "\n")
         log.info("wrote %s: %d cycles, %.2f h", args.out, args.cycles, schedule.duration_s / 3600)
     elif args.command == "features":
-        features = write_record_features(args.record, args.out, args.sim_id, args.warmup_cycles)
+        features = write_record_features(args.record, args.out, args.sim_id, args.warmup_cycles,
+                                         cutoff_harmonics=args.cutoff_harmonics, filter_order=args.filter_order,
+                                         phase=args.phase, phaser_order=args.phaser_order)
         log.info("%s: displacement per cycle (%% body length): %s", args.record,
                  " ".join(f"{v:.4f}" for v in features.dx_percent))
     elif args.command == "check-config":

@@ -22,6 +22,7 @@ import jsonschema
 import yaml
 
 from analysis.box import Box
+from analysis.models import ActuatorModel
 from analysis.waveforms import WaveformError, parameter_names
 from fea.errors import SettingsError
 from fea.plants import get_plant
@@ -140,6 +141,18 @@ def _check_run(name: str, run: dict) -> None:
         box.check_inside(full, what="waveform.initial_box")
     except WaveformError as exc:
         raise ConfigError(f"{where}: {exc}") from None
+    model, sampling = run["model"], run["sampling"]
+    try:
+        ActuatorModel(**{k: v for k, v in model.items()
+                         if k in ("n_windows", "window_width", "coefficient_order", "alphas", "cv_folds")})._check_params()
+    except ValueError as exc:
+        raise ConfigError(f"{where}: model: {exc}") from None
+    cycles = sampling["train_simulations"] * sampling["cycles_per_simulation"]
+    if model["cv_folds"] > cycles:
+        raise ConfigError(
+            f"{where}: model.cv_folds = {model['cv_folds']} needs at least as many training cycles, but sampling "
+            f"gives {sampling['train_simulations']} x {sampling['cycles_per_simulation']} = {cycles}"
+        )
     try:
         get_plant(run["plant"]).canonical_settings(run[run["plant"]])
     except SettingsError as exc:

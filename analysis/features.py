@@ -28,6 +28,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from analysis.phaser import estimate_phase
 from analysis.smoothing import cutoff_for_cycles, smooth_derivative
 from analysis.waveforms import cycle_bounds, input_phase
 from fea import se2
@@ -91,7 +92,8 @@ def cycle_displacements(time_s: np.ndarray, pose: np.ndarray, start_s: np.ndarra
 
 
 def extract_features(record: Record, sim_id: str = "", warmup_cycles: int = 0,
-                     cutoff_harmonics: float = 12.0, filter_order: int = 4) -> Features:
+                     cutoff_harmonics: float = 12.0, filter_order: int = 4, phase: str = "input",
+                     phaser_order: int = 10) -> Features:
     """Features of one record (see module docstring).
 
     Parameters
@@ -104,6 +106,11 @@ def extract_features(record: Record, sim_id: str = "", warmup_cycles: int = 0,
         Leading cycles to be excluded from fitting and statistics.
     cutoff_harmonics, filter_order : float, int
         Low-pass cutoff in harmonics of the shortest cycle, and Butterworth order.
+    phase : {"input", "phaser"}
+        Input-timing phase, or the Phaser estimate from the shape channels
+        (order ``phaser_order``) shifted by the constant that best aligns it
+        with the input phase, so that phase windows keep their meaning.
+        Cycle labels always come from the input timing.
     """
     t = record.time_s
     if len(t) < 3:
@@ -120,7 +127,16 @@ def extract_features(record: Record, sim_id: str = "", warmup_cycles: int = 0,
     _, r_dot = smooth_derivative(t, record.shape, cutoff, filter_order)
     pose_smooth, pose_rate = smooth_derivative(t, pose, cutoff, filter_order)
     xi = se2.body_velocity(pose_smooth, pose_rate)
-    phase, cycle = input_phase(t, record.schedule)
+    phase_values, cycle = input_phase(t, record.schedule)
+    if phase == "phaser":
+        estimate = estimate_phase(record.shape, order=phaser_order, dt_s=float(np.median(np.diff(t))),
+                                  cutoff_hz=cutoff)
+        inside = (cycle >= 0) & (cycle < len(start))
+        offset = np.angle(np.mean(np.exp(1j * (estimate[inside] - phase_values[inside]))))
+        phase_values = np.mod(estimate - offset, 2 * np.pi)
+        phase_values[phase_values >= 2 * np.pi] = 0.0
+    elif phase != "input":
+        raise ValueError(f"phase must be 'input' or 'phaser', got {phase!r}")
     return Features(
         sim_id=sim_id,
         plant=record.plant,
@@ -133,7 +149,7 @@ def extract_features(record: Record, sim_id: str = "", warmup_cycles: int = 0,
         shape_units=record.shape_units,
         pose=pose,
         xi=xi,
-        phase=phase,
+        phase=phase_values,
         cycle=cycle,
         cycle_displacement=cycle_displacements(t, pose, start, end),
         cycle_params=record.cycle_params,

@@ -8,11 +8,16 @@ from __future__ import annotations
 import json
 import logging
 import re
+import time
 from pathlib import Path
 
 import yaml
 
 from analysis.box import Box
+from analysis.chained import ChainedModel
+from analysis.metrics import evaluate_model
+from analysis.model_io import save_model
+from analysis.samples import PhaseSamples
 from analysis.config import initial_box
 from analysis.features import extract_features, read_features, write_features
 from analysis.plan import plan_iteration, schedule_from_samples, write_plan
@@ -20,7 +25,7 @@ from analysis.summary import iteration_summary, write_summary
 from fea.record import atomic_path, read_record
 
 __all__ = ["log_to", "write_box", "write_samples", "write_sim_schedule", "write_plant_settings",
-           "write_record_features", "write_run_summary"]
+           "write_record_features", "fit_iteration", "write_run_summary"]
 
 log = logging.getLogger(__name__)
 
@@ -70,11 +75,38 @@ def write_plant_settings(settings: dict, out: str | Path) -> None:
         tmp.write_text(yaml.safe_dump(dict(settings), sort_keys=True))
 
 
-def write_record_features(record_path: str | Path, out: str | Path, sim_id: str, warmup_cycles: int):
-    """Extract the features of one record, write them and return them."""
-    features = extract_features(read_record(record_path), sim_id=sim_id, warmup_cycles=warmup_cycles)
+def write_record_features(record_path: str | Path, out: str | Path, sim_id: str, warmup_cycles: int,
+                          **options):
+    """Extract the features of one record (``options``: see :func:`extract_features`), write and return them."""
+    features = extract_features(read_record(record_path), sim_id=sim_id, warmup_cycles=warmup_cycles, **options)
     write_features(out, features)
     return features
+
+
+def fit_iteration(train: list[str], test: list[str], model_config: dict, out_model: str | Path,
+                  out_metrics: str | Path) -> dict:
+    """Fit the chained model on the training features, score it on the test features, write both."""
+    params = {k: v for k, v in model_config.items() if k != "phase_bins"}
+    params["alphas"] = tuple(params["alphas"])
+    train_f = [read_features(p) for p in train]
+    test_f = [read_features(p) for p in test]
+    start = time.perf_counter()
+    model = ChainedModel(**params).fit(PhaseSamples.from_features(train_f), body_length_m=train_f[0].body_length_m)
+    fit_s = time.perf_counter() - start
+    metrics = evaluate_model(model, test_f, n_bins=model_config["phase_bins"])
+    metrics.update({
+        "train_simulations": len(train_f),
+        "train_cycles": int(sum(f.cycle_params.shape[0] - f.warmup_cycles for f in train_f)),
+        "alpha_actuator": model.actuator_.alpha_,
+        "alpha_locomotion": model.locomotion_.alpha_,
+        "model_params": {k: (list(v) if isinstance(v, tuple) else v) for k, v in params.items()},
+    })
+    save_model(model, out_model)
+    with atomic_path(out_metrics) as tmp:
+        tmp.write_text(json.dumps(metrics, indent=1, sort_keys=True) + "\n")
+    log.info("fitted in %.2f s: Gamma r_dot %.3f, Gamma xi %.3f, free-run dx error %.1f %%", fit_s,
+             metrics["gamma_r_dot"], metrics["gamma_xi"], 100 * metrics["free_run"]["rel_error"])
+    return metrics
 
 
 def _by_iteration(paths: list[str]) -> dict[int, list[str]]:
@@ -87,18 +119,19 @@ def _by_iteration(paths: list[str]) -> dict[int, list[str]]:
     return grouped
 
 
-def write_run_summary(run: dict, features: list[str], notes: list[str], out_json: str | Path,
-                      out_md: str | Path) -> None:
+def write_run_summary(run: dict, features: list[str], notes: list[str], metrics: list[str],
+                      out_json: str | Path, out_md: str | Path) -> None:
     """Summarise every iteration of a run into ``summary.json`` and ``summary.md``.
 
-    ``features`` and ``notes`` are paths inside ``iter<k>/`` folders, in matching order.
+    ``features``, ``notes`` and ``metrics`` are paths inside ``iter<k>/`` folders.
     """
-    feats, notes_ = _by_iteration(features), _by_iteration(notes)
+    feats, notes_, metrics_ = _by_iteration(features), _by_iteration(notes), _by_iteration(metrics)
     iterations = {}
     for k in sorted(feats):
         f = [read_features(p) for p in feats[k]]
         n = [json.loads(Path(p).read_text()) for p in notes_[k]]
-        iterations[str(k)] = iteration_summary(f, n)
+        m = json.loads(Path(metrics_[k][0]).read_text())
+        iterations[str(k)] = iteration_summary(f, n, m)
     summary = {"run": run["run"], "plant": run["plant"], "seed": run["seed"],
                "parameterisation": run["waveform"]["parameterisation"], "iterations": iterations}
     write_summary(summary, out_json, out_md)

@@ -30,10 +30,27 @@ sampling:
   cycles_per_simulation: 10     # perturbed cycles per simulation, each drawn uniformly from the box
   warmup_cycles: 1              # leading cycles at the box centre, never fitted
 
+features:                       # feature extraction from every record
+  cutoff_harmonics: 12.0        # low-pass cutoff before differentiating, harmonics of the shortest cycle
+  filter_order: 4               # Butterworth order of one pass (run forward and backward)
+  phase: input                  # input (input timing) or phaser (data-driven, offset-aligned to the input)
+  phaser_order: 10              # Fourier order of the Phaser correction (phase: phaser only)
+
+model:                          # chained data-driven model
+  n_windows: 24                 # equally spaced phase windows
+  window_width: 2.0             # window width in window spacings (> 1: windows overlap)
+  coefficient_order: 6          # Fourier order of each coefficient across phase, <= (n_windows - 1) / 2
+  limit_cycle_order: 10         # Fourier order of the phase-averaged shape and input
+  alphas: [1.0e-8, 1.0e-6, 1.0e-4, 1.0e-3, 1.0e-2, 1.0e-1, 1.0, 10.0, 100.0]  # ridge penalties for grouped CV
+  cv_folds: 10                  # cross-validation folds, grouped by cycle
+  locomotion_form: kinematic    # kinematic (C, B from the connection) or free (all terms fitted)
+  steps_per_cycle: 120          # RK4 steps per cycle of the chained prediction (even)
+  phase_bins: 24                # phase bins of the per-phase error report
+
 swimmer:                        # analytic swimmer settings (fea/swimmer.py)
   drag_ratio: 2.0               # lateral / longitudinal drag per unit length
   joint_rate_per_h: [4.0, 1.0]  # joint relaxation rates c_1, c_2, 1/h
-  gain_rad_per_C: [0.06, -0.06] # steady-state joint angle per degC, rad/C
+  gain_rad_per_C: [0.025, -0.025] # steady-state joint angle per degC, rad/C
   reference_C: 42.5             # input at which both steady-state angles are zero, degC
   output_dt_s: 120.0            # output grid spacing, s
   substeps: 4                   # RK4 pose steps per output interval

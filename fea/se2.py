@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["rotation", "adjoint", "inverse", "compose", "relative", "body_velocity", "accumulate"]
+__all__ = ["rotation", "adjoint", "inverse", "compose", "relative", "body_velocity", "exp", "accumulate"]
 
 
 def rotation(theta: np.ndarray) -> np.ndarray:
@@ -73,6 +73,30 @@ def body_velocity(pose: np.ndarray, pose_rate: np.ndarray) -> np.ndarray:
     return np.concatenate([v, np.asarray(pose_rate)[..., 2:3]], axis=-1)
 
 
+def exp(twist: np.ndarray) -> np.ndarray:
+    """Exponential map: the pose reached from the identity by a constant body twist in unit time.
+
+    Parameters
+    ----------
+    twist : ndarray, shape (..., 3)
+        ``(v_x, v_y, omega)`` times the duration.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+    """
+    twist = np.asarray(twist, dtype=float)
+    vx, vy, w = twist[..., 0], twist[..., 1], twist[..., 2]
+    small = np.abs(w) < 1e-6
+    w_safe = np.where(small, 1.0, w)
+    # Series for small angles keeps full precision where sin(w)/w loses it.
+    s_over_w = np.where(small, 1 - w**2 / 6, np.sin(w) / w_safe)
+    c_over_w = np.where(small, w / 2 - w**3 / 24, (1 - np.cos(w)) / w_safe)
+    x = s_over_w * vx - c_over_w * vy
+    y = c_over_w * vx + s_over_w * vy
+    return np.stack([x, y, w], axis=-1)
+
+
 def accumulate(start: np.ndarray, increments: np.ndarray) -> np.ndarray:
     """Chain body-frame increments: ``g_0 = start``, ``g_{k+1} = g_k increments[k]``.
 
@@ -82,15 +106,18 @@ def accumulate(start: np.ndarray, increments: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    start : ndarray, shape (3,)
-    increments : ndarray, shape (m, 3)
+    start : ndarray, shape (..., 3)
+    increments : ndarray, shape (..., m, 3)
 
     Returns
     -------
-    ndarray, shape (m + 1, 3)
+    ndarray, shape (..., m + 1, 3)
     """
     increments = np.asarray(increments, dtype=float)
-    theta = start[2] + np.concatenate([[0.0], np.cumsum(increments[:, 2])])
-    steps = (rotation(theta[:-1]) @ increments[:, :2, None])[..., 0]
-    xy = start[:2] + np.concatenate([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
-    return np.column_stack([xy, theta])
+    start = np.broadcast_to(np.asarray(start, dtype=float), increments.shape[:-2] + (3,))
+    zero = np.zeros(increments.shape[:-2] + (1,))
+    theta = start[..., 2:3] + np.concatenate([zero, np.cumsum(increments[..., 2], axis=-1)], axis=-1)
+    steps = (rotation(theta[..., :-1]) @ increments[..., :2, None])[..., 0]
+    zero2 = np.zeros(increments.shape[:-2] + (1, 2))
+    xy = start[..., None, :2] + np.concatenate([zero2, np.cumsum(steps, axis=-2)], axis=-2)
+    return np.concatenate([xy, theta[..., None]], axis=-1)

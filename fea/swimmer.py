@@ -18,10 +18,14 @@ gain_i (T - reference_C)``. The input ``T`` is read in degrees Celsius from the
 same schedules as the crawler and time runs in seconds, so the rates are given
 per hour (``joint_rate_per_h``) and the swimmer uses the crawler's cycle
 ranges: hours-long cycles between 20-41 C and 45-65 C. The defaults (a fast
-left joint, 4 /h, and a slow right joint, 1 /h; gains of +0.06 and -0.06
+left joint, 4 /h, and a slow right joint, 1 /h; gains of +0.025 and -0.025
 rad/C about 42.5 C, so the joints bend in opposite senses) make one input
-trace a loop in shape space and move the swimmer clearly along its body axis,
-about +1.2 % of its length per nominal cycle (see README).
+trace a loop in shape space and move the swimmer forward along its body axis,
+about +0.25 % of its length per nominal cycle (see README). The gain sets the
+width of the sampled tube in shape space (steady-state angles within
++-0.56 rad over 20-65 C): the data-driven model is a first-order Taylor
+model around the limit cycle, and with a gain of 0.06 rad/C (+-1.35 rad) its
+nominal displacement per cycle was 21 % low, against 4 % at 0.025 rad/C.
 
 Integration
 -----------
@@ -66,7 +70,7 @@ class SwimmerSettings:
     drag_ratio: float = bounded(2.0, low=1.0, doc="lateral / longitudinal drag per unit length")
     joint_rate_per_h: tuple[float, ...] = bounded((4.0, 1.0), low=0.0, low_open=True, length=2,
                                                   doc="joint relaxation rates c_i, 1/h")
-    gain_rad_per_C: tuple[float, ...] = bounded((0.06, -0.06), length=2,
+    gain_rad_per_C: tuple[float, ...] = bounded((0.025, -0.025), length=2,
                                                 doc="steady-state joint angle per degree C, rad/C")
     reference_C: float = bounded(42.5, doc="input at which both steady-state angles are zero, C")
     output_dt_s: float = bounded(120.0, low=0.0, low_open=True, doc="output grid spacing, s")

@@ -78,7 +78,7 @@ def test_nominal_cycle_moves_forward_every_cycle(swimmer_settings, nominal_sched
     np.testing.assert_allclose(rec.time_s[idx], starts)
     dx = se2.relative(rec.pose[idx[:-1]], rec.pose[idx[1:]])[:, 0]
     assert np.all(dx > 0), dx  # same sign in every cycle, warm-up included
-    assert np.all(dx[1:] > 0.01), dx
+    assert np.all(dx[1:] > 0.002), dx
     assert abs(dx[-1] - dx[-2]) < 1e-3 * dx[-1]  # periodic orbit reached
 
 

@@ -33,3 +33,12 @@ def iteration_files(pattern):
         ]
 
     return files
+
+
+def sim_files(wildcards, role, pattern):
+    """``pattern`` for the simulations of one role (train or test) of an iteration."""
+    return [
+        pattern.format(run=wildcards.run, iter=wildcards.iter, sim=sim)
+        for sim in sims(wildcards.run)
+        if sim.startswith(role)
+    ]

@@ -9,8 +9,11 @@ rule features:
     params:
         python=PYTHON,
         warmup=lambda w: run_cfg(w)["sampling"]["warmup_cycles"],
+        f=lambda w: run_cfg(w)["features"],
     log:
         "logs/{run}/iter{iter}/features_{sim}.log",
     shell:
         "{params.python:q} -m analysis features --record {input:q} --out {output:q} --sim-id {wildcards.sim}"
-        " --warmup-cycles {params.warmup} 2> {log:q}"
+        " --warmup-cycles {params.warmup} --cutoff-harmonics {params.f[cutoff_harmonics]}"
+        " --filter-order {params.f[filter_order]} --phase {params.f[phase]}"
+        " --phaser-order {params.f[phaser_order]} 2> {log:q}"

@@ -5,6 +5,7 @@ rule summary:
     input:
         features=iteration_files("results/{run}/iter{iter}/features/{sim}.h5"),
         notes=iteration_files("results/{run}/iter{iter}/records/{sim}.json"),
+        metrics=lambda w: [f"results/{w.run}/iter{k}/metrics.json" for k in iterations(w.run)],
     output:
         json="results/{run}/summary.json",
         md="results/{run}/summary.md",

@@ -90,7 +90,7 @@ properties:
       test_simulations:
         description: Held-out simulations, never fitted, used for the metrics.
         type: integer
-        minimum: 0
+        minimum: 1
         default: 2
       cycles_per_simulation:
         description: Perturbed cycles per simulation after the warm-up, each drawn uniformly from the box.
@@ -102,6 +102,86 @@ properties:
         type: integer
         minimum: 0
         default: 1
+  features:
+    description: Feature extraction from each record (analysis/features.py, analysis/smoothing.py).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      cutoff_harmonics:
+        description: Low-pass cutoff before differentiating, in harmonics of the simulation's shortest cycle.
+        type: number
+        exclusiveMinimum: 0
+        default: 12.0
+      filter_order:
+        description: Butterworth order of one pass of the zero-phase filter.
+        type: integer
+        minimum: 1
+        maximum: 10
+        default: 4
+      phase:
+        description: "Phase of each sample: input (input timing, exact for a known input) or phaser (data-driven, aligned to the input phase by a constant offset)."
+        type: string
+        enum: [input, phaser]
+        default: input
+      phaser_order:
+        description: Fourier order of the Phaser protophase correction.
+        type: integer
+        minimum: 1
+        default: 10
+  model:
+    description: Chained data-driven model (analysis/models.py, analysis/chained.py).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      n_windows:
+        description: Number of equally spaced phase windows.
+        type: integer
+        minimum: 3
+        default: 24
+      window_width:
+        description: Full width of each window in window spacings (> 1 overlaps neighbours).
+        type: number
+        minimum: 1
+        default: 2.0
+      coefficient_order:
+        description: Fourier order of the smoothing of every coefficient across phase (at most (n_windows - 1) / 2).
+        type: integer
+        minimum: 0
+        default: 6
+      limit_cycle_order:
+        description: Fourier order of the phase-averaged shape and input.
+        type: integer
+        minimum: 1
+        default: 10
+      alphas:
+        description: Ridge penalties tried by grouped cross-validation (on standardised regressors).
+        type: array
+        items: {type: number, minimum: 0}
+        minItems: 1
+        default: [1.0e-8, 1.0e-6, 1.0e-4, 1.0e-3, 1.0e-2, 1.0e-1, 1.0, 10.0, 100.0]
+      cv_folds:
+        description: Cross-validation folds; a cycle is never split across folds.
+        type: integer
+        minimum: 2
+        default: 10
+      locomotion_form:
+        description: "kinematic (C and B derived from the connection, as in the dissertation) or free (all terms fitted)."
+        type: string
+        enum: [kinematic, free]
+        default: kinematic
+      steps_per_cycle:
+        description: RK4 steps per cycle of the chained prediction (even).
+        type: integer
+        minimum: 4
+        multipleOf: 2
+        default: 120
+      phase_bins:
+        description: Phase bins of the per-phase error report.
+        type: integer
+        minimum: 1
+        default: 24
   swimmer:
     description: Settings of the analytic three-link swimmer (see fea/swimmer.py).
     type: object
@@ -126,7 +206,7 @@ properties:
         items: {type: number}
         minItems: 2
         maxItems: 2
-        default: [0.06, -0.06]
+        default: [0.025, -0.025]
       reference_C:
         description: Input at which both steady-state angles are zero, degC.
         type: number

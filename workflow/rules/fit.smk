@@ -1,0 +1,17 @@
+# The chained model of each iteration: fitted on the training simulations, scored on the test ones.
+
+
+rule fit:
+    input:
+        train=lambda w: sim_files(w, "train", "results/{run}/iter{iter}/features/{sim}.h5"),
+        test=lambda w: sim_files(w, "test", "results/{run}/iter{iter}/features/{sim}.h5"),
+    output:
+        model="results/{run}/iter{iter}/model.h5",
+        metrics="results/{run}/iter{iter}/metrics.json",
+    params:
+        model=lambda w: run_cfg(w)["model"],
+    log:
+        "logs/{run}/iter{iter}/fit.log",
+    threads: 1
+    script:
+        "../scripts/fit.py"
