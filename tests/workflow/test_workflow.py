@@ -41,7 +41,8 @@ def test_tiny_run_resumes_from_the_cache(workdir):
     assert first.returncode == 0, first.stderr
     summary = json.loads((workdir / "results/main/summary.json").read_text())
     it0 = summary["iterations"]["0"]
-    assert it0["simulations"] == 3 and it0["cycles_simulated"] == 9 and it0["cycles_measured"] == 6
+    assert it0["simulations"] == 3 and it0["cycles_simulated"] == 12 and it0["cycles_measured"] == 9
+    assert 0 < it0["model"]["gamma_xi"] <= 1 and 0 < it0["model"]["gamma_r_dot"] <= 1
     assert it0["cache"] == {"hits": 0, "misses": 3}
     assert it0["dx_percent_per_cycle"]["min"] <= it0["dx_percent_per_cycle"]["mean"] <= it0["dx_percent_per_cycle"]["max"]
 
