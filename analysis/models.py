@@ -251,7 +251,7 @@ class LocomotionModel(_WindowedModel):
 
     def _regressors(self, dr: np.ndarray, r_dot: np.ndarray, rdot_ref: np.ndarray) -> np.ndarray:
         rate = r_dot - rdot_ref if self.form == "free" else r_dot
-        cross = (dr[..., :, None] * rate[..., None, :]).reshape(dr.shape[:-1] + (-1,))
+        cross = (dr[..., :, None] * rate[..., None, :]).reshape(dr.shape[:-1] + (dr.shape[-1] * rate.shape[-1],))
         parts = [dr, rate, cross] if self.form == "free" else [rate, cross]
         return np.concatenate(parts, axis=-1)
 

@@ -19,7 +19,7 @@ def _check(name: str, arr: np.ndarray, n: int, ndim: int) -> np.ndarray:
         raise ValueError(f"samples field {name!r} must be {ndim}-D, got shape {arr.shape}")
     if arr.shape[0] != n:
         raise ValueError(f"samples field {name!r} has {arr.shape[0]} rows but 'phase' has {n}")
-    bad = np.flatnonzero(~np.isfinite(arr.reshape(n, -1)).all(axis=1))
+    bad = np.flatnonzero(~np.isfinite(arr.reshape(n, int(np.prod(arr.shape[1:])))).all(axis=1))
     if bad.size:
         raise ValueError(f"samples field {name!r} has a non-finite value in row {int(bad[0])} "
                          f"({bad.size} rows in all)")

@@ -1,0 +1,36 @@
+import numpy as np
+import pytest
+
+from analysis.box import Box
+from analysis.features import extract_features
+from analysis.plan import plan_iteration
+from analysis.samples import PhaseSamples
+from analysis.waveforms import DEFAULT_FULL_RANGES
+from fea.swimmer import SwimmerSettings, simulate_swimmer
+
+
+@pytest.fixture(scope="session")
+def swimmer_dataset():
+    """The default iteration-0 budget on the default swimmer: 10 x 10 training cycles, 2 test simulations."""
+    box = Box.from_mapping(DEFAULT_FULL_RANGES, "symmetric")
+    plans = plan_iteration(box, parameterisation="symmetric", seed=20261214, iteration=0, n_train=10, n_test=2,
+                           cycles=10, warmup_cycles=1, initial_temperature_C=50.0)
+    settings = SwimmerSettings()
+    feats = [extract_features(simulate_swimmer(p.schedule, settings), sim_id=p.sim_id, warmup_cycles=1)
+             for p in plans]
+    train = [f for f in feats if f.sim_id.startswith("train")]
+    test = [f for f in feats if f.sim_id.startswith("test")]
+    return {"box": box, "settings": settings, "train": train, "test": test,
+            "train_samples": PhaseSamples.from_features(train), "test_samples": PhaseSamples.from_features(test)}
+
+
+@pytest.fixture(scope="session")
+def fitted_model(swimmer_dataset):
+    from analysis.chained import ChainedModel
+
+    return ChainedModel().fit(swimmer_dataset["train_samples"])
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(0)

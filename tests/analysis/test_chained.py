@@ -1,0 +1,76 @@
+import numpy as np
+import pytest
+
+from analysis.chained import ChainedModel, phase_grid
+from analysis.features import extract_features
+from analysis.metrics import evaluate_model
+from analysis.model_io import load_model, save_model
+from analysis.waveforms import build_schedule
+from fea.swimmer import simulate_swimmer
+
+PARAMS = np.array([[30.0, 55.0, 5.0, 0.5], [22.0, 60.0, 3.0, 0.1], [35.0, 50.0, 7.0, 1.0]])
+
+
+def test_phase_grid_matches_the_schedule():
+    t, phase, u = phase_grid(PARAMS[None], "symmetric", 50.0, 8)
+    schedule = build_schedule(PARAMS, "symmetric", 50.0)
+    np.testing.assert_allclose(u[0], schedule.temperature_at(t[0]), atol=1e-12)
+    assert t.shape == (1, 3 * 16 + 1)
+    np.testing.assert_allclose(t[0, ::16], np.append(schedule.cycle_start_s, schedule.time_s[-1]))
+    assert np.all((phase >= 0) & (phase < 2 * np.pi))
+
+
+def test_batch_equals_single_runs(fitted_model):
+    batch = np.stack([PARAMS, PARAMS[::-1]])
+    both = fitted_model.simulate(batch, "symmetric", 50.0)
+    for b in range(2):
+        one = fitted_model.simulate(batch[b], "symmetric", 50.0)
+        np.testing.assert_allclose(both.pose[b], one.pose[0], atol=1e-15)
+
+
+def test_prediction_converges_with_steps(fitted_model):
+    from sklearn.base import clone
+
+    values = []
+    for steps in (30, 60, 120, 960):
+        m = clone(fitted_model).set_params(steps_per_cycle=steps)
+        m.__dict__.update({k: v for k, v in fitted_model.__dict__.items() if k.endswith("_")})
+        values.append(m.simulate(PARAMS, "symmetric", 50.0).dx_percent[0])
+    errors = np.abs(np.array(values[:3]) - values[3])
+    assert errors[2] < errors[0] / 8  # at least second order overall
+    assert errors[2] < 1e-2 * abs(values[3])
+
+
+def test_nominal_and_perturbed_displacement(fitted_model, swimmer_dataset):
+    nominal = np.tile(swimmer_dataset["box"].centre, (4, 1))
+    truth = extract_features(simulate_swimmer(build_schedule(nominal, "symmetric", 50.0),
+                                              swimmer_dataset["settings"]), warmup_cycles=1)
+    true_dx = truth.dx_percent[1:].mean()
+    pred_dx = fitted_model.simulate(nominal, "symmetric", 50.0).dx_percent[0]
+    assert true_dx > 0
+    assert abs(pred_dx / true_dx - 1) <= 0.05, (pred_dx, true_dx)
+    metrics = evaluate_model(fitted_model, swimmer_dataset["test"])
+    assert metrics["free_run"]["rel_error"] <= 0.15, metrics["free_run"]
+    assert len(metrics["per_phase"]["xi_model"]) == 24
+    assert np.nanmean(metrics["per_phase"]["xi_model"]) < np.nanmean(metrics["per_phase"]["xi_baseline"])
+
+
+def test_saved_model_predicts_bit_for_bit(tmp_path, fitted_model, swimmer_dataset):
+    save_model(fitted_model, tmp_path / "model.h5")
+    loaded = load_model(tmp_path / "model.h5")
+    assert loaded.get_params() == fitted_model.get_params()
+    a = fitted_model.simulate(PARAMS, "symmetric", 50.0)
+    b = loaded.simulate(PARAMS, "symmetric", 50.0)
+    np.testing.assert_array_equal(a.pose, b.pose)
+    np.testing.assert_array_equal(fitted_model.predict(swimmer_dataset["test_samples"])[1],
+                                  loaded.predict(swimmer_dataset["test_samples"])[1])
+    (tmp_path / "junk.h5").write_bytes(b"junk")
+    with pytest.raises(ValueError, match="cannot read model file"):
+        load_model(tmp_path / "junk.h5")
+
+
+def test_bad_model_inputs(swimmer_dataset):
+    with pytest.raises(ValueError, match="steps_per_cycle must be an even integer >= 4, got 7"):
+        ChainedModel(steps_per_cycle=7).fit(swimmer_dataset["train_samples"])
+    with pytest.raises(ValueError, match="locomotion model form must be one of"):
+        ChainedModel(locomotion_form="magic").fit(swimmer_dataset["train_samples"])
