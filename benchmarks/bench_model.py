@@ -1,0 +1,58 @@
+"""Model benchmarks: fit time on 100 training cycles and one 3-cycle chained prediction.
+
+Run:  python benchmarks/bench_model.py [--repeats N]
+
+Medians over repeats in one process; the batch figure shows what the
+optimiser gains by predicting many candidates in one call.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from analysis.box import Box
+from analysis.chained import ChainedModel
+from analysis.features import extract_features
+from analysis.plan import plan_iteration
+from analysis.samples import PhaseSamples
+from analysis.waveforms import DEFAULT_FULL_RANGES
+from fea.swimmer import SwimmerSettings, simulate_swimmer
+
+
+def median_time(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=7)
+    args = parser.parse_args()
+    box = Box.from_mapping(DEFAULT_FULL_RANGES, "symmetric")
+    plans = plan_iteration(box, parameterisation="symmetric", seed=20261214, iteration=0, n_train=10, n_test=0,
+                           cycles=10, warmup_cycles=1, initial_temperature_C=50.0)
+    settings = SwimmerSettings()
+    feats = [extract_features(simulate_swimmer(p.schedule, settings), warmup_cycles=1) for p in plans]
+    samples = PhaseSamples.from_features(feats)
+    fit = median_time(lambda: ChainedModel().fit(samples), args.repeats)
+    model = ChainedModel().fit(samples)
+    cycles = np.tile(box.centre, (3, 1))
+    one = median_time(lambda: model.simulate(cycles, "symmetric", 50.0), args.repeats * 5)
+    batch = np.tile(cycles, (13, 1, 1))  # 1 + 2 x 6 finite-difference candidates
+    many = median_time(lambda: model.simulate(batch, "symmetric", 50.0), args.repeats * 5)
+    print(f"fit, 100 cycles ({samples.n} samples, {model.n_windows} windows): median {fit:.3f} s")
+    print(f"chained prediction, 3 cycles x {model.steps_per_cycle} steps: median {one * 1e3:.2f} ms")
+    print(f"chained prediction, batch of 13 candidates: median {many * 1e3:.2f} ms "
+          f"({many / one / 13:.2f} of 13 single calls)")
+
+
+if __name__ == "__main__":
+    main()
