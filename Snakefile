@@ -22,11 +22,18 @@ include: "workflow/rules/sample.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/features.smk"
 include: "workflow/rules/fit.smk"
+include: "workflow/rules/optimise.smk"
+include: "workflow/rules/plots.smk"
 include: "workflow/rules/summary.smk"
+
+
+report: "workflow/report/workflow.rst"
 
 
 rule all:
     input:
         expand("results/{run}/summary.json", run=RUNS),
         expand("results/{run}/summary.md", run=RUNS),
+        expand("results/{run}/plots/{plot}.png", run=RUNS, plot=PLOTS),
+        "results/sweep_summary.json",
     default_target: True

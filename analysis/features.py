@@ -14,10 +14,13 @@
     /cycle_params    (k, p)            attrs: names
     attrs: sim_id, record_key, body_length_m, warmup_cycles, plant
 
-Derivatives (``r_dot`` and ``xi``) come from the zero-phase low-passed
-signals of :mod:`analysis.smoothing` (cutoff ``cutoff_harmonics`` over the
-shortest cycle time); ``r``, ``pose`` and the cycle displacements are the
-recorded values.
+``r``, ``u`` and the derivatives ``r_dot`` and ``xi`` come from the zero-phase
+low-passed signals of :mod:`analysis.smoothing` (cutoff ``cutoff_harmonics``
+over the shortest cycle time). Input and shape are filtered with the same
+linear filter as the rates so that a linear actuator relation such as
+``r_dot = c (g u - r)`` holds exactly between the filtered signals; filtering
+only ``r_dot`` would misalign fast ramps. ``pose`` and the cycle
+displacements are the recorded values.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ import h5py
 import numpy as np
 
 from analysis.phaser import estimate_phase
-from analysis.smoothing import cutoff_for_cycles, smooth_derivative
+from analysis.smoothing import cutoff_for_cycles, lowpass, smooth_derivative
 from analysis.waveforms import cycle_bounds, input_phase
 from fea import se2
 from fea.record import Record, atomic_path
@@ -124,7 +127,8 @@ def extract_features(record: Record, sim_id: str = "", warmup_cycles: int = 0,
     pose[:, 2] = np.unwrap(pose[:, 2])
     start, _, end = cycle_bounds(record.schedule)
     cutoff = cutoff_for_cycles(end - start, cutoff_harmonics)
-    _, r_dot = smooth_derivative(t, record.shape, cutoff, filter_order)
+    r_smooth, r_dot = smooth_derivative(t, record.shape, cutoff, filter_order)
+    u_smooth = lowpass(record.temperature_C, float(np.median(np.diff(t))), cutoff, filter_order)
     pose_smooth, pose_rate = smooth_derivative(t, pose, cutoff, filter_order)
     xi = se2.body_velocity(pose_smooth, pose_rate)
     phase_values, cycle = input_phase(t, record.schedule)
@@ -142,8 +146,8 @@ def extract_features(record: Record, sim_id: str = "", warmup_cycles: int = 0,
         plant=record.plant,
         record_key=record.key,
         time_s=t,
-        u=record.temperature_C,
-        r=record.shape,
+        u=u_smooth,
+        r=r_smooth,
         r_dot=r_dot,
         shape_names=record.shape_names,
         shape_units=record.shape_units,

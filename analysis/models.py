@@ -165,10 +165,14 @@ class _WindowedModel:
         self.window_coef_ = np.stack(coefs)  # (M, 1 + p, q)
         self.window_counts_ = members.sum(1)
         K = self.coefficient_order
-        self.coef_series_ = fit_series(centres, self.window_coef_, K)
+        self.coef_series_ = fit_series(centres, self._to_smoothed(self.window_coef_, theta_r, theta_u), K)
         self.mean_series_ = fit_series(centres, np.stack(means), K)
         self.rdot_ref_series_ = fit_series(centres, np.stack(rdot_means), K)
         self.n_features_in_ = self.window_coef_.shape[1] - 1
+
+    def _to_smoothed(self, coef: np.ndarray, theta_r: np.ndarray, theta_u: np.ndarray) -> np.ndarray:
+        """Window coefficients in the form that is smoothed across phase (identity by default)."""
+        return coef
 
     def coefficients(self, phase: np.ndarray) -> np.ndarray:
         """Smoothed coefficients at ``phase``: shape phase.shape + (1 + p, q), intercept first."""
@@ -188,9 +192,22 @@ class ActuatorModel(_WindowedModel):
 
     Learned attributes: ``limit_cycle_``, ``alpha_``, ``cv_errors_``, ``window_coef_`` (M, 1 + d + 1, d),
     ``coef_series_``, ``mean_series_``.
+
+    Across phase the model smooths the absolute intercept
+    ``D' = D - E_r theta_r - E_u theta_u`` rather than ``D``: each window's fit is
+    unchanged, but ``D`` inherits the sharp features of a near-square input's
+    limit cycle, which a low-order series cannot follow, while ``D'`` is
+    constant for a linear time-invariant actuator. Predictions are then
+    ``r_dot = D'(phi) + E_r(phi) r + E_u(phi) u``.
     """
 
     name = "actuator model"
+
+    def _to_smoothed(self, coef: np.ndarray, theta_r: np.ndarray, theta_u: np.ndarray) -> np.ndarray:
+        d = theta_r.shape[1]
+        out = coef.copy()
+        out[:, 0, :] -= np.einsum("mj,mji->mi", theta_r, coef[:, 1:1 + d, :]) + theta_u[:, None] * coef[:, 1 + d, :]
+        return out
 
     def _design(self, s: PhaseSamples, theta_r, theta_u, rdot_ref) -> np.ndarray:
         return np.column_stack([s.r - theta_r, s.u - theta_u])
@@ -205,19 +222,14 @@ class ActuatorModel(_WindowedModel):
 
     def rate(self, phase: np.ndarray, r: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Predicted ``r_dot`` (..., d) at phases (...), shapes (..., d) and inputs (...)."""
-        theta_r, theta_u = self.limit_cycle_.predict(phase)
-        X = np.concatenate([r - theta_r, (u - theta_u)[..., None]], axis=-1)
-        return self._apply(phase, X)
+        return self._apply(phase, np.concatenate([r, np.asarray(u)[..., None]], axis=-1))
 
     def affine_terms(self, phase: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``r_dot = a + E r`` at fixed phase and input: ``a`` (..., d) and ``E`` (..., d, d)."""
-        theta_r, theta_u = self.limit_cycle_.predict(phase)
         c = self.coefficients(phase)
-        d = theta_r.shape[-1]
+        d = c.shape[-1]
         E = np.swapaxes(c[..., 1:1 + d, :], -1, -2)  # E[i, j] = d r_dot_i / d r_j
-        e_u = c[..., 1 + d, :]
-        a = c[..., 0, :] - np.einsum("...ij,...j->...i", E, theta_r) + e_u * (u - theta_u)[..., None]
-        return a, E
+        return c[..., 0, :] + c[..., 1 + d, :] * np.asarray(u)[..., None], E
 
     def predict(self, samples: PhaseSamples) -> np.ndarray:
         """One-step ``r_dot`` predictions (n, d) from measured shape, input and phase."""
@@ -249,6 +261,17 @@ class LocomotionModel(_WindowedModel):
     def _fit_intercept(self) -> bool:
         return self.form == "free"
 
+    def _to_smoothed(self, coef: np.ndarray, theta_r: np.ndarray, theta_u: np.ndarray) -> np.ndarray:
+        if self.form == "free":
+            return coef
+        # Kinematic form: smooth G' = G - H theta_r, the connection written as affine in r itself
+        # (A(r) ~ -(G' + H r)), which stays smooth in phase where theta_r moves fast.
+        d = theta_r.shape[1]
+        out = coef.copy()
+        H = coef[:, 1 + d:, :].reshape(len(coef), d, d, -1)  # [m, i (dr), j (r_dot), k]
+        out[:, 1:1 + d, :] -= np.einsum("mi,mijk->mjk", theta_r, H)
+        return out
+
     def _regressors(self, dr: np.ndarray, r_dot: np.ndarray, rdot_ref: np.ndarray) -> np.ndarray:
         rate = r_dot - rdot_ref if self.form == "free" else r_dot
         cross = (dr[..., :, None] * rate[..., None, :]).reshape(dr.shape[:-1] + (dr.shape[-1] * rate.shape[-1],))
@@ -270,15 +293,26 @@ class LocomotionModel(_WindowedModel):
 
     def velocity(self, phase: np.ndarray, r: np.ndarray, r_dot: np.ndarray) -> np.ndarray:
         """Predicted body velocity (..., 3) at phases (...), shapes and shape velocities (..., d)."""
-        theta_r, _ = self.limit_cycle_.predict(phase)
-        rdot_ref = evaluate_series(self.rdot_ref_series_, phase)
-        return self._apply(phase, self._regressors(r - theta_r, r_dot, rdot_ref))
+        if self.form == "free":
+            theta_r, _ = self.limit_cycle_.predict(phase)
+            rdot_ref = evaluate_series(self.rdot_ref_series_, phase)
+            return self._apply(phase, self._regressors(r - theta_r, r_dot, rdot_ref))
+        return self._apply(phase, self._regressors(r, r_dot, 0.0))
 
-    def connection(self, phase: np.ndarray) -> np.ndarray:
-        """Estimated local connection ``A`` at ``theta_r(phase)``, shape (..., 3, d), with ``xi = -A r_dot``."""
+    def connection(self, phase: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:
+        """Estimated local connection ``A`` (..., 3, d), with ``xi = -A r_dot``.
+
+        At shape ``r`` (..., d), by default the limit cycle ``theta_r(phase)``.
+        """
         d = self.limit_cycle_.r_series_.shape[1]
-        first = 1 + d if self.form == "free" else 1
-        G = self.coefficients(phase)[..., first:first + d, :]  # (..., d, 3)
+        c = self.coefficients(phase)
+        if self.form == "free":
+            G = c[..., 1 + d:1 + 2 * d, :]  # (..., d, 3)
+            return -np.swapaxes(G, -1, -2)
+        if r is None:
+            r = self.limit_cycle_.predict(phase)[0]
+        H = c[..., 1 + d:, :].reshape(c.shape[:-2] + (d, d, c.shape[-1]))
+        G = c[..., 1:1 + d, :] + np.einsum("...i,...ijk->...jk", r, H)
         return -np.swapaxes(G, -1, -2)
 
     def predict(self, samples: PhaseSamples, r_dot: np.ndarray | None = None) -> np.ndarray:

@@ -18,14 +18,14 @@ from analysis.chained import ChainedModel
 from analysis.metrics import evaluate_model
 from analysis.model_io import save_model
 from analysis.samples import PhaseSamples
-from analysis.config import initial_box
 from analysis.features import extract_features, read_features, write_features
 from analysis.plan import plan_iteration, schedule_from_samples, write_plan
-from analysis.summary import iteration_summary, write_summary
+from analysis.summary import (final_summary, iteration_summary, render_markdown, render_sweep, write_json_atomic,
+                              write_text_atomic)
 from fea.record import atomic_path, read_record
 
-__all__ = ["log_to", "write_box", "write_samples", "write_sim_schedule", "write_plant_settings",
-           "write_record_features", "fit_iteration", "write_run_summary"]
+__all__ = ["log_to", "write_samples", "write_sim_schedule", "write_plant_settings",
+           "write_record_features", "fit_iteration", "write_run_summary", "write_sweep_summary"]
 
 log = logging.getLogger(__name__)
 
@@ -34,16 +34,6 @@ def log_to(path: str | Path) -> None:
     """Send this process's log lines to ``path`` (workflow scripts call this first)."""
     logging.basicConfig(filename=path, filemode="w", level=logging.INFO, force=True,
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s")
-
-
-def write_box(waveform: dict, iteration: int, out: str | Path) -> None:
-    """Write iteration ``iteration``'s search box (iteration 0: the configured initial box)."""
-    if iteration != 0:
-        raise ValueError(f"iteration {iteration}: only iteration 0 is defined until the optimisation loop exists")
-    box = initial_box(waveform)
-    with atomic_path(out) as tmp:
-        box.to_json(tmp)
-    log.info("iteration %d box %s", iteration, box.to_mapping())
 
 
 def write_samples(box_path: str | Path, out: str | Path, *, seed: int, sampling: dict, waveform: dict,
@@ -95,6 +85,7 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
     fit_s = time.perf_counter() - start
     metrics = evaluate_model(model, test_f, n_bins=model_config["phase_bins"])
     metrics.update({
+        "fit_time_s": fit_s,
         "train_simulations": len(train_f),
         "train_cycles": int(sum(f.cycle_params.shape[0] - f.warmup_cycles for f in train_f)),
         "alpha_actuator": model.actuator_.alpha_,
@@ -119,23 +110,62 @@ def _by_iteration(paths: list[str]) -> dict[int, list[str]]:
     return grouped
 
 
-def write_run_summary(run: dict, features: list[str], notes: list[str], metrics: list[str],
-                      out_json: str | Path, out_md: str | Path) -> None:
+def _json(path: str) -> dict:
+    return json.loads(Path(path).read_text())
+
+
+def write_run_summary(run: dict, features: list[str], notes: list[str], metrics: list[str], boxes: list[str],
+                      optima: list[str], verifications: list[str], out_json: str | Path, out_md: str | Path) -> dict:
     """Summarise every iteration of a run into ``summary.json`` and ``summary.md``.
 
-    ``features``, ``notes`` and ``metrics`` are paths inside ``iter<k>/`` folders.
+    Every argument list holds paths inside ``iter<k>/`` folders; ``features`` are
+    the sampled simulations, ``notes`` the provenance of all simulations.
     """
-    feats, notes_, metrics_ = _by_iteration(features), _by_iteration(notes), _by_iteration(metrics)
+    groups = [_by_iteration(x) for x in (features, notes, metrics, boxes, optima, verifications)]
     iterations = {}
-    for k in sorted(feats):
-        f = [read_features(p) for p in feats[k]]
-        n = [json.loads(Path(p).read_text()) for p in notes_[k]]
-        m = json.loads(Path(metrics_[k][0]).read_text())
-        iterations[str(k)] = iteration_summary(f, n, m)
+    for k in sorted(groups[0]):
+        f = [read_features(p) for p in groups[0][k]]
+        n = [_json(p) for p in groups[1][k]]
+        iterations[str(k)] = iteration_summary(f, n, *(_json(g[k][0]) for g in groups[2:]))
     summary = {"run": run["run"], "plant": run["plant"], "seed": run["seed"],
-               "parameterisation": run["waveform"]["parameterisation"], "iterations": iterations}
-    write_summary(summary, out_json, out_md)
-    last = iterations[str(max(feats))]
-    log.info("run %s: %d cycles simulated, dx per cycle mean %.4f %%BL, cache hits %d of %d", run["run"],
-             last["cycles_simulated"], last["dx_percent_per_cycle"]["mean"], last["cache"]["hits"],
-             last["simulations"])
+               "parameterisation": run["waveform"]["parameterisation"],
+               "lambda_percent_per_h": run["optimisation"]["lambda_percent_per_h"],
+               "iterations": iterations, "final": final_summary(iterations)}
+    write_json_atomic(out_json, summary)
+    write_text_atomic(out_md, render_markdown(summary))
+    fin = summary["final"]
+    log.info("run %s: final verified F %.4f, dx %.4f %%BL (predicted %.4f)", run["run"], fin["F_verified"],
+             fin["dx_verified_percent"], fin["dx_pred_percent"])
+    return summary
+
+
+def write_sweep_summary(summaries: list[str], out_json: str | Path, out_md: str | Path) -> None:
+    """Compare the runs of a sweep."""
+    doc, text = render_sweep([_json(p) for p in summaries])
+    write_json_atomic(out_json, doc)
+    write_text_atomic(out_md, text)
+
+
+def write_plots(summary_path: str, metrics: list[str], models: list[str], features: list[str],
+                schedules: dict[str, str], full_ranges: dict, out: dict[str, str]) -> None:
+    """All figures of a run: ``out`` maps cycles, tube, phase_error, displacement, trajectory to PNG paths."""
+    from analysis import plots
+    from analysis.model_io import load_model
+    from fea.schedule import load_schedule
+    import numpy as np
+
+    summary = _json(summary_path)
+    plots.plot_cycles({label: load_schedule(p) for label, p in schedules.items()}, out["cycles"])
+    feats = _by_iteration(features)
+    phase = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    tubes, names = [], None
+    for k, model_path in sorted(_by_iteration(models).items()):
+        f = [read_features(p) for p in feats[k]]
+        names = f[0].shape_names
+        r = np.vstack([x.r[(x.cycle >= x.warmup_cycles) & (x.cycle < x.cycle_params.shape[0])] for x in f])
+        tubes.append((k, r, load_model(model_path[0]).limit_cycle_.predict(phase)[0]))
+    plots.plot_tube(tubes, names, out["tube"])
+    plots.plot_phase_error([(k, _json(p[0])["per_phase"]) for k, p in sorted(_by_iteration(metrics).items())],
+                           out["phase_error"])
+    plots.plot_displacement(summary, out["displacement"])
+    plots.plot_trajectory(summary, full_ranges, out["trajectory"])

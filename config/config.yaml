@@ -47,10 +47,21 @@ model:                          # chained data-driven model
   steps_per_cycle: 120          # RK4 steps per cycle of the chained prediction (even)
   phase_bins: 24                # phase bins of the per-phase error report
 
+optimisation:                   # shrinking-box optimisation loop
+  lambda_percent_per_h: 0.05    # F = dx - lambda t_cycle: penalty on cycle time, %BL per hour (>= 0)
+  iterations: 4                 # iterations: the full box, then three shrinks
+  shrink_factor: 0.65           # new box width / old box width per parameter, in (0, 1)
+  random_starts: 4              # quasi-random SLSQP starts besides the box centre and the best sampled cycle
+  fd_step: 0.01                 # finite-difference step, fraction of the box width
+  prediction_cycles: 4          # cycles predicted per candidate (the first is a transient)
+  verify_cycles: 3              # simulated cycles after the warm-up to verify each optimum
+  maxiter: 100                  # SLSQP iteration limit per start
+  ftol: 1.0e-9                  # SLSQP objective tolerance
+
 swimmer:                        # analytic swimmer settings (fea/swimmer.py)
   drag_ratio: 2.0               # lateral / longitudinal drag per unit length
   joint_rate_per_h: [4.0, 1.0]  # joint relaxation rates c_1, c_2, 1/h
-  gain_rad_per_C: [0.025, -0.025] # steady-state joint angle per degC, rad/C
-  reference_C: 42.5             # input at which both steady-state angles are zero, degC
+  gain_rad_per_C: [0.02, -0.02] # steady-state joint angle per degC, rad/C
+  reference_C: 50.0             # input at which both steady-state angles are zero, degC
   output_dt_s: 120.0            # output grid spacing, s
   substeps: 4                   # RK4 pose steps per output interval

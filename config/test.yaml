@@ -10,3 +10,7 @@ model:
   n_windows: 8
   coefficient_order: 3
   cv_folds: 3
+optimisation:
+  iterations: 2
+  random_starts: 1
+  verify_cycles: 2

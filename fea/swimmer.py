@@ -18,14 +18,22 @@ gain_i (T - reference_C)``. The input ``T`` is read in degrees Celsius from the
 same schedules as the crawler and time runs in seconds, so the rates are given
 per hour (``joint_rate_per_h``) and the swimmer uses the crawler's cycle
 ranges: hours-long cycles between 20-41 C and 45-65 C. The defaults (a fast
-left joint, 4 /h, and a slow right joint, 1 /h; gains of +0.025 and -0.025
-rad/C about 42.5 C, so the joints bend in opposite senses) make one input
-trace a loop in shape space and move the swimmer forward along its body axis,
-about +0.25 % of its length per nominal cycle (see README). The gain sets the
-width of the sampled tube in shape space (steady-state angles within
-+-0.56 rad over 20-65 C): the data-driven model is a first-order Taylor
-model around the limit cycle, and with a gain of 0.06 rad/C (+-1.35 rad) its
-nominal displacement per cycle was 21 % low, against 4 % at 0.025 rad/C.
+left joint, 4 /h, and a slow right joint, 1 /h; gains of +0.02 and -0.02
+rad/C about 50 C, so the joints bend in opposite senses) make one input trace
+a loop in shape space and move the swimmer forward along its body axis, about
++0.16 % of its length per nominal cycle (see README). Like the crawler's
+bilayers, the swimmer is straight at the as-cured 50 C and bends most when
+cold. Two choices follow from the data-driven model downstream:
+
+* the gain sets the width of the sampled tube in shape space (steady-state
+  angles from -0.6 to +0.3 rad over 20-65 C). The model is a first-order
+  Taylor model around the limit cycle; with 0.06 rad/C (+-1.35 rad) its
+  nominal displacement per cycle came out 21 % low, at 0.02 rad/C about 3 %.
+* straight at 50 C puts the hot state at the start of every cycle near
+  ``r = 0``, where ``A_x`` vanishes. With the zero at 42.5 C a perturbed
+  cycle that followed a hotter one "borrowed" up to 0.5 % body length from
+  its open path in shape space, so single transient cycles looked better
+  than any periodic gait.
 
 Integration
 -----------
@@ -70,9 +78,9 @@ class SwimmerSettings:
     drag_ratio: float = bounded(2.0, low=1.0, doc="lateral / longitudinal drag per unit length")
     joint_rate_per_h: tuple[float, ...] = bounded((4.0, 1.0), low=0.0, low_open=True, length=2,
                                                   doc="joint relaxation rates c_i, 1/h")
-    gain_rad_per_C: tuple[float, ...] = bounded((0.025, -0.025), length=2,
+    gain_rad_per_C: tuple[float, ...] = bounded((0.02, -0.02), length=2,
                                                 doc="steady-state joint angle per degree C, rad/C")
-    reference_C: float = bounded(42.5, doc="input at which both steady-state angles are zero, C")
+    reference_C: float = bounded(50.0, doc="input at which both steady-state angles are zero, C")
     output_dt_s: float = bounded(120.0, low=0.0, low_open=True, doc="output grid spacing, s")
     substeps: int = bounded(4, low=1, doc="RK4 pose steps per output interval")
 

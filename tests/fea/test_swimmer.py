@@ -52,14 +52,14 @@ def test_joint_trajectory_solves_the_ode(swimmer_settings, perturbed_schedule):
     t = np.linspace(perturbed_schedule.time_s[0] + 10, perturbed_schedule.time_s[-1] - 10, 4001)
     r, r_dot = joint_trajectory(perturbed_schedule, swimmer_settings, t)
     c = np.asarray(swimmer_settings.joint_rate_per_h) / 3600
-    r_ss = np.asarray(swimmer_settings.gain_rad_per_C) * (perturbed_schedule.temperature_at(t)[:, None] - 42.5)
+    r_ss = np.asarray(swimmer_settings.gain_rad_per_C) * (perturbed_schedule.temperature_at(t)[:, None] - swimmer_settings.reference_C)
     np.testing.assert_allclose(r_dot, c * (r_ss - r), atol=1e-15)
     h = 0.5
     r_plus, _ = joint_trajectory(perturbed_schedule, swimmer_settings, t + h)
     r_minus, _ = joint_trajectory(perturbed_schedule, swimmer_settings, t - h)
     np.testing.assert_allclose((r_plus - r_minus) / (2 * h), r_dot, atol=1e-6 * np.abs(r_dot).max())
     r0, _ = joint_trajectory(perturbed_schedule, swimmer_settings, perturbed_schedule.time_s[:1])
-    np.testing.assert_allclose(r0[0], np.asarray(swimmer_settings.gain_rad_per_C) * (50.0 - 42.5))
+    np.testing.assert_allclose(r0[0], np.asarray(swimmer_settings.gain_rad_per_C) * (50.0 - swimmer_settings.reference_C))
 
 
 def test_pose_converges_at_fourth_order(perturbed_schedule):
@@ -78,7 +78,7 @@ def test_nominal_cycle_moves_forward_every_cycle(swimmer_settings, nominal_sched
     np.testing.assert_allclose(rec.time_s[idx], starts)
     dx = se2.relative(rec.pose[idx[:-1]], rec.pose[idx[1:]])[:, 0]
     assert np.all(dx > 0), dx  # same sign in every cycle, warm-up included
-    assert np.all(dx[1:] > 0.002), dx
+    assert np.all(dx[1:] > 0.001), dx
     assert abs(dx[-1] - dx[-2]) < 1e-3 * dx[-1]  # periodic orbit reached
 
 

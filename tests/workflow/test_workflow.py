@@ -1,9 +1,12 @@
 """The Snakemake workflow, run in a subprocess on the tiny test config."""
 
 import json
+import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -21,45 +24,98 @@ def workdir(tmp_path):
     return tmp_path
 
 
-def snakemake(workdir, *args):
-    cmd = SNAKEMAKE + ["--workflow-profile", "workflow/profiles/default", "--configfile", "config/test.yaml", *args]
+def snakemake(workdir, *args, configs=("config/test.yaml",)):
+    cmd = SNAKEMAKE + ["--workflow-profile", "workflow/profiles/default", "--configfile", *configs, *args]
     return subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
+
+
+def results_part(summary: dict) -> dict:
+    """Everything in a summary that depends only on config and seed (not on cache hits or timing)."""
+    return {"final": summary["final"], "iterations": {k: v["results"] for k, v in summary["iterations"].items()}}
+
+
+def simulate_log_lines(workdir):
+    return "".join(p.read_text() for p in (workdir / "logs/main").glob("iter*/simulate_*.log"))
 
 
 def test_dry_run_plans_every_simulation(workdir):
     out = snakemake(workdir, "-n")
     assert out.returncode == 0, out.stderr
-    text = out.stdout + out.stderr
-    # test.yaml: 2 training + 1 test simulation
-    assert "simulate" in text
-    table = [line.split() for line in text.splitlines() if line.strip().startswith("simulate ")]
-    assert table and table[0][1] == "3", table
+    table = [line.split() for line in (out.stdout + out.stderr).splitlines() if line.strip().startswith("simulate ")]
+    # 2 iterations x (2 train + 1 test + optimum) + the iteration-0 box centre
+    assert table and table[0][1] == "9", table
 
 
-def test_tiny_run_resumes_from_the_cache(workdir):
+def test_tiny_run_loops_resumes_and_reuses_the_cache(workdir):
     first = snakemake(workdir)
     assert first.returncode == 0, first.stderr
     summary = json.loads((workdir / "results/main/summary.json").read_text())
-    it0 = summary["iterations"]["0"]
-    assert it0["simulations"] == 3 and it0["cycles_simulated"] == 12 and it0["cycles_measured"] == 9
-    assert 0 < it0["model"]["gamma_xi"] <= 1 and 0 < it0["model"]["gamma_r_dot"] <= 1
-    assert it0["cache"] == {"hits": 0, "misses": 3}
-    assert it0["dx_percent_per_cycle"]["min"] <= it0["dx_percent_per_cycle"]["mean"] <= it0["dx_percent_per_cycle"]["max"]
+    assert list(summary["iterations"]) == ["0", "1"]
+    it0, it1 = summary["iterations"]["0"], summary["iterations"]["1"]
+    assert it0["results"]["sampled"]["cycles_simulated"] == 12 and it0["results"]["sampled"]["cycles_measured"] == 9
+    assert it0["execution"]["cache"] == {"hits": 0, "misses": 5}
+    box0, box1 = it0["results"]["box"], it1["results"]["box"]
+    for name, (lo, hi) in box1.items():  # the shrunk box: 65 % of the width, inside the full range
+        assert hi - lo == pytest.approx(0.65 * (box0[name][1] - box0[name][0]))
+        assert box0[name][0] - 1e-9 <= lo and hi <= box0[name][1] + 1e-9
+    assert "margin_over_centre_F" in summary["final"]
+    for plot in ("cycles", "tube", "phase_error", "displacement", "trajectory"):
+        assert (workdir / f"results/main/plots/{plot}.png").stat().st_size > 1000
 
     again = snakemake(workdir)
     assert again.returncode == 0 and "Nothing to be done" in again.stdout + again.stderr
 
     shutil.rmtree(workdir / "results")
+    shutil.rmtree(workdir / "logs")
     third = snakemake(workdir)
     assert third.returncode == 0, third.stderr
-    rerun = json.loads((workdir / "results/main/summary.json").read_text())["iterations"]["0"]
-    assert rerun["cache"] == {"hits": 3, "misses": 0}
-    assert rerun["dx_percent_per_cycle"] == it0["dx_percent_per_cycle"]
-    logs = "".join(p.read_text() for p in (workdir / "logs/main/iter0").glob("simulate_*.log"))
-    assert logs.count("INFO fea.cache: cache hit") == 3 and "cache miss" not in logs
+    rerun = json.loads((workdir / "results/main/summary.json").read_text())
+    assert results_part(rerun) == results_part(summary)
+    assert all(it["execution"]["cache"]["misses"] == 0 for it in rerun["iterations"].values())
+    logs = simulate_log_lines(workdir)
+    assert logs.count("INFO fea.cache: cache hit") == 9 and "cache miss" not in logs
+
+    # A new lambda changes the optimisation only: iteration 0 simulates nothing new.
+    (workdir / "lam.yaml").write_text("optimisation:\n  lambda_percent_per_h: 0.2\n")
+    shutil.rmtree(workdir / "logs")
+    fourth = snakemake(workdir, configs=("config/test.yaml", "lam.yaml"))
+    assert fourth.returncode == 0, fourth.stderr
+    changed = json.loads((workdir / "results/main/summary.json").read_text())
+    assert changed["lambda_percent_per_h"] == 0.2
+    before, after = (x["iterations"]["0"]["results"]["sampled"] for x in (summary, changed))
+    assert after["dx_percent_per_cycle"] == before["dx_percent_per_cycle"]  # the same simulations
+    assert after["best_F"] != before["best_F"]  # scored with the new lambda
+    iter0_logs = "".join(p.read_text() for p in (workdir / "logs/main/iter0").glob("simulate_*.log"))
+    assert "cache miss" not in iter0_logs
+
     check = subprocess.run([sys.executable, "-m", "fea", "check-cache", "--cache", ".test-cache"],
                            cwd=workdir, capture_output=True, text=True)
-    assert check.returncode == 0 and json.loads(check.stdout)["valid"] == 3
+    assert check.returncode == 0, check.stdout
+
+
+def test_sigkill_then_resume_gives_identical_results(workdir):
+    reference = snakemake(workdir)
+    assert reference.returncode == 0, reference.stderr
+    expected = results_part(json.loads((workdir / "results/main/summary.json").read_text()))
+    shutil.rmtree(workdir / "results")
+    shutil.rmtree(workdir / ".test-cache")
+    cmd = SNAKEMAKE + ["--workflow-profile", "workflow/profiles/default", "--configfile", "config/test.yaml"]
+    proc = subprocess.Popen(cmd, cwd=workdir, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list((workdir / "results/main").glob("iter0/records/*.h5"))) < 2:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (workdir / "results/main/summary.json").exists(), "the kill came too late to test anything"
+    unlock = snakemake(workdir, "--unlock")
+    assert unlock.returncode == 0, unlock.stderr
+    resumed = snakemake(workdir)
+    assert resumed.returncode == 0, resumed.stderr
+    assert results_part(json.loads((workdir / "results/main/summary.json").read_text())) == expected
+    check = subprocess.run([sys.executable, "-m", "fea", "check-cache", "--cache", ".test-cache"],
+                           cwd=workdir, capture_output=True, text=True)
+    assert check.returncode == 0 and json.loads(check.stdout)["invalid"] == []
 
 
 @pytest.mark.parametrize(
@@ -68,20 +124,24 @@ def test_tiny_run_resumes_from_the_cache(workdir):
         ("sampling:\n  trian_simulations: 3\n", "unknown config key 'sampling.trian_simulations'"),
         ("seed: many\n", "config key 'seed': 'many' is not of type 'integer'"),
         ("waveform:\n  initial_box:\n    T_high: [40, 50]\n", "initial_box for T_high is [40.0, 50.0], outside"),
+        ("optimisation:\n  lambda_percent_per_h: -1\n", "'optimisation.lambda_percent_per_h': -1 is less than"),
+        ("optimisation:\n  iterations: 0\n", "'optimisation.iterations': 0 is less than the minimum of 1"),
+        ("optimisation:\n  shrink_factor: 1.5\n", "'optimisation.shrink_factor': 1.5 is greater than or equal"),
     ],
 )
 def test_bad_config_fails_before_any_job(workdir, extra, message):
     (workdir / "bad.yaml").write_text(extra)
-    out = snakemake(workdir, "--configfile", "config/test.yaml", "bad.yaml")
+    out = snakemake(workdir, configs=("config/test.yaml", "bad.yaml"))
     assert out.returncode != 0
     assert message in out.stdout + out.stderr
     assert not (workdir / "results").exists()
 
 
 def test_sweep_example_plans_three_runs(workdir):
-    out = snakemake(workdir, "-n", "--configfile", "config/test.yaml", "config/sweep.example.yaml")
+    out = snakemake(workdir, "-n", configs=("config/test.yaml", "config/sweep.example.yaml"))
     assert out.returncode == 0, out.stderr
     text = out.stdout + out.stderr
     for run in ("slow_joint", "fast_joint", "narrow_box"):
         assert f"results/{run}/summary.json" in text
     assert "results/main/summary.json" not in text
+    assert "results/sweep_summary.json" in text

@@ -5,7 +5,9 @@ from analysis.plan import simulation_ids
 wildcard_constraints:
     run="[A-Za-z0-9][A-Za-z0-9_-]*",
     iter="[0-9]+",
-    sim="(train|test)[0-9]+",
+    sim="(train|test)[0-9]+|optimum|centre",
+    sample="(train|test)[0-9]+",
+    which="optimum|centre",
 
 
 def run_cfg(wildcards):
@@ -13,8 +15,22 @@ def run_cfg(wildcards):
 
 
 def iterations(run):
-    """Iterations of a run; the optimisation loop extends this list."""
-    return [0]
+    """Iterations of a run: 0, 1, ..., optimisation.iterations - 1."""
+    return list(range(RUNS[run]["optimisation"]["iterations"]))
+
+
+def previous_iteration(wildcards):
+    """Inputs of iteration k's box: iteration k - 1's box and optimum (none for k = 0)."""
+    k = int(wildcards.iter)
+    if k == 0:
+        return {}
+    prev = f"results/{wildcards.run}/iter{k - 1}"
+    return {"box": f"{prev}/box.json", "optimum": f"{prev}/optimum.json"}
+
+
+def verification_sims(run, k):
+    """Verification simulations of iteration k: its optimum, and at k = 0 also the box centre."""
+    return ["optimum", "centre"] if k == 0 else ["optimum"]
 
 
 def sims(run):
@@ -22,15 +38,24 @@ def sims(run):
     return simulation_ids(s["train_simulations"], s["test_simulations"])
 
 
-def iteration_files(pattern):
+def iteration_files(pattern, verification=False):
     """Input function: ``pattern`` filled for every iteration and simulation of the run."""
 
     def files(wildcards):
         return [
             pattern.format(run=wildcards.run, iter=k, sim=sim)
             for k in iterations(wildcards.run)
-            for sim in sims(wildcards.run)
+            for sim in sims(wildcards.run) + (verification_sims(wildcards.run, k) if verification else [])
         ]
+
+    return files
+
+
+def per_iteration(pattern):
+    """Input function: ``pattern`` (with {run} and {iter}) for every iteration of the run."""
+
+    def files(wildcards):
+        return [pattern.format(run=wildcards.run, iter=k) for k in iterations(wildcards.run)]
 
     return files
 

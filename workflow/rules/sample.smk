@@ -14,10 +14,13 @@ rule plant_settings:
 
 
 rule box:
+    input:
+        unpack(previous_iteration),
     output:
         "results/{run}/iter{iter}/box.json",
     params:
         waveform=lambda w: run_cfg(w)["waveform"],
+        shrink_factor=lambda w: run_cfg(w)["optimisation"]["shrink_factor"],
     log:
         "logs/{run}/iter{iter}/box.log",
     script:
@@ -43,10 +46,10 @@ rule schedule:
     input:
         "results/{run}/iter{iter}/samples.json",
     output:
-        "results/{run}/iter{iter}/schedules/{sim}.json",
+        "results/{run}/iter{iter}/schedules/{sample}.json",
     params:
         python=PYTHON,
     log:
-        "logs/{run}/iter{iter}/schedule_{sim}.log",
+        "logs/{run}/iter{iter}/schedule_{sample}.log",
     shell:
-        "{params.python:q} -m analysis schedule --samples {input:q} --sim {wildcards.sim} --out {output:q} 2> {log:q}"
+        "{params.python:q} -m analysis schedule --samples {input:q} --sim {wildcards.sample} --out {output:q} 2> {log:q}"

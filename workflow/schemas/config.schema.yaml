@@ -182,6 +182,59 @@ properties:
         type: integer
         minimum: 1
         default: 24
+  optimisation:
+    description: The shrinking-box optimisation loop (analysis/optimise.py, analysis/loop.py).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      lambda_percent_per_h:
+        description: "Penalty lambda on cycle time in F = dx - lambda t_cycle, % body length per hour (>= 0)."
+        type: number
+        minimum: 0
+        default: 0.05
+      iterations:
+        description: Iterations of sample-simulate-fit-optimise; the first uses the initial box, each later one a shrunk box.
+        type: integer
+        minimum: 1
+        default: 4
+      shrink_factor:
+        description: New box width over old box width, per parameter, in (0, 1); 0.65 shrinks by 35 %.
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.65
+      random_starts:
+        description: Quasi-random (scrambled Halton) SLSQP starts, besides the box centre and the best sampled cycle.
+        type: integer
+        minimum: 0
+        default: 4
+      fd_step:
+        description: Finite-difference step of the gradient, as a fraction of the box width.
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 0.5
+        default: 0.01
+      prediction_cycles:
+        description: Cycles the model predicts per candidate (the first is a transient, excluded).
+        type: integer
+        minimum: 2
+        default: 4
+      verify_cycles:
+        description: Cycles simulated after the warm-up to verify each optimum (and the iteration-0 box centre).
+        type: integer
+        minimum: 1
+        default: 3
+      maxiter:
+        description: SLSQP iteration limit per start.
+        type: integer
+        minimum: 1
+        default: 100
+      ftol:
+        description: SLSQP tolerance on the objective.
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-9
   swimmer:
     description: Settings of the analytic three-link swimmer (see fea/swimmer.py).
     type: object
@@ -206,11 +259,11 @@ properties:
         items: {type: number}
         minItems: 2
         maxItems: 2
-        default: [0.025, -0.025]
+        default: [0.02, -0.02]
       reference_C:
         description: Input at which both steady-state angles are zero, degC.
         type: number
-        default: 42.5
+        default: 50.0
       output_dt_s:
         description: Spacing of the output grid, s.
         type: number

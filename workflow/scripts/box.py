@@ -1,4 +1,7 @@
-from analysis.pipeline import log_to, write_box
+from analysis.loop import write_iteration_box
+from analysis.pipeline import log_to
 
 log_to(snakemake.log[0])
-write_box(snakemake.params.waveform, int(snakemake.wildcards.iter), snakemake.output[0])
+write_iteration_box(snakemake.params.waveform, int(snakemake.wildcards.iter), snakemake.output[0],
+                    previous_box=snakemake.input.get("box"), previous_optimum=snakemake.input.get("optimum"),
+                    shrink_factor=snakemake.params.shrink_factor)

@@ -1,5 +1,6 @@
 from analysis.pipeline import log_to, write_run_summary
 
 log_to(snakemake.log[0])
-write_run_summary(snakemake.params.run, list(snakemake.input.features), list(snakemake.input.notes),
-                  list(snakemake.input.metrics), snakemake.output.json, snakemake.output.md)
+i = snakemake.input
+write_run_summary(snakemake.params.run, list(i.features), list(i.notes), list(i.metrics), list(i.boxes),
+                  list(i.optima), list(i.verifications), snakemake.output.json, snakemake.output.md)

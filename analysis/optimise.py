@@ -1,0 +1,175 @@
+"""Optimise the temperature cycle on the chained model (DESIGN section 8).
+
+Objective to maximise: ``F(p) = dx(p) - lambda t_cycle(p)``, with ``dx`` the
+model's forward displacement per cycle (% of body length) of the cycle ``p``
+repeated periodically (``prediction_cycles`` cycles, the first discarded as a
+transient) and ``t_cycle`` in hours; ``lambda`` is in % body length per hour.
+
+SLSQP works in box-normalised coordinates ``z = (p - low) / width`` in
+``[0, 1]``, so the finite-difference step ``fd_step`` scales with the box.
+Gradients are central differences (one-sided at a bound) evaluated with the
+objective in one batched model call. Starts: the box centre, the best sampled
+cycle, and ``random_starts`` scrambled Halton points. Every start is kept; a
+start whose SLSQP run reports failure is logged as a warning.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import minimize
+from scipy.stats import qmc
+
+from analysis.box import Box
+from analysis.chained import ChainedModel
+from analysis.waveforms import cycle_time_h
+
+__all__ = ["CycleObjective", "StartResult", "OptimisationResult", "optimise_cycle", "shrink_box"]
+
+log = logging.getLogger(__name__)
+
+
+def shrink_box(box: Box, centre: np.ndarray, factor: float, full: Box) -> Box:
+    """The next iteration's box: ``factor`` times the width, centred on ``centre``, shifted into ``full``.
+
+    Raises
+    ------
+    ValueError
+        If ``factor`` is outside (0, 1) or ``centre`` has the wrong length.
+    """
+    if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not 0 < factor < 1:
+        raise ValueError(f"shrink factor must be a number in (0, 1), got {factor!r}")
+    centre = np.asarray(centre, dtype=float)
+    if centre.shape != box.low.shape:
+        raise ValueError(f"centre needs {box.low.size} values, got shape {centre.shape}")
+    width = factor * box.width
+    low = centre - width / 2
+    low = np.clip(low, full.low, full.high - width)  # shift, never squeeze
+    return Box(box.names, low, low + width)
+
+
+class CycleObjective:
+    """``F(p)`` of cycle parameters on a fitted model, batched over candidates.
+
+    Parameters
+    ----------
+    model : ChainedModel
+    parameterisation : {"six", "symmetric"}
+    lam : float
+        Penalty on cycle time, % body length per hour (>= 0).
+    prediction_cycles : int
+        Cycles predicted per candidate; the first is a transient.
+    initial_temperature_C : float
+    """
+
+    def __init__(self, model: ChainedModel, parameterisation: str, lam: float, prediction_cycles: int = 4,
+                 initial_temperature_C: float = 50.0):
+        if isinstance(lam, bool) or not isinstance(lam, (int, float)) or not np.isfinite(lam) or lam < 0:
+            raise ValueError(f"lambda must be a finite number >= 0 (% body length per hour), got {lam!r}")
+        if int(prediction_cycles) != prediction_cycles or prediction_cycles < 2:
+            raise ValueError(f"prediction_cycles must be an integer >= 2, got {prediction_cycles!r}")
+        self.model = model
+        self.parameterisation = parameterisation
+        self.lam = float(lam)
+        self.prediction_cycles = int(prediction_cycles)
+        self.initial_temperature_C = initial_temperature_C
+        self.evaluations = 0
+
+    def displacement(self, params: np.ndarray) -> np.ndarray:
+        """Predicted periodic displacement per cycle (% BL), shape (m,), for params of shape (m, p)."""
+        params = np.atleast_2d(params)
+        batch = np.repeat(params[:, None, :], self.prediction_cycles, axis=1)
+        self.evaluations += len(params)
+        return self.model.simulate(batch, self.parameterisation, self.initial_temperature_C).dx_percent
+
+    def __call__(self, params: np.ndarray) -> np.ndarray:
+        """``F`` for params of shape (m, p), shape (m,)."""
+        params = np.atleast_2d(params)
+        return self.displacement(params) - self.lam * cycle_time_h(params, self.parameterisation)
+
+
+@dataclass(frozen=True)
+class StartResult:
+    """One SLSQP run: where it started and ended, in parameter units."""
+
+    x0: np.ndarray
+    x: np.ndarray
+    F: float
+    success: bool
+    message: str
+    iterations: int
+    label: str
+
+
+@dataclass(frozen=True)
+class OptimisationResult:
+    """The best start and every start."""
+
+    x: np.ndarray
+    F: float
+    dx_percent: float
+    t_cycle_h: float
+    starts: list[StartResult] = field(default_factory=list)
+    evaluations: int = 0
+
+
+def _slsqp(objective: CycleObjective, box: Box, z0: np.ndarray, fd_step: float, maxiter: int, ftol: float):
+    cache: dict = {}
+
+    def batch(z):
+        key = z.tobytes()
+        if key not in cache:
+            cache.clear()
+            p = len(z)
+            zp = np.minimum(z + fd_step, 1.0)
+            zm = np.maximum(z - fd_step, 0.0)
+            cand = np.vstack([z, z + np.diag(zp - z), z + np.diag(zm - z)])
+            F = objective(box.low + cand * box.width)
+            grad = (F[1:p + 1] - F[p + 1:]) / (zp - zm)
+            cache[key] = (-F[0], -grad)
+        return cache[key]
+
+    return minimize(lambda z: batch(z)[0], z0, jac=lambda z: batch(z)[1], method="SLSQP",
+                    bounds=[(0.0, 1.0)] * len(z0), options={"maxiter": maxiter, "ftol": ftol})
+
+
+def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray | None = None,
+                   random_starts: int = 4, fd_step: float = 0.01, seed: int = 0, maxiter: int = 100,
+                   ftol: float = 1e-9) -> OptimisationResult:
+    """Maximise ``objective`` inside ``box`` from several starts.
+
+    Parameters
+    ----------
+    objective : CycleObjective
+    box : Box
+    best_sampled : ndarray, shape (p,), optional
+        The best sampled cycle (a start; clipped into the box).
+    random_starts : int
+        Scrambled Halton starts, seeded by ``seed``.
+    fd_step : float
+        Finite-difference step as a fraction of the box width.
+    """
+    if not 0 < fd_step < 0.5:
+        raise ValueError(f"fd_step must be in (0, 0.5) of the box width, got {fd_step!r}")
+    starts = [("box centre", np.full(len(box.names), 0.5))]
+    if best_sampled is not None:
+        starts.append(("best sampled cycle", np.clip((np.asarray(best_sampled) - box.low) / box.width, 0, 1)))
+    if random_starts:
+        halton = qmc.Halton(d=len(box.names), scramble=True, seed=seed)
+        starts += [(f"halton {i}", z) for i, z in enumerate(halton.random(random_starts))]
+    results = []
+    for label, z0 in starts:
+        res = _slsqp(objective, box, z0, fd_step, maxiter, ftol)
+        z = np.clip(res.x, 0.0, 1.0)
+        x = box.low + z * box.width
+        F = float(objective(x[None])[0])
+        if not res.success:
+            log.warning("SLSQP from the %s did not converge: %s (F = %.5g)", label, res.message, F)
+        results.append(StartResult(box.low + z0 * box.width, x, F, bool(res.success), str(res.message),
+                                   int(res.nit), label))
+    best = max(results, key=lambda r: r.F)
+    dx = float(objective.displacement(best.x[None])[0])
+    return OptimisationResult(best.x, best.F, dx, float(cycle_time_h(best.x[None], objective.parameterisation)[0]),
+                              results, objective.evaluations)

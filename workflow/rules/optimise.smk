@@ -1,0 +1,53 @@
+# Optimise on the model, then simulate the optimum (and, at iteration 0, the box centre) periodically.
+
+
+rule optimise:
+    input:
+        model="results/{run}/iter{iter}/model.h5",
+        box="results/{run}/iter{iter}/box.json",
+        train=lambda w: sim_files(w, "train", "results/{run}/iter{iter}/features/{sim}.h5"),
+        test=lambda w: sim_files(w, "test", "results/{run}/iter{iter}/features/{sim}.h5"),
+    output:
+        "results/{run}/iter{iter}/optimum.json",
+    params:
+        optimisation=lambda w: run_cfg(w)["optimisation"],
+        waveform=lambda w: run_cfg(w)["waveform"],
+        seed=lambda w: run_cfg(w)["seed"],
+    log:
+        "logs/{run}/iter{iter}/optimise.log",
+    threads: 1
+    script:
+        "../scripts/optimise.py"
+
+
+rule periodic_schedule:
+    input:
+        lambda w: f"results/{w.run}/iter{w.iter}/{'optimum' if w.which == 'optimum' else 'box'}.json",
+    output:
+        "results/{run}/iter{iter}/schedules/{which}.json",
+    params:
+        waveform=lambda w: run_cfg(w)["waveform"],
+        warmup=lambda w: run_cfg(w)["sampling"]["warmup_cycles"],
+        cycles=lambda w: run_cfg(w)["optimisation"]["verify_cycles"],
+    log:
+        "logs/{run}/iter{iter}/schedule_{which}.log",
+    script:
+        "../scripts/periodic_schedule.py"
+
+
+rule verify:
+    input:
+        optimum="results/{run}/iter{iter}/optimum.json",
+        features=lambda w: [
+            f"results/{w.run}/iter{w.iter}/features/{sim}.h5"
+            for sim in verification_sims(w.run, int(w.iter))
+        ],
+    output:
+        "results/{run}/iter{iter}/verify.json",
+    params:
+        optimisation=lambda w: run_cfg(w)["optimisation"],
+        waveform=lambda w: run_cfg(w)["waveform"],
+    log:
+        "logs/{run}/iter{iter}/verify.log",
+    script:
+        "../scripts/verify.py"

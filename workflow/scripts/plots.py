@@ -1,0 +1,7 @@
+from analysis.pipeline import log_to, write_plots
+
+log_to(snakemake.log[0])
+i = snakemake.input
+write_plots(i.summary, list(i.metrics), list(i.models), list(i.features),
+            {"iteration-0 training simulation (perturbed cycles)": i.first, "final optimum (periodic)": i.optimum},
+            snakemake.params.full_ranges, dict(snakemake.output.items()))
