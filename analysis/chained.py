@@ -113,7 +113,7 @@ class ChainedModel(BaseEstimator):
     Learned attributes: ``limit_cycle_``, ``actuator_``, ``locomotion_``, ``body_length_m_``.
     """
 
-    def __init__(self, n_windows: int = 24, window_width: float = 2.0, coefficient_order: int = 6,
+    def __init__(self, n_windows: int = 48, window_width: float = 2.0, coefficient_order: int = 16,
                  limit_cycle_order: int = 10, alphas=DEFAULT_ALPHAS, cv_folds: int = 10, cv_seed: int = 0,
                  locomotion_form: str = "kinematic", steps_per_cycle: int = 120):
         self.n_windows = n_windows

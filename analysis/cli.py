@@ -37,7 +37,7 @@ def _parser() -> argparse.ArgumentParser:
     feat.add_argument("--out", type=Path, required=True)
     feat.add_argument("--sim-id", default="")
     feat.add_argument("--warmup-cycles", type=int, default=0)
-    feat.add_argument("--cutoff-harmonics", type=float, default=12.0,
+    feat.add_argument("--cutoff-harmonics", type=float, default=48.0,
                       help="low-pass cutoff, harmonics of the shortest cycle")
     feat.add_argument("--filter-order", type=int, default=4)
     feat.add_argument("--phase", choices=["input", "phaser"], default="input")

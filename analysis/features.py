@@ -95,7 +95,7 @@ def cycle_displacements(time_s: np.ndarray, pose: np.ndarray, start_s: np.ndarra
 
 
 def extract_features(record: Record, sim_id: str = "", warmup_cycles: int = 0,
-                     cutoff_harmonics: float = 12.0, filter_order: int = 4, phase: str = "input",
+                     cutoff_harmonics: float = 48.0, filter_order: int = 4, phase: str = "input",
                      phaser_order: int = 10) -> Features:
     """Features of one record (see module docstring).
 

@@ -100,7 +100,7 @@ class LimitCycle:
 class _WindowedModel:
     """Shared machinery: windows, grouped-CV ridge, Fourier smoothing of coefficients."""
 
-    def __init__(self, n_windows: int = 24, window_width: float = 2.0, coefficient_order: int = 6,
+    def __init__(self, n_windows: int = 48, window_width: float = 2.0, coefficient_order: int = 16,
                  limit_cycle_order: int = 10, alphas=DEFAULT_ALPHAS, cv_folds: int = 10, cv_seed: int = 0):
         self.n_windows = n_windows
         self.window_width = window_width
@@ -251,7 +251,7 @@ class LocomotionModel(_WindowedModel):
     name = "locomotion model"
     FORMS = ("kinematic", "free")
 
-    def __init__(self, n_windows: int = 24, window_width: float = 2.0, coefficient_order: int = 6,
+    def __init__(self, n_windows: int = 48, window_width: float = 2.0, coefficient_order: int = 16,
                  limit_cycle_order: int = 10, alphas=DEFAULT_ALPHAS, cv_folds: int = 10, cv_seed: int = 0,
                  form: str = "kinematic"):
         super().__init__(n_windows, window_width, coefficient_order, limit_cycle_order, alphas, cv_folds, cv_seed)

@@ -3,11 +3,14 @@
 A Butterworth filter (second-order sections) runs forward and backward
 (:func:`scipy.signal.sosfiltfilt`), so it adds no lag and its amplitude
 response is squared. The cutoff is set relative to the cycle time: by default
-``cutoff_harmonics = 12`` harmonics of the *shortest* cycle of a simulation,
-i.e. ``f_c = 12 / min(t_cycle)``. Shape signals of these plants are smooth
-loops whose content above a dozen harmonics is noise or the small kinks of
-ramp starts; the shortest cycle is used so that no cycle loses its own
-harmonics. Derivatives are then second-order central differences.
+``cutoff_harmonics = 48`` harmonics of the *shortest* cycle of a simulation,
+i.e. ``f_c = 48 / min(t_cycle)`` (a 5 h cycle keeps periods down to about
+6 minutes). Near-square temperature cycles (ramp fractions of a few per cent)
+drive shape transients of tens of minutes, which a lower cutoff smears: on the
+swimmer's late, narrow boxes a 12-harmonic cutoff left the free-running
+displacement 5-10 % low. The shortest cycle is used so that no cycle loses its
+own harmonics; with every signal filtered by the same filter, linear relations
+between them survive. Derivatives are then second-order central differences.
 """
 
 from __future__ import annotations

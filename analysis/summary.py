@@ -76,6 +76,9 @@ def final_summary(iterations: dict) -> dict:
            "margin_over_best_sampled_F": last["F_verified"] - first["sampled"]["best_F"]}
     if "centre" in first:
         out["margin_over_centre_F"] = last["F_verified"] - first["centre"]["F_verified"]
+    best = max(iterations, key=lambda k: iterations[k]["results"]["optimum"]["F_verified"])
+    out["best_verified"] = {"iteration": int(best), **{k: iterations[best]["results"]["optimum"][k]
+                                                       for k in ("params", "F_verified", "dx_verified_percent")}}
     return out
 
 
@@ -123,6 +126,9 @@ def render_markdown(summary: dict) -> str:
               f"- margin over the best iteration-0 sampled cycle: {f['margin_over_best_sampled_F']:+.4f}"]
     if "margin_over_centre_F" in f:
         lines.append(f"- margin over the verified iteration-0 box centre: {f['margin_over_centre_F']:+.4f}")
+    b = f["best_verified"]
+    lines.append(f"- best verified optimum of any iteration: iteration {b['iteration']}, F = {b['F_verified']:.4f}, "
+                 f"dx = {b['dx_verified_percent']:.4f} %BL ({_fmt_params(b['params'])})")
     return "\n".join(lines) + "\n"
 
 

@@ -33,15 +33,16 @@ from analysis.waveforms import DEFAULT_FULL_RANGES, build_schedule  # noqa: E402
 from fea.swimmer import SwimmerSettings, local_connection, simulate_swimmer  # noqa: E402
 
 
-def verify(seed: int, settings: SwimmerSettings) -> tuple[dict, ChainedModel]:
+def verify(seed: int, settings: SwimmerSettings, model_params: dict | None = None,
+           cutoff_harmonics: float = 48.0) -> tuple[dict, ChainedModel]:
     box = Box.from_mapping(DEFAULT_FULL_RANGES, "symmetric")
     plans = plan_iteration(box, parameterisation="symmetric", seed=seed, iteration=0, n_train=10, n_test=2,
                            cycles=10, warmup_cycles=1, initial_temperature_C=50.0)
-    feats = [extract_features(simulate_swimmer(p.schedule, settings), sim_id=p.sim_id, warmup_cycles=1)
-             for p in plans]
+    feats = [extract_features(simulate_swimmer(p.schedule, settings), sim_id=p.sim_id, warmup_cycles=1,
+                              cutoff_harmonics=cutoff_harmonics) for p in plans]
     train = [f for f in feats if f.sim_id.startswith("train")]
     test = [f for f in feats if f.sim_id.startswith("test")]
-    model = ChainedModel().fit(PhaseSamples.from_features(train))
+    model = ChainedModel(**(model_params or {})).fit(PhaseSamples.from_features(train))
     phase = np.linspace(0, 2 * np.pi, 240, endpoint=False)
     A = model.locomotion_.connection(phase)
     truth = local_connection(model.limit_cycle_.predict(phase)[0])

@@ -31,15 +31,15 @@ sampling:
   warmup_cycles: 1              # leading cycles at the box centre, never fitted
 
 features:                       # feature extraction from every record
-  cutoff_harmonics: 12.0        # low-pass cutoff before differentiating, harmonics of the shortest cycle
+  cutoff_harmonics: 48.0        # low-pass cutoff before differentiating, harmonics of the shortest cycle
   filter_order: 4               # Butterworth order of one pass (run forward and backward)
   phase: input                  # input (input timing) or phaser (data-driven, offset-aligned to the input)
   phaser_order: 10              # Fourier order of the Phaser correction (phase: phaser only)
 
 model:                          # chained data-driven model
-  n_windows: 24                 # equally spaced phase windows
+  n_windows: 48                 # equally spaced phase windows
   window_width: 2.0             # window width in window spacings (> 1: windows overlap)
-  coefficient_order: 6          # Fourier order of each coefficient across phase, <= (n_windows - 1) / 2
+  coefficient_order: 16         # Fourier order of each coefficient across phase, <= (n_windows - 1) / 2
   limit_cycle_order: 10         # Fourier order of the phase-averaged shape and input
   alphas: [1.0e-8, 1.0e-6, 1.0e-4, 1.0e-3, 1.0e-2, 1.0e-1, 1.0, 10.0, 100.0]  # ridge penalties for grouped CV
   cv_folds: 10                  # cross-validation folds, grouped by cycle

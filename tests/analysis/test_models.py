@@ -77,7 +77,7 @@ def test_sparse_window_and_too_few_cycles(swimmer_dataset):
     s = swimmer_dataset["train_samples"]
     sparse = s.subset(~((s.phase > 1.0) & (s.phase < 1.6)))
     with pytest.raises(ValueError, match=r"actuator model: phase window 5 \(centre 1.309 rad.*has 0 samples from 0 cycles.*Use fewer or wider"):
-        ActuatorModel(n_windows=24, window_width=1.0).fit(sparse)
+        ActuatorModel(n_windows=24, window_width=1.0, coefficient_order=6).fit(sparse)
     few = s.subset(np.isin(s.group, np.unique(s.group)[:4]))
     with pytest.raises(ValueError, match="10 folds needs at least 10 cycles, got 4"):
         ActuatorModel(n_windows=8, coefficient_order=3).fit(few)

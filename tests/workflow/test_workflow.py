@@ -85,8 +85,10 @@ def test_tiny_run_loops_resumes_and_reuses_the_cache(workdir):
     before, after = (x["iterations"]["0"]["results"]["sampled"] for x in (summary, changed))
     assert after["dx_percent_per_cycle"] == before["dx_percent_per_cycle"]  # the same simulations
     assert after["best_F"] != before["best_F"]  # scored with the new lambda
-    iter0_logs = "".join(p.read_text() for p in (workdir / "logs/main/iter0").glob("simulate_*.log"))
-    assert "cache miss" not in iter0_logs
+    # no sampled simulation of iteration 0 (nor its box centre) runs again: only the new optimum's check
+    ran = sorted(p.stem for p in (workdir / "logs/main/iter0").glob("simulate_*.log"))
+    assert ran == ["simulate_optimum"], ran
+    assert "fit" not in [p.stem for p in (workdir / "logs/main/iter0").glob("*.log")]
 
     check = subprocess.run([sys.executable, "-m", "fea", "check-cache", "--cache", ".test-cache"],
                            cwd=workdir, capture_output=True, text=True)

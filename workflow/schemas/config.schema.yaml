@@ -112,7 +112,7 @@ properties:
         description: Low-pass cutoff before differentiating, in harmonics of the simulation's shortest cycle.
         type: number
         exclusiveMinimum: 0
-        default: 12.0
+        default: 48.0
       filter_order:
         description: Butterworth order of one pass of the zero-phase filter.
         type: integer
@@ -139,7 +139,7 @@ properties:
         description: Number of equally spaced phase windows.
         type: integer
         minimum: 3
-        default: 24
+        default: 48
       window_width:
         description: Full width of each window in window spacings (> 1 overlaps neighbours).
         type: number
@@ -149,7 +149,7 @@ properties:
         description: Fourier order of the smoothing of every coefficient across phase (at most (n_windows - 1) / 2).
         type: integer
         minimum: 0
-        default: 6
+        default: 16
       limit_cycle_order:
         description: Fourier order of the phase-averaged shape and input.
         type: integer
