@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import sys
 from pathlib import Path
 
 import yaml
@@ -13,15 +12,14 @@ import yaml
 from analysis.config import ConfigError, deep_merge, resolve_runs
 from analysis.pipeline import write_record_features, write_sim_schedule
 from analysis.waveforms import build_schedule, parameter_names
+from fea.clitools import base_parser, configure_logging
 from fea.record import atomic_path
 
 log = logging.getLogger("analysis")
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m analysis", description="gelcrawl data-side tools")
-    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser, sub = base_parser("python -m analysis", "gelcrawl data-side tools")
     sch = sub.add_parser("schedule", help="write a W.json schedule from cycle parameters or samples.json")
     src = sch.add_mutually_exclusive_group(required=True)
     src.add_argument("--cycle", type=float, nargs="+",
@@ -77,8 +75,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
-                        format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    configure_logging(args.verbose)
     try:
         return _run(args)
     except (ConfigError, ValueError, KeyError, OSError) as exc:

@@ -9,13 +9,13 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import sys
 import time
 from pathlib import Path
 
 from fea.cache import SimulationCache, publish, simulate_cached
 from fea.errors import ConvergenceError
 from fea.plants import PLANTS
+from fea.clitools import base_parser, configure_logging
 from fea.record import atomic_path
 from fea.schedule import load_schedule
 from fea.settings import load_settings_file
@@ -24,9 +24,7 @@ log = logging.getLogger("fea")
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m fea", description="gelcrawl forward simulators")
-    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser, sub = base_parser("python -m fea", "gelcrawl forward simulators")
     sim = sub.add_parser("simulate", help="simulate one temperature schedule and write a record")
     sim.add_argument("--plant", required=True, choices=sorted(PLANTS), help="which simulator")
     sim.add_argument("--settings", required=True, type=Path, help="plant settings (YAML mapping)")
@@ -70,8 +68,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
-                        format="%(asctime)s %(levelname)s %(name)s: %(message)s", stream=sys.stderr)
+    configure_logging(args.verbose)
     try:
         return _check_cache(args) if args.command == "check-cache" else _simulate(args)
     except ConvergenceError as exc:
