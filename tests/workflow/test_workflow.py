@@ -143,7 +143,7 @@ def test_sweep_example_plans_three_runs(workdir):
     out = snakemake(workdir, "-n", configs=("config/test.yaml", "config/sweep.example.yaml"))
     assert out.returncode == 0, out.stderr
     text = out.stdout + out.stderr
-    for run in ("slow_joint", "fast_joint", "narrow_box"):
+    for run in ("lambda_low", "lambda_high", "windows_24"):
         assert f"results/{run}/summary.json" in text
     assert "results/main/summary.json" not in text
     assert "results/sweep_summary.json" in text
