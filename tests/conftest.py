@@ -22,3 +22,8 @@ def perturbed_schedule():
     params = np.column_stack([rng.uniform(20, 41, 3), rng.uniform(45, 65, 3),
                               rng.uniform(2, 8, 3), rng.uniform(1 / 32, 1, 3)])
     return build_schedule(params, "symmetric", 50.0)
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(0)

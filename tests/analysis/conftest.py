@@ -29,8 +29,3 @@ def fitted_model(swimmer_dataset):
     from analysis.chained import ChainedModel
 
     return ChainedModel().fit(swimmer_dataset["train_samples"])
-
-
-@pytest.fixture
-def rng():
-    return np.random.default_rng(0)

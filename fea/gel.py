@@ -1,0 +1,204 @@
+"""Neo-Hookean + Flory-Huggins gel: free energy, stress, solvent content and tangents (DESIGN 5.1).
+
+Conventions and units
+---------------------
+* Plane strain, total Lagrangian. ``F`` is the in-plane deformation gradient
+  (..., 2, 2) relative to the **as-cured** state at ``T_cure = 323 K``; the
+  out-of-plane stretch is 1, so ``J = det F`` and ``I1 = tr(F^T F) + 1``.
+* ``G`` is the shear modulus of the network **in the as-cured state** (the
+  reference), Pa. The reference is stress free: each gel's reference polymer
+  fraction ``phi0`` is its free-swelling equilibrium in the bath (``mu = 0``)
+  at ``T_cure``, the root of ``ln(1 - phi) + phi + chi(T_cure) phi^2 = 0``
+  (the network term vanishes at ``F = I``).
+* Molecular incompressibility: ``phi = phi0 / J`` and the solvent per reference
+  volume is ``C = (J - phi0) / Omega`` (mol/m^3), ``Omega = 1.8e-5 m^3/mol``.
+* ``mu`` is the solvent chemical potential in J/mol (0: pure bath water).
+  Energies are per reference volume (J/m^3), stresses are first
+  Piola-Kirchhoff (Pa).
+
+Free energy, Legendre-transformed so that ``(F, mu)`` are the primary fields::
+
+    psi(F, mu) = G/2 (I1 - 3 - 2 ln J)
+               + (R T / Omega) [(J - phi0) ln(1 - phi0/J) + chi(T) phi0 (1 - phi0/J)]
+               - mu (J - phi0) / Omega
+
+which gives ``P = G (F - F^-T) + J (Pi(J) - mu/Omega) F^-T`` with the mixing
+pressure ``Pi = (R T / Omega) (ln(1 - phi) + phi + chi phi^2)``.
+
+``chi(T) = chi_swollen + (chi_collapsed - chi_swollen) (1 + tanh((T - T_tr)/Delta)) / 2``
+with ``chi_swollen = 0.8031`` on the cold side and ``chi_collapsed = 1.0483`` on
+the hot side. The published table labels these two values the other way round
+(0.8031 as "high temperature"); that assignment makes pNIPAM swell on heating,
+which is unphysical, so the cold side gets the smaller value here. With it the
+free, unconstrained (3-D) swelling strain relative to the cured state is
++8.5 % at 20 C, +4.6 % at 41 C and -1.4 % at 65 C. The diffusivity follows the
+same sigmoid from ``D_cold = 1e-11`` to ``D_hot = 1e-10 m^2/s``.
+
+Passive pAAm: ``G = 15.36 G_pNIPAM`` and a temperature-independent
+``chi = 0.6``. The value is our choice (no published one is at hand): a
+hydrophilic polyacrylamide network with ``chi`` just above 1/2 has a stress-free
+cured state (``phi0 = 0.26``, about three quarters water) and, having no
+transition, does not swell or shrink with temperature.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from scipy.optimize import brentq
+
+__all__ = ["R_GAS", "OMEGA", "T_CURE_K", "GelLayer", "PNIPAM", "PAAM", "mixing_pressure", "free_energy",
+           "first_piola", "solvent_content", "stress_tangent", "stress_mu_tangent", "content_tangent",
+           "free_swelling_J"]
+
+R_GAS = 8.314462618  # J/(mol K)
+OMEGA = 1.8e-5  # m^3/mol, molar volume of water
+T_CURE_K = 323.0
+
+
+def _sigmoid(T_K, low, high, T_tr, width):
+    return low + (high - low) * 0.5 * (1.0 + np.tanh((np.asarray(T_K, dtype=float) - T_tr) / width))
+
+
+@dataclass(frozen=True)
+class GelLayer:
+    """Material parameters of one gel layer (SI units; ``G`` in the as-cured state)."""
+
+    name: str
+    shear_modulus_Pa: float
+    chi_swollen: float
+    chi_collapsed: float
+    T_transition_K: float = 318.0
+    transition_width_K: float = 8.0
+    D_cold_m2_s: float = 1e-11
+    D_hot_m2_s: float = 1e-10
+
+    def __post_init__(self) -> None:
+        for field in ("shear_modulus_Pa", "transition_width_K", "D_cold_m2_s", "D_hot_m2_s"):
+            value = getattr(self, field)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{self.name}: {field} must be positive and finite, got {value!r}")
+        if min(self.chi_swollen, self.chi_collapsed) <= 0.5:
+            raise ValueError(f"{self.name}: chi must exceed 1/2 for a stress-free cured state, got "
+                             f"chi_swollen = {self.chi_swollen!r}, chi_collapsed = {self.chi_collapsed!r}")
+
+    def chi(self, T_K) -> np.ndarray:
+        """Flory-Huggins parameter at temperature ``T_K`` (K)."""
+        return _sigmoid(T_K, self.chi_swollen, self.chi_collapsed, self.T_transition_K, self.transition_width_K)
+
+    def diffusivity(self, T_K) -> np.ndarray:
+        """Solvent diffusivity (m^2/s) at ``T_K`` (K)."""
+        return _sigmoid(T_K, self.D_cold_m2_s, self.D_hot_m2_s, self.T_transition_K, self.transition_width_K)
+
+    @cached_property
+    def phi0(self) -> float:
+        """Reference polymer fraction: the stress-free bath equilibrium at ``T_CURE_K``."""
+        chi = float(self.chi(T_CURE_K))
+        return brentq(lambda p: np.log1p(-p) + p + chi * p * p, 1e-9, 1 - 1e-12, xtol=1e-15, rtol=1e-15)
+
+
+PNIPAM = GelLayer("pNIPAM", 2320.0, 0.8031, 1.0483)
+PAAM = GelLayer("pAAm", 15.36 * 2320.0, 0.6, 0.6)
+
+
+def _det_inv_T(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
+    inv_T = np.empty_like(F)
+    inv_T[..., 0, 0] = F[..., 1, 1]
+    inv_T[..., 0, 1] = -F[..., 1, 0]
+    inv_T[..., 1, 0] = -F[..., 0, 1]
+    inv_T[..., 1, 1] = F[..., 0, 0]
+    return J, inv_T / J[..., None, None]
+
+
+def mixing_pressure(J: np.ndarray, T_K: float, layer: GelLayer) -> tuple[np.ndarray, np.ndarray]:
+    """Mixing pressure ``Pi(J)`` (Pa) and its derivative ``dPi/dJ``."""
+    phi = layer.phi0 / J
+    chi = layer.chi(T_K)
+    scale = R_GAS * T_K / OMEGA
+    Pi = scale * (np.log1p(-phi) + phi + chi * phi**2)
+    dPi = scale * (-phi / J) * (-1.0 / (1.0 - phi) + 1.0 + 2.0 * chi * phi)
+    return Pi, dPi
+
+
+def _check_J(J: np.ndarray, layer: GelLayer) -> None:
+    if np.any(J <= layer.phi0):
+        raise ValueError(f"{layer.name}: J = {float(np.min(J))!r} is at or below the polymer fraction "
+                         f"phi0 = {layer.phi0:.6f}; the gel cannot lose more solvent than it holds")
+
+
+def free_energy(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> np.ndarray:
+    """``psi(F, mu)`` per reference volume (J/m^3), shape F.shape[:-2]."""
+    F = np.asarray(F, dtype=float)
+    J, _ = _det_inv_T(F)
+    _check_J(J, layer)
+    phi0 = layer.phi0
+    I1 = np.sum(F**2, axis=(-2, -1)) + 1.0
+    elastic = 0.5 * layer.shear_modulus_Pa * (I1 - 3.0 - 2.0 * np.log(J))
+    mixing = R_GAS * T_K / OMEGA * ((J - phi0) * np.log1p(-phi0 / J) + layer.chi(T_K) * phi0 * (1 - phi0 / J))
+    return elastic + mixing - np.asarray(mu) * (J - phi0) / OMEGA
+
+
+def first_piola(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> np.ndarray:
+    """First Piola-Kirchhoff stress ``dpsi/dF`` (Pa), shape (..., 2, 2)."""
+    F = np.asarray(F, dtype=float)
+    J, inv_T = _det_inv_T(F)
+    _check_J(J, layer)
+    Pi, _ = mixing_pressure(J, T_K, layer)
+    p = J * (Pi - np.asarray(mu) / OMEGA)
+    return layer.shear_modulus_Pa * (F - inv_T) + p[..., None, None] * inv_T
+
+
+def solvent_content(F: np.ndarray, layer: GelLayer) -> np.ndarray:
+    """Solvent per reference volume ``C = (J - phi0) / Omega`` (mol/m^3) = ``-dpsi/dmu``."""
+    J, _ = _det_inv_T(np.asarray(F, dtype=float))
+    return (J - layer.phi0) / OMEGA
+
+
+def stress_tangent(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> np.ndarray:
+    """``dP_iJ / dF_kL``, shape (..., 2, 2, 2, 2)."""
+    F = np.asarray(F, dtype=float)
+    J, inv_T = _det_inv_T(F)
+    _check_J(J, layer)
+    Pi, dPi = mixing_pressure(J, T_K, layer)
+    mu = np.asarray(mu)
+    p = J * (Pi - mu / OMEGA)  # the pressure-like factor multiplying F^-T
+    dp_dJ = Pi - mu / OMEGA + J * dPi
+    eye = np.eye(2)
+    # d(F^-T)_iJ / dF_kL = -(F^-T)_iL (F^-T)_kJ
+    swap = np.einsum("...iL,...kJ->...iJkL", inv_T, inv_T)
+    outer = np.einsum("...iJ,...kL->...iJkL", inv_T, inv_T)
+    G = layer.shear_modulus_Pa
+    return (G * np.einsum("ik,JL->iJkL", eye, eye) + (G - p)[..., None, None, None, None] * swap
+            + (dp_dJ * J)[..., None, None, None, None] * outer)
+
+
+def stress_mu_tangent(F: np.ndarray, layer: GelLayer) -> np.ndarray:
+    """``dP / dmu = -(J / Omega) F^-T`` (Pa mol/J), shape (..., 2, 2)."""
+    J, inv_T = _det_inv_T(np.asarray(F, dtype=float))
+    return -(J / OMEGA)[..., None, None] * inv_T
+
+
+def content_tangent(F: np.ndarray, layer: GelLayer) -> np.ndarray:
+    """``dC / dF = (J / Omega) F^-T`` (mol/m^3), shape (..., 2, 2); note ``dC/dF = -dP/dmu``."""
+    return -stress_mu_tangent(F, layer)
+
+
+def free_swelling_J(T_K: float, layer: GelLayer, plane_strain: bool = True, mu: float = 0.0) -> float:
+    """Volume ratio ``J`` (current over as-cured) of a free, stress-free block in equilibrium.
+
+    Plane strain (out-of-plane stretch 1, in-plane stretch ``sqrt(J)``): the root of
+    ``Pi(J) - mu/Omega + G (1 - 1/J) = 0``; unconstrained 3-D swelling:
+    ``Pi(J) - mu/Omega + G (J^(-1/3) - 1/J) = 0``.
+    """
+    G = layer.shear_modulus_Pa
+
+    def residual(J):
+        Pi, _ = mixing_pressure(np.asarray(J), T_K, layer)
+        elastic = G * (1 - 1 / J) if plane_strain else G * (J ** (-1 / 3) - 1 / J)
+        return float(Pi - mu / OMEGA + elastic)
+
+    lo = layer.phi0 * (1 + 1e-12)
+    return brentq(residual, lo, 1e3, xtol=1e-14, rtol=1e-15, maxiter=500)
