@@ -1,0 +1,91 @@
+"""Reference-element shape functions and Gauss quadrature for Q2/Q1 quadrilaterals.
+
+Node order as in :mod:`fea.mesh`. All arrays are evaluated once at the
+quadrature points and reused by the assembly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["gauss_2d", "q2_shape", "q1_shape", "geometry"]
+
+_Q2_1D_NODES = np.array([-1.0, 1.0, 0.0])  # 1-D index of the element's nodes: 0 (-1), 1 (+1), 2 (0)
+_Q2_INDEX = np.array([(0, 0), (1, 0), (1, 1), (0, 1), (2, 0), (1, 2), (2, 1), (0, 2), (2, 2)])
+_Q1_INDEX = np.array([(0, 0), (1, 0), (1, 1), (0, 1)])
+
+
+def gauss_2d(order: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """Tensor Gauss-Legendre points (q, 2) and weights (q,) on [-1, 1]^2."""
+    x, w = np.polynomial.legendre.leggauss(order)
+    X, Y = np.meshgrid(x, x)
+    W = np.outer(w, w)
+    return np.column_stack([X.ravel(), Y.ravel()]), W.ravel()
+
+
+def _lagrange_quadratic(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """1-D quadratic Lagrange basis on nodes (-1, +1, 0) and derivatives, shape (3, len(t))."""
+    N = np.array([0.5 * t * (t - 1), 0.5 * t * (t + 1), 1 - t**2])
+    dN = np.array([t - 0.5, t + 0.5, -2 * t])
+    return N, dN
+
+
+def q2_shape(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Biquadratic shape functions (q, 9) and reference gradients (q, 9, 2) at points (q, 2)."""
+    Nx, dNx = _lagrange_quadratic(points[:, 0])
+    Ny, dNy = _lagrange_quadratic(points[:, 1])
+    a, b = _Q2_INDEX[:, 0], _Q2_INDEX[:, 1]
+    N = (Nx[a] * Ny[b]).T
+    dN = np.stack([(dNx[a] * Ny[b]).T, (Nx[a] * dNy[b]).T], axis=-1)
+    return N, dN
+
+
+def q1_shape(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bilinear shape functions (q, 4) and reference gradients (q, 4, 2) at points (q, 2)."""
+    sx = np.array([-1.0, 1.0])
+    a, b = _Q1_INDEX[:, 0], _Q1_INDEX[:, 1]
+    x, y = points[:, 0:1], points[:, 1:2]
+    N = 0.25 * (1 + sx[a] * x) * (1 + sx[b] * y)
+    dN = np.stack([0.25 * sx[a] * (1 + sx[b] * y), 0.25 * (1 + sx[a] * x) * sx[b]], axis=-1)
+    return N, dN
+
+
+def geometry(coords: np.ndarray, dN_geom: np.ndarray, dN_ref: np.ndarray,
+             weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Physical gradients and integration weights of an isoparametric Q2 map.
+
+    Parameters
+    ----------
+    coords : ndarray, shape (e, 9, 2)
+        Element node coordinates (reference configuration), m.
+    dN_geom : ndarray, shape (q, 9, 2)
+        Reference gradients of the Q2 functions that map the element.
+    dN_ref : ndarray, shape (q, n, 2)
+        Reference gradients of the functions whose physical gradients are wanted.
+    weights : ndarray, shape (q,)
+
+    Returns
+    -------
+    dN : ndarray, shape (e, q, n, 2)
+        Gradients with respect to the reference coordinates, 1/m.
+    dV : ndarray, shape (e, q)
+        ``det(dX/dxi) * weight`` (m^2 per unit thickness).
+
+    Raises
+    ------
+    ValueError
+        If an element is inverted or degenerate (non-positive Jacobian).
+    """
+    jac = np.einsum("ena,qnb->eqab", coords, dN_geom)
+    det = jac[..., 0, 0] * jac[..., 1, 1] - jac[..., 0, 1] * jac[..., 1, 0]
+    if np.any(det <= 0):
+        e = int(np.argwhere(det <= 0)[0, 0])
+        raise ValueError(f"element {e} has a non-positive Jacobian {float(det.min())!r}; check the node order")
+    inv = np.empty_like(jac)
+    inv[..., 0, 0] = jac[..., 1, 1]
+    inv[..., 0, 1] = -jac[..., 0, 1]
+    inv[..., 1, 0] = -jac[..., 1, 0]
+    inv[..., 1, 1] = jac[..., 0, 0]
+    inv /= det[..., None, None]
+    dN = np.einsum("qnb,eqba->eqna", dN_ref, inv)
+    return dN, det * weights
