@@ -1,0 +1,41 @@
+import numpy as np
+import pytest
+
+from fea.assembly import discretise
+from fea.errors import ConvergenceError
+from fea.gel import PNIPAM, free_swelling_J
+from fea.mesh import layered_rectangle
+from fea.newton import solve_step
+
+
+@pytest.fixture(scope="module")
+def free_block():
+    mesh = layered_rectangle(4e-4, [2e-4], nx=2, ny_per_layer=2)
+    n = mesh.n_nodes
+    corner, right = mesh.boundaries["left"][0], mesh.boundaries["bottom"][-1]
+    # rigid-body modes only, and the bath's mu = 0 at every vertex (steady equilibrium)
+    fixed = np.concatenate([[2 * corner, 2 * corner + 1, 2 * right + 1], 2 * n + np.arange(mesh.n_vertices)])
+    return discretise(mesh, [PNIPAM]), fixed
+
+
+@pytest.mark.parametrize("T_C", [20, 30, 41, 45, 50, 60, 65])
+def test_free_swelling_matches_the_analytic_root(free_block, T_C):
+    disc, fixed = free_block
+    T = T_C + 273.15
+    U0 = np.zeros(disc.n_dof)
+    res = solve_step(disc, U0, U0, T, np.inf, fixed)
+    F = np.eye(2) + np.einsum("eai,eqaJ->eqiJ", res.U[disc.u_dofs].reshape(-1, 9, 2), disc.dN2)
+    J = np.linalg.det(F)
+    assert np.abs(J / free_swelling_J(T, PNIPAM) - 1).max() < 1e-6
+    h = np.array(res.history)
+    # quadratic convergence: the last decades drop at least twice as fast as the first
+    big = h[h > 1e-9]
+    assert len(big) >= 3 and np.log(big[-1] / big[-2]) < 1.5 * np.log(big[-2] / big[-3])
+
+
+def test_failure_names_temperature_step_and_history(free_block):
+    disc, fixed = free_block
+    U0 = np.zeros(disc.n_dof)
+    with pytest.raises(ConvergenceError, match=r"did not converge in 2 iterations at T = 293.15 K, dt = inf s; "
+                                               r"residual history \[[0-9.e+, -]+\]"):
+        solve_step(disc, U0, U0, 293.15, np.inf, fixed, max_iterations=2)
