@@ -7,14 +7,17 @@ Convergence (all three scaled to be dimensionless):
   (``dt_ref`` is the step, or ``L_ref^2 / D_min`` for a steady solve)
 * increment ``max |du| / L_ref`` and ``max |dmu| / (R T)`` <= ``tol_increment``
 
-where ``L_ref`` is the smallest element size and ``C_ref = 1 / Omega``. A step
-whose full Newton update raises the residual norm (or leaves the admissible
-set ``J > phi0``) is halved up to ``max_backtracks`` times.
+where ``L_ref`` is the smallest element size and ``C_ref = 1 / Omega``. The
+linear system is solved with rows scaled by the residual scales and columns by
+the increment scales (``L_ref`` and ``R T``), which makes it well conditioned. A step
+whose full Newton update raises the scaled residual's 2-norm (or leaves the
+admissible set ``J > phi0``) is halved up to ``max_backtracks`` times.
 """
 
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from fea import gel
@@ -25,12 +28,13 @@ __all__ = ["NewtonResult", "solve_step"]
 
 
 class NewtonResult:
-    """Converged state and the iteration history (scaled residual norms)."""
+    """Converged state, the iteration history (scaled max-norm residuals) and the line-search steps."""
 
-    def __init__(self, U: np.ndarray, history: list[float], iterations: int):
+    def __init__(self, U: np.ndarray, history: list[float], iterations: int, steps: list[float]):
         self.U = U
         self.history = history
         self.iterations = iterations
+        self.steps = steps
 
 
 def _scales(disc: Discretisation, T_K: float, dt_s: float) -> tuple[np.ndarray, float]:
@@ -64,16 +68,24 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     scale, L = _scales(disc, T_K, dt_s)
     inc_scale = np.where(np.arange(m.n_dof) < 2 * m.n_nodes, L, gel.R_GAS * T_K)
     history: list[float] = []
+    steps: list[float] = []
 
     def norm(R):
         return float(np.abs(R[free] / scale[free]).max()) if free.size else 0.0
 
+    def merit(R):  # the line search uses the 2-norm: the max-norm can rise under a good full step
+        return float(np.linalg.norm(R[free] / scale[free])) if free.size else 0.0
+
     R, K = assemble(disc, U, U_prev, T_K, dt_s, body_force)
     history.append(norm(R))
+    current = merit(R)
     for it in range(1, max_iterations + 1):
-        Kff = K[free][:, free].tocsc()
+        # Solve the row- and column-scaled system: the raw one mixes moduli of 1e8 Pa with
+        # mobilities of 1e-11 and loses all accuracy in the factorisation.
+        rows, cols = 1.0 / scale[free], inc_scale[free]
+        Kff = (sp.diags(rows) @ K[free][:, free] @ sp.diags(cols)).tocsc()
         try:
-            dU = -spla.splu(Kff, permc_spec="MMD_AT_PLUS_A").solve(R[free])
+            dU = -cols * spla.splu(Kff, permc_spec="MMD_AT_PLUS_A").solve(rows * R[free])
         except RuntimeError as exc:
             raise ConvergenceError(f"singular tangent at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}: {exc}; "
                                    f"residual history {history}") from None
@@ -83,7 +95,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
             trial[free] += step * dU
             try:
                 R_t, K_t = assemble(disc, trial, U_prev, T_K, dt_s, body_force)
-                if norm(R_t) < history[-1] or history[-1] < tol_residual:
+                if merit(R_t) < current or history[-1] < tol_residual:
                     break
             except ValueError:  # left the admissible set J > phi0
                 pass
@@ -92,9 +104,11 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
             raise ConvergenceError(f"line search failed at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}; "
                                    f"residual history {history}")
         U, R, K = trial, R_t, K_t
+        steps.append(step)
         history.append(norm(R))
+        current = merit(R)
         increment = float(np.abs(step * dU / inc_scale[free]).max())
         if history[-1] <= tol_residual and increment <= tol_increment:
-            return NewtonResult(U, history, it)
+            return NewtonResult(U, history, it, steps)
     raise ConvergenceError(f"Newton did not converge in {max_iterations} iterations at T = {T_K:.2f} K, "
                            f"dt = {dt_s:g} s; residual history {history}")
