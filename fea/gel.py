@@ -51,7 +51,7 @@ from scipy.optimize import brentq
 
 __all__ = ["R_GAS", "OMEGA", "T_CURE_K", "GelLayer", "PNIPAM", "PAAM", "mixing_pressure", "free_energy",
            "first_piola", "solvent_content", "stress_tangent", "stress_mu_tangent", "content_tangent",
-           "free_swelling_J"]
+           "free_swelling_J", "confined_swelling_stretch", "collective_diffusivity"]
 
 R_GAS = 8.314462618  # J/(mol K)
 OMEGA = 1.8e-5  # m^3/mol, molar volume of water
@@ -202,3 +202,30 @@ def free_swelling_J(T_K: float, layer: GelLayer, plane_strain: bool = True, mu: 
 
     lo = layer.phi0 * (1 + 1e-12)
     return brentq(residual, lo, 1e3, xtol=1e-14, rtol=1e-15, maxiter=500)
+
+
+def confined_swelling_stretch(T_K: float, layer: GelLayer, mu: float = 0.0) -> float:
+    """Thickness stretch of a layer bonded to a rigid base (no in-plane strain) in equilibrium.
+
+    With ``F = diag(1, lambda)`` and a traction-free top, ``P_yy = 0`` gives the root of
+    ``G (lambda - 1/lambda) + Pi(lambda) - mu / Omega = 0``.
+    """
+    G = layer.shear_modulus_Pa
+
+    def residual(lam):
+        Pi, _ = mixing_pressure(np.asarray(lam), T_K, layer)
+        return float(G * (lam - 1 / lam) + Pi - mu / OMEGA)
+
+    return brentq(residual, layer.phi0 * (1 + 1e-12), 1e3, xtol=1e-14, rtol=1e-15, maxiter=500)
+
+
+def collective_diffusivity(T_K: float, layer: GelLayer, stretch: float = 1.0) -> float:
+    """Linearised collective diffusivity (m^2/s) of a laterally confined layer at thickness stretch ``stretch``.
+
+    The thickness obeys ``d lambda/dt = d/dY (D_c d lambda/dY)`` with
+    ``D_c = D (lambda - phi0) Omega (G (1 + 1/lambda^2) + dPi/dlambda) / (R T lambda^2)``.
+    """
+    lam = float(stretch)
+    _, dPi = mixing_pressure(np.asarray(lam), T_K, layer)
+    mu_prime = OMEGA * (layer.shear_modulus_Pa * (1 + 1 / lam**2) + float(dPi))
+    return float(layer.diffusivity(T_K)) * (lam - layer.phi0) * mu_prime / (R_GAS * T_K * lam**2)

@@ -10,8 +10,14 @@ Convergence (all three scaled to be dimensionless):
 where ``L_ref`` is the smallest element size and ``C_ref = 1 / Omega``. The
 linear system is solved with rows scaled by the residual scales and columns by
 the increment scales (``L_ref`` and ``R T``), which makes it well conditioned. A step
-whose full Newton update raises the scaled residual's 2-norm (or leaves the
-admissible set ``J > phi0``) is halved up to ``max_backtracks`` times.
+is accepted by Deuflhard's natural monotonicity test: the simplified Newton
+correction at the trial point (the same factorisation applied to the new
+residual), measured in the increment scales, must be smaller than
+``(1 - step / 2)`` times the current correction. Residual norms are a poor
+merit function here: after a diffusion step the stiff mixing pressure makes
+the residual of a good full Newton step rise before it falls quadratically.
+A step that fails the test (or leaves the admissible set ``J > phi0``) is
+halved up to ``max_backtracks`` times.
 """
 
 from __future__ import annotations
@@ -73,29 +79,30 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     def norm(R):
         return float(np.abs(R[free] / scale[free]).max()) if free.size else 0.0
 
-    def merit(R):  # the line search uses the 2-norm: the max-norm can rise under a good full step
-        return float(np.linalg.norm(R[free] / scale[free])) if free.size else 0.0
 
     R, K = assemble(disc, U, U_prev, T_K, dt_s, body_force)
     history.append(norm(R))
-    current = merit(R)
     for it in range(1, max_iterations + 1):
         # Solve the row- and column-scaled system: the raw one mixes moduli of 1e8 Pa with
         # mobilities of 1e-11 and loses all accuracy in the factorisation.
         rows, cols = 1.0 / scale[free], inc_scale[free]
         Kff = (sp.diags(rows) @ K[free][:, free] @ sp.diags(cols)).tocsc()
         try:
-            dU = -cols * spla.splu(Kff, permc_spec="MMD_AT_PLUS_A").solve(rows * R[free])
+            lu = spla.splu(Kff, permc_spec="MMD_AT_PLUS_A")
+            dU = -cols * lu.solve(rows * R[free])
         except RuntimeError as exc:
             raise ConvergenceError(f"singular tangent at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}: {exc}; "
                                    f"residual history {history}") from None
         step = 1.0
+        size = float(np.linalg.norm(dU / inc_scale[free]))
         for _ in range(max_backtracks + 1):
             trial = U.copy()
             trial[free] += step * dU
             try:
                 R_t, K_t = assemble(disc, trial, U_prev, T_K, dt_s, body_force)
-                if merit(R_t) < current or history[-1] < tol_residual:
+                # natural monotonicity test: the simplified Newton correction must shrink
+                simplified = float(np.linalg.norm(lu.solve(rows * R_t[free])))
+                if simplified <= (1.0 - 0.5 * step) * size or history[-1] < tol_residual:
                     break
             except ValueError:  # left the admissible set J > phi0
                 pass
@@ -106,7 +113,6 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         U, R, K = trial, R_t, K_t
         steps.append(step)
         history.append(norm(R))
-        current = merit(R)
         increment = float(np.abs(step * dU / inc_scale[free]).max())
         if history[-1] <= tol_residual and increment <= tol_increment:
             return NewtonResult(U, history, it, steps)

@@ -1,0 +1,57 @@
+"""Transient swelling of a layer bonded to a rigid, impermeable base (issue 5, fast version)."""
+
+import numpy as np
+import pytest
+
+from fea.assembly import discretise
+from fea.gel import PNIPAM, T_CURE_K, GelLayer, collective_diffusivity, confined_swelling_stretch
+from fea.mesh import layered_rectangle
+from fea.newton import solve_step
+
+
+def crank_series(t_over_tau: np.ndarray, terms: int = 200) -> np.ndarray:
+    """Plane sheet, one face exposed, the other impermeable: fraction of the final uptake (Crank 4.18)."""
+    m = np.arange(terms)[:, None]
+    return 1 - np.sum(8 / ((2 * m + 1) ** 2 * np.pi**2) * np.exp(-((2 * m + 1) ** 2) * np.pi**2 * t_over_tau / 4), 0)
+
+
+def swell_layer(H, layer, T_new, steps=60, ny=8):
+    """Step the bath from T_cure to T_new; return t / tau, normalised thickness change and tau."""
+    mesh = layered_rectangle(H / 4, [H], nx=1, ny_per_layer=ny)
+    disc = discretise(mesh, [layer])
+    n = mesh.n_nodes
+    top, bottom = mesh.boundaries["top"], mesh.boundaries["bottom"]
+    top_v = mesh.vertex_of_node[top]
+    # no lateral strain, a fixed base, the bath (mu = 0) on top, impermeable elsewhere
+    fixed = np.unique(np.concatenate([2 * np.arange(n), 2 * bottom + 1, 2 * n + top_v[top_v >= 0]]))
+    tau = H**2 / collective_diffusivity(T_new, layer)
+    times = np.concatenate([[0.0], np.geomspace(2e-3 * tau, 2 * tau, steps)])
+    U = np.zeros(mesh.n_dof)
+    thickness = [H]
+    for dt in np.diff(times):
+        U = solve_step(disc, U, U, T_new, dt, fixed).U
+        thickness.append(H + U[2 * top[0] + 1])
+    lam_inf = confined_swelling_stretch(T_new, layer)
+    return times / tau, (np.array(thickness) / H - 1) / (lam_inf - 1), tau
+
+
+def test_thickness_follows_the_plane_sheet_series():
+    # a small step (0.25 K) keeps the linearised series valid; 1 K gives 0.02 (nonlinear D_c)
+    t, frac, _ = swell_layer(1e-4, PNIPAM, T_CURE_K - 0.25, steps=100)
+    err = np.abs(frac - crank_series(t))
+    assert err.max() < 0.02, err.max()
+    assert frac[-1] == pytest.approx(crank_series(t[-1:])[0], abs=5e-3)
+
+
+def half_time(t, frac, tau):
+    return float(np.interp(0.5, frac, t)) * tau
+
+
+def test_half_time_scales_with_thickness_squared_and_inverse_diffusivity():
+    base = half_time(*swell_layer(1e-4, PNIPAM, T_CURE_K - 1.0, steps=40))
+    thick = half_time(*swell_layer(2e-4, PNIPAM, T_CURE_K - 1.0, steps=40))
+    fast_layer = GelLayer("fast", PNIPAM.shear_modulus_Pa, PNIPAM.chi_swollen, PNIPAM.chi_collapsed,
+                          D_cold_m2_s=1e-10, D_hot_m2_s=1e-9)
+    fast = half_time(*swell_layer(1e-4, fast_layer, T_CURE_K - 1.0, steps=40))
+    assert thick / base == pytest.approx(4.0, rel=0.05)
+    assert base / fast == pytest.approx(10.0, rel=0.05)
