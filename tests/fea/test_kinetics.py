@@ -55,3 +55,29 @@ def test_half_time_scales_with_thickness_squared_and_inverse_diffusivity():
     fast = half_time(*swell_layer(1e-4, fast_layer, T_CURE_K - 1.0, steps=40))
     assert thick / base == pytest.approx(4.0, rel=0.05)
     assert base / fast == pytest.approx(10.0, rel=0.05)
+
+
+def test_solvent_gained_equals_the_integrated_boundary_flux():
+    from fea.assembly import assemble
+    from fea.gel import solvent_content
+
+    H = 1e-4
+    mesh = layered_rectangle(H / 2, [H], nx=2, ny_per_layer=4)
+    disc = discretise(mesh, [PNIPAM])
+    n = mesh.n_nodes
+    top, bottom = mesh.boundaries["top"], mesh.boundaries["bottom"]
+    top_mu = 2 * n + mesh.vertex_of_node[top][mesh.vertex_of_node[top] >= 0]
+    # a free base in x (one node pinned): the layer may also strain sideways
+    fixed = np.unique(np.concatenate([[2 * bottom[0]], 2 * bottom + 1, top_mu]))
+    T = T_CURE_K - 3.0
+    U = np.zeros(mesh.n_dof)
+    inflow = 0.0
+    for dt in np.geomspace(5.0, 500.0, 12):
+        U_new = solve_step(disc, U, U, T, dt, fixed).U
+        R, _ = assemble(disc, U_new, U, T, dt)
+        inflow += dt * R[top_mu].sum()  # the reactions at the bath vertices: solvent entering per unit time
+        U = U_new
+    F = np.eye(2) + np.einsum("eai,eqaJ->eqiJ", U[disc.u_dofs].reshape(-1, 9, 2), disc.dN2)
+    gained = float(((solvent_content(F, PNIPAM) - solvent_content(np.eye(2), PNIPAM)) * disc.dV).sum())
+    assert gained > 0
+    assert inflow == pytest.approx(gained, rel=1e-8)
