@@ -81,3 +81,34 @@ def test_solvent_gained_equals_the_integrated_boundary_flux():
     gained = float(((solvent_content(F, PNIPAM) - solvent_content(np.eye(2), PNIPAM)) * disc.dV).sum())
     assert gained > 0
     assert inflow == pytest.approx(gained, rel=1e-8)
+
+
+@pytest.mark.parametrize("ny", [8, 16])
+def test_no_spurious_oscillation_above_the_minimum_step(ny):
+    """After a sudden bath change mu stays within [mu_undrained, 0] to 1 % of the jump.
+
+    This holds when the first step is at least 0.2 h^2 / D_c (h: element size through
+    the thickness); much shorter first steps leave the diffusion boundary layer thinner
+    than one element and mu undershoots (22 % at 0.02 h^2 / D_c). The adaptive time
+    stepper must respect this lower bound.
+    """
+    from fea.gel import OMEGA, mixing_pressure
+
+    H = 1e-4
+    T = T_CURE_K - 1.0
+    mesh = layered_rectangle(H / 4, [H], nx=1, ny_per_layer=ny)
+    disc = discretise(mesh, [PNIPAM])
+    n = mesh.n_nodes
+    top, bottom = mesh.boundaries["top"], mesh.boundaries["bottom"]
+    top_v = mesh.vertex_of_node[top]
+    fixed = np.unique(np.concatenate([2 * np.arange(n), 2 * bottom + 1, 2 * n + top_v[top_v >= 0]]))
+    mu_undrained = OMEGA * float(mixing_pressure(np.array(1.0), T, PNIPAM)[0])
+    dt = 0.25 * (H / ny) ** 2 / collective_diffusivity(T, PNIPAM)
+    U = np.zeros(mesh.n_dof)
+    for _ in range(15):
+        U = solve_step(disc, U, U, T, dt, fixed).U
+        mu = U[2 * n:]
+        assert mu.min() >= mu_undrained - 0.01 * abs(mu_undrained)
+        assert mu.max() <= 0.01 * abs(mu_undrained)
+        dt *= 1.3
+    assert mu.min() > 0.9 * mu_undrained  # the test saw the potential move
