@@ -8,6 +8,7 @@ from typing import Callable
 from fea.errors import SettingsError
 from fea.record import Record
 from fea.schedule import Schedule
+from fea.hydrogel import HydrogelSettings, simulate_hydrogel
 from fea.swimmer import SwimmerSettings, simulate_swimmer
 
 __all__ = ["Plant", "PLANTS", "get_plant"]
@@ -32,6 +33,7 @@ class Plant:
 
 PLANTS: dict[str, Plant] = {
     "swimmer": Plant("swimmer", SwimmerSettings.from_mapping, simulate_swimmer),
+    "hydrogel": Plant("hydrogel", HydrogelSettings.from_mapping, simulate_hydrogel),
 }
 
 

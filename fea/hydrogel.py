@@ -1,0 +1,172 @@
+"""The finite-element hydrogel plant: verification test problems driven by a temperature schedule.
+
+``python -m fea simulate --plant hydrogel --settings S.yaml --schedule W.json --out R.h5``
+
+Problems (``problem`` in the settings):
+
+``free_block``
+    A pNIPAM rectangle in the bath on every face (``mu = 0`` on the whole
+    boundary), held only against rigid-body motion. Shape: its area.
+``substrate_layer``
+    A pNIPAM layer bonded to a rigid, impermeable base, exposed to the bath on
+    top, with no lateral strain (an infinitely long layer, the plane-sheet
+    problem). Shape: its area.
+``bilayer``
+    A free strip: passive pAAm below, active pNIPAM on top, in the bath on
+    every face, held against rigid-body motion at mid-length. Shape: the area
+    of each layer and the curvature of the interface (1/m; negative when the
+    ends bend down, which is the physical sense on cooling: the swelling
+    active layer ends up on the convex side).
+
+Status: ``free_block`` and ``substrate_layer`` run and are verified (free
+swelling, kinetics, mass conservation, no oscillation; see
+``tests/fea/test_kinetics.py``). ``bilayer`` is set up but Newton does not yet
+converge beyond the first steps: the drained gel is nearly incompressible
+(osmotic modulus about 7e7 Pa against G = 2.3 kPa), and bending a strip of
+displacement-based Q2 elements with that pointwise volumetric stiffness
+stalls the iteration. It fails with a :class:`ConvergenceError` that names the
+time, the step and the residual history, and leaves no record.
+
+Every body starts in the as-cured state (``u = 0``, ``mu = 0``) at
+``T_cure = 323 K``. Areas are integrated over the elements (``sum J dV``);
+the pose is the body's centroid. ``contours/body`` holds the deformed
+boundary, counter-clockwise from the lower-left corner.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fea import gel
+from fea.assembly import discretise
+from fea.errors import SettingsError
+from fea.mesh import Mesh, layered_rectangle
+from fea.record import Record
+from fea.schedule import Schedule
+from fea.settings import bounded, settings_from_mapping, settings_to_mapping
+from fea.stepping import StepControl, integrate
+
+__all__ = ["HydrogelSettings", "PROBLEMS", "simulate_hydrogel", "boundary_loop", "fit_curvature"]
+
+PROBLEMS = ("free_block", "substrate_layer", "bilayer")
+
+
+@dataclass(frozen=True)
+class HydrogelSettings:
+    """Settings of the hydrogel test problems (SI units)."""
+
+    problem: str = bounded("free_block", doc="free_block, substrate_layer or bilayer")
+    length_m: float = bounded(2e-3, low=0.0, low_open=True, doc="body length")
+    active_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pNIPAM thickness")
+    passive_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pAAm thickness (bilayer)")
+    nx: int = bounded(16, low=1, doc="elements along the length")
+    ny_active: int = bounded(2, low=1, doc="elements through the pNIPAM layer")
+    ny_passive: int = bounded(2, low=1, doc="elements through the pAAm layer (bilayer)")
+    output_dt_s: float = bounded(120.0, low=0.0, low_open=True, doc="output grid spacing")
+    initial_dt_s: float = bounded(10.0, low=0.0, low_open=True, doc="first time step")
+    min_dt_s: float = bounded(1.0, low=0.0, low_open=True, doc="smallest time step (landing steps excepted)")
+    max_dt_s: float = bounded(600.0, low=0.0, low_open=True, doc="largest time step")
+    max_dT_K: float = bounded(0.5, low=0.0, low_open=True, doc="largest bath temperature change per step")
+
+    def __post_init__(self) -> None:
+        if self.problem not in PROBLEMS:
+            raise SettingsError(f"hydrogel setting 'problem' = {self.problem!r}; expected one of {list(PROBLEMS)}")
+        if self.min_dt_s > self.max_dt_s:
+            raise SettingsError(f"hydrogel setting 'min_dt_s' = {self.min_dt_s} exceeds 'max_dt_s' = {self.max_dt_s}")
+
+    @classmethod
+    def from_mapping(cls, mapping: dict | None) -> "HydrogelSettings":
+        return settings_from_mapping(cls, mapping, plant="hydrogel")
+
+    def to_mapping(self) -> dict:
+        return settings_to_mapping(self)
+
+
+def boundary_loop(mesh: Mesh) -> np.ndarray:
+    """Boundary node indices, counter-clockwise from the lower-left corner (corners once)."""
+    b = mesh.boundaries
+    return np.concatenate([b["bottom"], b["right"][1:], b["top"][::-1][1:], b["left"][::-1][1:-1]])
+
+
+def fit_curvature(points: np.ndarray) -> float:
+    """Signed curvature (1/m) of the least-squares circle through points (m, 2) ordered along x.
+
+    Positive when the centre lies above the points (the ends bend up).
+    """
+    x, y = points[:, 0], points[:, 1]
+    A = np.column_stack([x, y, np.ones_like(x)])
+    sol, *_ = np.linalg.lstsq(A, x**2 + y**2, rcond=None)
+    cx, cy = sol[0] / 2, sol[1] / 2
+    radius = np.sqrt(sol[2] + cx**2 + cy**2)
+    mid = points[len(points) // 2]
+    return float(np.sign(cy - mid[1]) / radius)
+
+
+def _setup(s: HydrogelSettings):
+    if s.problem == "bilayer":
+        mesh = layered_rectangle(s.length_m, [s.passive_thickness_m, s.active_thickness_m], s.nx,
+                                 [s.ny_passive, s.ny_active])
+        layers = [gel.PAAM, gel.PNIPAM]
+    else:
+        mesh = layered_rectangle(s.length_m, [s.active_thickness_m], s.nx, [s.ny_active])
+        layers = [gel.PNIPAM]
+    n, b = mesh.n_nodes, mesh.boundaries
+    vertex = mesh.vertex_of_node
+    loop = boundary_loop(mesh)
+    if s.problem == "substrate_layer":
+        top_v = vertex[b["top"]]
+        fixed = [2 * np.arange(n), 2 * b["bottom"] + 1, 2 * n + top_v[top_v >= 0]]
+    else:
+        bath_v = vertex[loop]
+        fixed = [2 * n + bath_v[bath_v >= 0]]
+        if s.problem == "free_block":
+            fixed.append(np.array([2 * b["bottom"][0], 2 * b["bottom"][0] + 1, 2 * b["bottom"][-1] + 1]))
+        else:
+            mid_bottom, mid_top = b["bottom"][s.nx], b["top"][s.nx]
+            fixed.append(np.array([2 * mid_bottom, 2 * mid_bottom + 1, 2 * mid_top]))
+    return mesh, layers, np.unique(np.concatenate(fixed)), loop
+
+
+def simulate_hydrogel(schedule: Schedule, settings: HydrogelSettings) -> Record:
+    """Run one test problem over the schedule and return its record (see module docstring)."""
+    mesh, layers, fixed, loop = _setup(settings)
+    disc = discretise(mesh, layers)
+    n = mesh.n_nodes
+    interface = np.flatnonzero(np.isclose(mesh.nodes[:, 1], settings.passive_thickness_m))
+
+    def observe(U: np.ndarray, T_K: float) -> tuple:
+        x = mesh.nodes + U[: 2 * n].reshape(n, 2)
+        F = np.eye(2) + np.einsum("eai,eqaJ->eqiJ", U[disc.u_dofs].reshape(-1, 9, 2), disc.dN2)
+        J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
+        dA = J * disc.dV
+        areas = [float(dA[mesh.layer == k].sum()) for k in range(len(layers))]
+        centroid = np.einsum("eq,eqi->i", dA, np.einsum("qa,eai->eqi", disc.N2, x[mesh.elements])) / dA.sum()
+        if settings.problem == "bilayer":
+            shape = [areas[1], areas[0], fit_curvature(x[interface])]
+        else:
+            shape = [sum(areas)]
+        return np.array(shape), np.array([centroid[0], centroid[1], 0.0]), x[loop]
+
+    control = StepControl(settings.initial_dt_s, settings.min_dt_s, settings.max_dt_s, settings.max_dT_K)
+    grid = schedule.output_grid(settings.output_dt_s)
+    obs, stats = integrate(disc, schedule, np.zeros(mesh.n_dof), fixed, grid, observe, control)
+    names = (("area_active_m2", "area_passive_m2", "curvature_1_per_m") if settings.problem == "bilayer"
+             else ("area_m2",))
+    stats.update({"dof": int(mesh.n_dof), "elements": int(len(mesh.elements))})
+    return Record(
+        plant="hydrogel",
+        time_s=grid,
+        temperature_C=schedule.temperature_at(grid),
+        shape=np.stack([o[0] for o in obs]),
+        shape_names=names,
+        shape_units="m^2 (areas), 1/m (curvature)",
+        pose=np.stack([o[1] for o in obs]),
+        pose_units="m, m, rad",
+        body_length_m=settings.length_m,
+        schedule=schedule,
+        settings=settings.to_mapping(),
+        solver_stats=stats,
+        contours={"body": np.stack([o[2] for o in obs])},
+    )

@@ -1,0 +1,77 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import fea.stepping
+from fea.cache import SimulationCache, simulate_cached
+from fea.errors import ConvergenceError, SettingsError
+from fea.gel import PNIPAM, free_swelling_J
+from fea.hydrogel import HydrogelSettings, fit_curvature, simulate_hydrogel
+from fea.record import read_record
+from fea.schedule import Schedule
+
+HOLD = Schedule([0.0, 1800.0, 6 * 3600.0], [50.0, 30.0, 30.0])  # cool to 30 C in 30 min, then hold
+
+
+def test_free_block_reaches_free_swelling_on_a_hold():
+    settings = HydrogelSettings(problem="free_block", length_m=2e-4, active_thickness_m=1e-4, nx=2, ny_active=1,
+                                output_dt_s=1800.0, initial_dt_s=20.0, min_dt_s=10.0, max_dt_s=900.0)
+    rec = simulate_hydrogel(HOLD, settings)
+    area0 = 2e-4 * 1e-4
+    ratio = rec.shape[:, 0] / area0
+    assert rec.shape_names == ("area_m2",)
+    np.testing.assert_allclose(ratio[0], 1.0, atol=1e-12)
+    assert np.all(np.diff(ratio) >= -1e-12)  # swelling on cooling, monotone
+    assert ratio[-1] == pytest.approx(free_swelling_J(303.15, PNIPAM), rel=1e-4)
+    assert rec.contours["body"].shape == (len(rec.time_s), 4 * 2 + 2 * 2, 2)
+    assert {"steps", "newton_iterations", "rejected_steps", "wall_time_s", "dof"} <= set(rec.solver_stats)
+
+
+def test_hydrogel_runs_through_the_cli_and_the_cache(tmp_path):
+    (tmp_path / "W.json").write_text(json.dumps(Schedule([0.0, 600.0, 1200.0], [50.0, 45.0, 45.0]).to_json_dict()))
+    (tmp_path / "S.yaml").write_text("problem: substrate_layer\nnx: 1\nny_active: 2\nlength_m: 5.0e-5\n"
+                                     "active_thickness_m: 5.0e-5\noutput_dt_s: 300\nmin_dt_s: 5\n")
+    cmd = [sys.executable, "-m", "fea", "simulate", "--plant", "hydrogel", "--settings", "S.yaml",
+           "--schedule", "W.json", "--out", "R.h5", "--cache", "cache"]
+    out = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    rec = read_record(tmp_path / "R.h5")
+    assert rec.plant == "hydrogel" and len(rec.time_s) == 5
+    assert rec.shape[-1, 0] > rec.shape[0, 0]  # cooling to 45 C swells the layer
+    again = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True)
+    assert "cache hit" in again.stderr
+
+
+def test_newton_failure_at_the_minimum_step_leaves_nothing(tmp_path, monkeypatch):
+    def always_fails(disc, U, U_prev, T_K, dt_s, fixed, body_force):
+        raise ConvergenceError(f"residual history [1.0, 2.0] at dt = {dt_s:g} s")
+
+    monkeypatch.setattr(fea.stepping, "solve_step", always_fails)
+    cache = SimulationCache(tmp_path / "cache")
+    settings = {"problem": "free_block", "nx": 1, "ny_active": 1, "initial_dt_s": 40.0, "min_dt_s": 10.0}
+    with pytest.raises(ConvergenceError, match=r"minimum step 10 s from t = 0 s \(T = 4\d.\d+ C\).*"
+                                               r"residual history \[1.0, 2.0\]"):
+        simulate_cached("hydrogel", settings, HOLD, cache)
+    assert not list((tmp_path / "cache").rglob("*.h5"))
+
+
+@pytest.mark.parametrize("mapping, message", [
+    ({"problem": "slab"}, r"'problem' = 'slab'; expected one of \['free_block', 'substrate_layer', 'bilayer'\]"),
+    ({"active_thickness_m": -1e-4}, r"'active_thickness_m' = -0.0001 is out of range; expected a value in \(0.0"),
+    ({"nx": 0}, r"'nx' = 0 is out of range"),
+    ({"min_dt_s": 10.0, "max_dt_s": 5.0}, "'min_dt_s' = 10.0 exceeds 'max_dt_s' = 5.0"),
+])
+def test_bad_settings(mapping, message):
+    with pytest.raises(SettingsError, match=message):
+        HydrogelSettings.from_mapping(mapping)
+
+
+def test_curvature_fit():
+    theta = np.linspace(-0.3, 0.3, 21)
+    R = 0.05
+    down = np.column_stack([R * np.sin(theta), R * np.cos(theta)])  # centre below: ends bend down
+    assert fit_curvature(down) == pytest.approx(-1 / R, rel=1e-10)
+    assert fit_curvature(down * [1, -1]) == pytest.approx(1 / R, rel=1e-10)
