@@ -37,7 +37,38 @@ def _parser() -> argparse.ArgumentParser:
     chk.add_argument("--cache", type=Path, required=True, help="cache folder")
     chk.add_argument("--remove-stale", action="store_true",
                      help="delete temporary files left by killed writers")
+    ver = sub.add_parser("verify", help="run the solver verification suite and print computed against analytic")
+    ver.add_argument("--json", type=Path, default=None, help="also write the results as JSON")
     return parser
+
+
+def _verify(args: argparse.Namespace) -> int:
+    from fea.verify import run_all
+
+    results = run_all()
+    rows = [("check", "computed", "analytic / bound", "error")]
+    for r in results["free_swelling"]:
+        rows.append((f"free swelling J at {r['T_C']:g} C", f"{r['volume_ratio_fe']:.10f}",
+                     f"{r['volume_ratio_analytic']:.10f}", f"{r['rel_error']:.1e}"))
+    k = results["kinetics"]
+    rows += [("kinetics vs plane-sheet series", f"max |diff| {k['max_abs_error']:.4f}", "<= 0.02", ""),
+             ("half time, 2 x thickness", f"{k['half_time_ratio_double_thickness']:.4f}", "4", ""),
+             ("half time, 10 x D", f"{k['half_time_ratio_tenfold_diffusivity']:.4f}", "10", "")]
+    m = results["mass_conservation"]
+    rows.append(("solvent gained vs boundary flux", f"{m['integrated_flux_mol_per_m']:.6e}",
+                 f"{m['solvent_gained_mol_per_m']:.6e}", f"{m['rel_error']:.1e}"))
+    rows.append(("tangent vs finite differences", f"{results['tangent_check']['max_rel_error']:.1e}", "<= 1e-6", ""))
+    for o in results["oscillation"]:
+        rows.append((f"mu excursion, first step {o['first_step_over_h2_per_Dc']:g} h^2/Dc",
+                     f"{o['max_excursion_fraction']:.2e}", "<= 0.01 (steps >= 0.2 h^2/Dc)", ""))
+    rows.append(("bilayer curvature (Timoshenko)", "not available", results["bilayer"]["reason"], ""))
+    widths = [max(len(r[i]) for r in rows) for i in range(4)]
+    for r in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)))
+    if args.json is not None:
+        with atomic_path(args.json) as tmp:
+            tmp.write_text(json.dumps(results, indent=2) + "\n")
+    return 0
 
 
 def _check_cache(args: argparse.Namespace) -> int:
@@ -70,7 +101,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     configure_logging(args.verbose)
     try:
-        return _check_cache(args) if args.command == "check-cache" else _simulate(args)
+        commands = {"check-cache": _check_cache, "verify": _verify, "simulate": _simulate}
+        return commands[args.command](args)
     except ConvergenceError as exc:
         log.error("simulation failed: %s", exc)
         return 1
