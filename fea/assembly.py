@@ -22,6 +22,7 @@ once per mesh (:class:`Discretisation`); each assembly is then one
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -99,7 +100,7 @@ def _inv(F):
 
 
 def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
-             body_force: np.ndarray = np.zeros(2)) -> tuple[np.ndarray, sp.csr_matrix]:
+             body_force: np.ndarray = np.zeros(2), timings: dict | None = None) -> tuple[np.ndarray, sp.csr_matrix]:
     """Residual (n_dof,) and tangent (CSR) at ``U`` after a step ``dt_s`` from ``U_prev``.
 
     Parameters
@@ -111,7 +112,11 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
         Step length in s; ``np.inf`` for the steady problem.
     body_force : ndarray, shape (2,)
         Force per reference volume, N/m^3.
+    timings : dict, optional
+        If given, receives ``element_s`` (material and element matrices) and
+        ``scatter_s`` (residual and matrix scatter) for benchmarks.
     """
+    start = time.perf_counter()
     m = disc.mesh
     e, q = disc.dV.shape
     u_e = U[disc.u_dofs].reshape(e, 9, 2)
@@ -152,9 +157,8 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     R_u = np.einsum("eqiJ,eqaJ,eq->eai", P, disc.dN2, dV) - np.einsum("i,qa,eq->eai", body_force, disc.N2, dV)
     R_mu = np.einsum("eq,qA,eq->eA", rate * (C - C_prev), disc.N1, dV) + np.einsum("eqJ,eqAJ,eq->eA", flux,
                                                                                     disc.dN1, dV)
-    R = np.zeros(m.n_dof)
-    np.add.at(R, disc.u_dofs.ravel(), R_u.reshape(-1))
-    np.add.at(R, disc.mu_dofs.ravel(), R_mu.ravel())
+    R = np.bincount(disc.u_dofs.ravel(), weights=R_u.reshape(-1), minlength=m.n_dof)
+    R += np.bincount(disc.mu_dofs.ravel(), weights=R_mu.ravel(), minlength=m.n_dof)
     # tangent blocks
     dNw = disc.dN2 * dV[..., None, None]
     K_uu = np.einsum("eqaJ,eqiJkL,eqbL->eaibk", dNw, A, disc.dN2).reshape(e, 18, 18)
@@ -173,6 +177,10 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     Ke = np.empty((e, 22, 22))
     Ke[:, :18, :18], Ke[:, :18, 18:] = K_uu, K_um
     Ke[:, 18:, :18], Ke[:, 18:, 18:] = K_mu_u, K_mm
+    mid = time.perf_counter()
     data = np.bincount(disc.scatter, weights=Ke.ravel(), minlength=len(disc.indices))
     K = sp.csr_matrix((data, disc.indices, disc.indptr), shape=(m.n_dof, m.n_dof))
+    if timings is not None:
+        timings["element_s"] = mid - start
+        timings["scatter_s"] = time.perf_counter() - mid
     return R, K

@@ -88,7 +88,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         rows, cols = 1.0 / scale[free], inc_scale[free]
         Kff = (sp.diags(rows) @ K[free][:, free] @ sp.diags(cols)).tocsc()
         try:
-            lu = spla.splu(Kff, permc_spec="MMD_AT_PLUS_A")
+            lu = spla.splu(Kff, permc_spec="COLAMD")
             dU = -cols * lu.solve(rows * R[free])
         except RuntimeError as exc:
             raise ConvergenceError(f"singular tangent at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}: {exc}; "

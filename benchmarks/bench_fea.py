@@ -1,0 +1,65 @@
+"""Gel solver benchmark: one Newton iteration's cost against DOF, split into its parts.
+
+Run:  python benchmarks/bench_fea.py [--repeats N]
+
+For bilayer meshes of increasing size: element work (material law and
+element matrices), scatter into the fixed CSR pattern, sparse LU
+factorisation (SuperLU, COLAMD ordering, on the scaled free system) and the
+triangular solves. Medians over repeats, measured in one process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from fea.assembly import assemble, discretise
+from fea.gel import PAAM, PNIPAM
+from fea.hydrogel import HydrogelSettings, _setup
+from fea.newton import _scales
+
+
+def measure(nx: int, ny: int, repeats: int) -> dict:
+    settings = HydrogelSettings(problem="bilayer", nx=nx, ny_active=ny, ny_passive=ny)
+    mesh, layers, fixed, _ = _setup(settings)
+    disc = discretise(mesh, layers)
+    rng = np.random.default_rng(0)
+    U = np.zeros(mesh.n_dof)
+    U[: 2 * mesh.n_nodes] = 1e-3 * mesh.nodes.ravel() + 1e-8 * rng.normal(size=2 * mesh.n_nodes)
+    free = np.setdiff1d(np.arange(mesh.n_dof), fixed)
+    scale, L = _scales(disc, 320.0, 60.0)
+    cols = np.where(free < 2 * mesh.n_nodes, L, 8.314 * 320.0)
+    parts = {"element_s": [], "scatter_s": [], "factor_s": [], "solve_s": []}
+    for _ in range(repeats):
+        t = {}
+        R, K = assemble(disc, U, U, 320.0, 60.0, timings=t)
+        parts["element_s"].append(t["element_s"])
+        parts["scatter_s"].append(t["scatter_s"])
+        Kff = (sp.diags(1 / scale[free]) @ K[free][:, free] @ sp.diags(cols)).tocsc()
+        start = time.perf_counter()
+        lu = spla.splu(Kff, permc_spec="COLAMD")
+        parts["factor_s"].append(time.perf_counter() - start)
+        start = time.perf_counter()
+        lu.solve(R[free] / scale[free])
+        parts["solve_s"].append(time.perf_counter() - start)
+    return {"dof": mesh.n_dof, **{k: statistics.median(v) for k, v in parts.items()}}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    print(f"{'dof':>7} {'element ms':>11} {'scatter ms':>11} {'factor ms':>10} {'solve ms':>9}")
+    for nx, ny in ((16, 2), (40, 4), (80, 8), (128, 12)):
+        r = measure(nx, ny, args.repeats)
+        print(f"{r['dof']:>7} {1e3 * r['element_s']:>11.1f} {1e3 * r['scatter_s']:>11.1f} "
+              f"{1e3 * r['factor_s']:>10.1f} {1e3 * r['solve_s']:>9.1f}")
+
+
+if __name__ == "__main__":
+    main()
