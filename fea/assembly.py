@@ -17,7 +17,10 @@ this residual (unsymmetric through the mobility and the coupling).
 
 The sparsity pattern and the scatter from element matrices to it are built
 once per mesh (:class:`Discretisation`); each assembly is then one
-``np.bincount``.
+``np.bincount``. The strain-displacement matrices ``B`` are constant in the total
+Lagrangian setting, so they are built once and every element block is a
+batched ``B^T D B`` product (``@``), 3-5 times faster than ``einsum`` over the
+fourth-order tangent (``benchmarks/bench_fea.py``).
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ class Discretisation:
     N1: np.ndarray  # (q, 4)
     dN1: np.ndarray  # (e, q, 4, 2)
     dV: np.ndarray  # (e, q)
+    B: np.ndarray  # (e, q, 4, 18): vec(F - I) = B u_e, rows (iJ) = 00, 01, 10, 11
     u_dofs: np.ndarray  # (e, 18)
     mu_dofs: np.ndarray  # (e, 4)
     indptr: np.ndarray
@@ -79,6 +83,10 @@ def discretise(mesh: Mesh, layers, quadrature_order: int = 3) -> Discretisation:
     coords = mesh.nodes[mesh.elements]
     dN2, dV = geometry(coords, dN2_ref, dN2_ref, w)
     dN1, _ = geometry(coords, dN2_ref, dN1_ref, w)
+    B = np.zeros(dN2.shape[:2] + (2, 2, 9, 2))
+    for i in range(2):
+        B[:, :, i, :, :, i] = np.swapaxes(dN2, -1, -2)  # d(F_iJ)/d(u_ai) = dN_a/dX_J
+    B = B.reshape(dN2.shape[:2] + (4, 18))
     u_dofs = (2 * mesh.elements[:, :, None] + np.arange(2)).reshape(len(mesh.elements), 18)
     mu_dofs = 2 * mesh.n_nodes + mesh.vertex_elements
     dofs = np.concatenate([u_dofs, mu_dofs], axis=1)
@@ -88,7 +96,7 @@ def discretise(mesh: Mesh, layers, quadrature_order: int = 3) -> Discretisation:
     unique, scatter = np.unique(key, return_inverse=True)
     r, c = unique // mesh.n_dof, unique % mesh.n_dof
     indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=mesh.n_dof))])
-    return Discretisation(mesh, layers, N2, dN2, N1, dN1, dV, u_dofs, mu_dofs, indptr, c, scatter)
+    return Discretisation(mesh, layers, N2, dN2, N1, dN1, dV, B, u_dofs, mu_dofs, indptr, c, scatter)
 
 
 def _inv(F):
@@ -119,15 +127,13 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     start = time.perf_counter()
     m = disc.mesh
     e, q = disc.dV.shape
-    u_e = U[disc.u_dofs].reshape(e, 9, 2)
+    eye = np.eye(2)
+    u_e = U[disc.u_dofs][:, None, :, None]  # (e, 1, 18, 1)
+    F = eye + (disc.B @ u_e)[..., 0].reshape(e, q, 2, 2)
+    F_prev = eye + (disc.B @ U_prev[disc.u_dofs][:, None, :, None])[..., 0].reshape(e, q, 2, 2)
     mu_e = U[disc.mu_dofs]
-    mu_prev_e = U_prev[disc.mu_dofs]
-    u_prev_e = U_prev[disc.u_dofs].reshape(e, 9, 2)
-    F = np.eye(2) + np.einsum("eai,eqaJ->eqiJ", u_e, disc.dN2)
-    F_prev = np.eye(2) + np.einsum("eai,eqaJ->eqiJ", u_prev_e, disc.dN2)
     mu = mu_e @ disc.N1.T  # (e, q)
-    grad_mu = np.einsum("eA,eqAJ->eqJ", mu_e, disc.dN1)
-    del mu_prev_e
+    grad_mu = (mu_e[:, None, None, :] @ disc.dN1)[:, :, 0, :]  # (e, q, 2)
     P = np.empty((e, q, 2, 2))
     A = np.empty((e, q, 2, 2, 2, 2))
     dP_dmu = np.empty((e, q, 2, 2))
@@ -148,32 +154,33 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
         mob[sel] = D * C[sel] / (gel.R_GAS * T_K)
         dmob_dJ[sel] = D / (gel.OMEGA * gel.R_GAS * T_K)
     Finv, J = _inv(F)
-    B = np.einsum("eqJm,eqKm->eqJK", Finv, Finv)  # F^-1 F^-T
-    Mref = mob[..., None, None] * B
-    flux = np.einsum("eqJK,eqK->eqJ", Mref, grad_mu)  # minus the reference flux
+    B_cg = Finv @ np.swapaxes(Finv, -1, -2)  # F^-1 F^-T
+    Mref = mob[..., None, None] * B_cg
+    flux = (Mref @ grad_mu[..., None])[..., 0]  # minus the reference flux, (e, q, 2)
     rate = 0.0 if np.isinf(dt_s) else 1.0 / dt_s
     dV = disc.dV
+    Bt = np.swapaxes(disc.B, -1, -2)  # (e, q, 18, 4)
+    dNt = disc.dN1  # (e, q, 4, 2)
     # residuals
-    R_u = np.einsum("eqiJ,eqaJ,eq->eai", P, disc.dN2, dV) - np.einsum("i,qa,eq->eai", body_force, disc.N2, dV)
-    R_mu = np.einsum("eq,qA,eq->eA", rate * (C - C_prev), disc.N1, dV) + np.einsum("eqJ,eqAJ,eq->eA", flux,
-                                                                                    disc.dN1, dV)
-    R = np.bincount(disc.u_dofs.ravel(), weights=R_u.reshape(-1), minlength=m.n_dof)
+    R_u = ((Bt @ P.reshape(e, q, 4, 1))[..., 0] * dV[..., None]).sum(1) \
+        - np.einsum("i,qa,eq->eai", body_force, disc.N2, dV).reshape(e, 18)
+    R_mu = (rate * (C - C_prev) * dV) @ disc.N1 + ((dNt @ flux[..., None])[..., 0] * dV[..., None]).sum(1)
+    R = np.bincount(disc.u_dofs.ravel(), weights=R_u.ravel(), minlength=m.n_dof)
     R += np.bincount(disc.mu_dofs.ravel(), weights=R_mu.ravel(), minlength=m.n_dof)
-    # tangent blocks
-    dNw = disc.dN2 * dV[..., None, None]
-    K_uu = np.einsum("eqaJ,eqiJkL,eqbL->eaibk", dNw, A, disc.dN2).reshape(e, 18, 18)
-    K_um = np.einsum("eqaJ,eqiJ,qB->eaiB", dNw, dP_dmu, disc.N1).reshape(e, 18, 4)
-    dC_dF = -dP_dmu  # (J / Omega) F^-T
+    # tangent blocks as batched B^T D B products, summed over quadrature points
+    w = dV[..., None, None]
+    K_uu = (Bt @ (A.reshape(e, q, 4, 4) @ disc.B) * w).sum(1)
+    K_um = (Bt @ (dP_dmu.reshape(e, q, 4, 1) * disc.N1[None, :, None, :]) * w).sum(1)
+    dC_dF = -dP_dmu.reshape(e, q, 1, 4)  # (J / Omega) F^-T
     # d(flux_J)/dF_kL = dmob/dJ J F^-T_kL B_JK g_K + mob dB_JK/dF_kL g_K,
     # dB_JK/dF_kL = -F^-1_Jk B_LK - B_JL F^-1_Kk
-    Bg = np.einsum("eqJK,eqK->eqJ", B, grad_mu)
-    Fg = np.einsum("eqKk,eqK->eqk", Finv, grad_mu)
-    dflux = ((dmob_dJ * J)[..., None, None, None] * np.einsum("eqJ,eqkL->eqJkL", Bg, np.swapaxes(Finv, -1, -2))
-             - mob[..., None, None, None] * (np.einsum("eqJk,eqL->eqJkL", Finv, Bg)
-                                              + np.einsum("eqJL,eqk->eqJkL", B, Fg)))
-    K_mu_u = (np.einsum("eq,qA,eqkL,eqbL->eAbk", rate * dV, disc.N1, dC_dF, disc.dN2)
-              + np.einsum("eqAJ,eqJkL,eqbL,eq->eAbk", disc.dN1, dflux, disc.dN2, dV)).reshape(e, 4, 18)
-    K_mm = np.einsum("eqAJ,eqJK,eqBK,eq->eAB", disc.dN1, Mref, disc.dN1, dV)
+    Bg = (B_cg @ grad_mu[..., None])[..., 0]
+    Fg = (np.swapaxes(Finv, -1, -2) @ grad_mu[..., None])[..., 0]
+    dflux = ((dmob_dJ * J)[..., None, None, None] * Bg[..., :, None, None] * np.swapaxes(Finv, -1, -2)[..., None, :, :]
+             - mob[..., None, None, None] * (Finv[..., :, :, None] * Bg[..., None, None, :]
+                                              + B_cg[..., :, None, :] * Fg[..., None, :, None])).reshape(e, q, 2, 4)
+    K_mu_u = ((rate * disc.N1[None, :, :, None] * dC_dF + dNt @ dflux) @ disc.B * w).sum(1)
+    K_mm = (dNt @ Mref @ np.swapaxes(dNt, -1, -2) * w).sum(1)
     Ke = np.empty((e, 22, 22))
     Ke[:, :18, :18], Ke[:, :18, 18:] = K_uu, K_um
     Ke[:, 18:, :18], Ke[:, 18:, 18:] = K_mu_u, K_mm
