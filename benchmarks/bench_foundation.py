@@ -25,17 +25,9 @@ from analysis.waveforms import DEFAULT_FULL_RANGES, build_schedule
 from fea.cache import SimulationCache, cache_key, simulate_cached
 from fea.plants import get_plant
 from fea.swimmer import SwimmerSettings, simulate_swimmer
+from timing import timed
 
 REPO = Path(__file__).resolve().parents[1]
-
-
-def timed(fn, repeats: int) -> dict:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times), "repeats": repeats}
 
 
 def ten_cycle_schedule():

@@ -9,9 +9,6 @@ optimiser gains by predicting many candidates in one call.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
-
 import numpy as np
 
 from analysis.box import Box
@@ -21,15 +18,7 @@ from analysis.plan import plan_iteration
 from analysis.samples import PhaseSamples
 from analysis.waveforms import DEFAULT_FULL_RANGES
 from fea.swimmer import SwimmerSettings, simulate_swimmer
-
-
-def median_time(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+from timing import timed
 
 
 def main() -> None:
@@ -42,12 +31,12 @@ def main() -> None:
     settings = SwimmerSettings()
     feats = [extract_features(simulate_swimmer(p.schedule, settings), warmup_cycles=1) for p in plans]
     samples = PhaseSamples.from_features(feats)
-    fit = median_time(lambda: ChainedModel().fit(samples), args.repeats)
+    fit = timed(lambda: ChainedModel().fit(samples), args.repeats)["median_s"]
     model = ChainedModel().fit(samples)
     cycles = np.tile(box.centre, (3, 1))
-    one = median_time(lambda: model.simulate(cycles, "symmetric", 50.0), args.repeats * 5)
+    one = timed(lambda: model.simulate(cycles, "symmetric", 50.0), args.repeats * 5)["median_s"]
     batch = np.tile(cycles, (13, 1, 1))  # 1 + 2 x 6 finite-difference candidates
-    many = median_time(lambda: model.simulate(batch, "symmetric", 50.0), args.repeats * 5)
+    many = timed(lambda: model.simulate(batch, "symmetric", 50.0), args.repeats * 5)["median_s"]
     print(f"fit, 100 cycles ({samples.n} samples, {model.n_windows} windows): median {fit:.3f} s")
     print(f"chained prediction, 3 cycles x {model.steps_per_cycle} steps: median {one * 1e3:.2f} ms")
     print(f"chained prediction, batch of 13 candidates: median {many * 1e3:.2f} ms "
