@@ -21,10 +21,11 @@ Problems (``problem`` in the settings):
 Status: ``free_block`` and ``substrate_layer`` run and are verified (free
 swelling, kinetics, mass conservation, no oscillation; see
 ``tests/fea/test_kinetics.py``). ``bilayer`` is set up but Newton does not yet
-converge beyond the first steps: the drained gel is nearly incompressible
-(osmotic modulus about 7e7 Pa against G = 2.3 kPa), and bending a strip of
-displacement-based Q2 elements with that pointwise volumetric stiffness
-stalls the iteration. It fails with a :class:`ConvergenceError` that names the
+converge robustly: each 0.25 K step needs 12-15 iterations and the iteration
+stalls after about 1.25 K of cooling. The same strip converges when both
+layers have the same shear modulus, so the 15x stiffness contrast of pAAm
+against pNIPAM, together with the nearly incompressible drained gel (osmotic
+modulus about 7e7 Pa against G = 2.3 kPa), is what slows it. It fails with a :class:`ConvergenceError` that names the
 time, the step and the residual history, and leaves no record.
 
 Every body starts in the as-cured state (``u = 0``, ``mu = 0``) at

@@ -10,14 +10,16 @@ Convergence (all three scaled to be dimensionless):
 where ``L_ref`` is the smallest element size and ``C_ref = 1 / Omega``. The
 linear system is solved with rows scaled by the residual scales and columns by
 the increment scales (``L_ref`` and ``R T``), which makes it well conditioned. A step
-is accepted by Deuflhard's natural monotonicity test: the simplified Newton
-correction at the trial point (the same factorisation applied to the new
-residual), measured in the increment scales, must be smaller than
-``(1 - step / 2)`` times the current correction. Residual norms are a poor
-merit function here: after a diffusion step the stiff mixing pressure makes
-the residual of a good full Newton step rise before it falls quadratically.
-A step that fails the test (or leaves the admissible set ``J > phi0``) is
-halved up to ``max_backtracks`` times.
+is accepted if either test passes: Deuflhard's natural monotonicity test
+(the simplified Newton correction at the trial point, i.e. the same
+factorisation applied to the new residual, in the increment scales, is at
+most ``(1 - step / 2)`` times the current correction), or a decrease of the
+scaled residual's max-norm. Each test alone rejects good steps: after a
+diffusion step the stiff mixing pressure makes the residual of a good full
+step rise before it falls quadratically, and in the first iteration of a
+free, bath-surrounded body the simplified correction can stay large while the
+residual drops a hundredfold. A step that fails both (or leaves the
+admissible set ``J > phi0``) is halved up to ``max_backtracks`` times.
 """
 
 from __future__ import annotations
@@ -102,7 +104,8 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
                 R_t, K_t = assemble(disc, trial, U_prev, T_K, dt_s, body_force)
                 # natural monotonicity test: the simplified Newton correction must shrink
                 simplified = float(np.linalg.norm(lu.solve(rows * R_t[free])))
-                if simplified <= (1.0 - 0.5 * step) * size or history[-1] < tol_residual:
+                monotone = simplified <= (1.0 - 0.5 * step) * size
+                if monotone or norm(R_t) < (1.0 - 1e-4 * step) * history[-1] or history[-1] < tol_residual:
                     break
             except ValueError:  # left the admissible set J > phi0
                 pass

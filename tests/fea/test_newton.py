@@ -39,3 +39,19 @@ def test_failure_names_temperature_step_and_history(free_block):
     with pytest.raises(ConvergenceError, match=r"did not converge in 2 iterations at T = 293.15 K, dt = inf s; "
                                                r"residual history \[[0-9.e+, -]+\]"):
         solve_step(disc, U0, U0, 293.15, np.inf, fixed, max_iterations=2)
+
+
+def test_transient_free_block_in_the_bath_converges():
+    # Regression: the natural-monotonicity test alone rejected this first step (residual falling 100x),
+    # the residual test alone rejects good steps after diffusion steps; either may accept.
+    from fea.hydrogel import HydrogelSettings, _setup
+
+    mesh, layers, fixed, _ = _setup(HydrogelSettings(problem="free_block", nx=8, ny_active=2))
+    disc = discretise(mesh, layers)
+    U = np.zeros(disc.n_dof)
+    T = 323.0
+    for _ in range(8):
+        T -= 0.25
+        res = solve_step(disc, U, U, T, 60.0, fixed)
+        assert res.iterations <= 8
+        U = res.U
