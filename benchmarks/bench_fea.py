@@ -50,6 +50,21 @@ def measure(nx: int, ny: int, repeats: int) -> dict:
     return {"dof": mesh.n_dof, **{k: statistics.median(v) for k, v in parts.items()}}
 
 
+def nominal_cycle(repeats: int) -> dict:
+    """Wall time of the default bilayer through 3 h ramped cooling to 25 C and 3 h ramped heating to 55 C."""
+    from fea.hydrogel import simulate_hydrogel
+    from fea.schedule import Schedule
+
+    schedule = Schedule([0.0, 3 * 3600.0, 6 * 3600.0], [50.0, 25.0, 55.0])
+    settings = HydrogelSettings(problem="bilayer", initial_dt_s=40.0, min_dt_s=40.0)
+    times, stats = [], None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        stats = simulate_hydrogel(schedule, settings).solver_stats
+        times.append(time.perf_counter() - start)
+    return {"median_s": statistics.median(times), **stats}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
@@ -59,6 +74,9 @@ def main() -> None:
         r = measure(nx, ny, args.repeats)
         print(f"{r['dof']:>7} {1e3 * r['element_s']:>11.1f} {1e3 * r['scatter_s']:>11.1f} "
               f"{1e3 * r['factor_s']:>10.1f} {1e3 * r['solve_s']:>9.1f}")
+    c = nominal_cycle(max(1, args.repeats // 2))
+    print(f"bilayer nominal cycle ({c['dof']} DOF): median {c['median_s']:.2f} s, {c['steps']} steps, "
+          f"{c['newton_iterations']} Newton iterations, {c['rejected_steps']} rejected")
 
 
 if __name__ == "__main__":

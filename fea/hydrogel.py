@@ -18,15 +18,12 @@ Problems (``problem`` in the settings):
     ends bend down, which is the physical sense on cooling: the swelling
     active layer ends up on the convex side).
 
-Status: ``free_block`` and ``substrate_layer`` run and are verified (free
-swelling, kinetics, mass conservation, no oscillation; see
-``tests/fea/test_kinetics.py``). ``bilayer`` is set up but Newton does not yet
-converge robustly: each 0.25 K step needs 12-15 iterations and the iteration
-stalls after about 1.25 K of cooling. The same strip converges when both
-layers have the same shear modulus, so the 15x stiffness contrast of pAAm
-against pNIPAM, together with the nearly incompressible drained gel (osmotic
-modulus about 7e7 Pa against G = 2.3 kPa), is what slows it. It fails with a :class:`ConvergenceError` that names the
-time, the step and the residual history, and leaves no record.
+Status: ``free_block`` and ``substrate_layer`` are verified (free swelling,
+kinetics, mass conservation, no oscillation; ``python -m fea verify``). The
+``bilayer`` runs thanks to the stepper's extrapolation predictor
+(:mod:`fea.stepping`); its check against Timoshenko's formula is still to do.
+A Newton failure raises a :class:`ConvergenceError` that names the time, the
+step and the residual history, and leaves no record.
 
 Every body starts in the as-cured state (``u = 0``, ``mu = 0``) at
 ``T_cure = 323 K``. Areas are integrated over the elements (``sum J dV``);
@@ -92,17 +89,18 @@ def boundary_loop(mesh: Mesh) -> np.ndarray:
 
 
 def fit_curvature(points: np.ndarray) -> float:
-    """Signed curvature (1/m) of the least-squares circle through points (m, 2) ordered along x.
+    """Signed mean curvature (1/m) of a polyline (m, 2) ordered along x.
 
-    Positive when the centre lies above the points (the ends bend up).
+    The slope of the chord direction against the chord arc length, by least
+    squares: exact (to the chord/arc factor, a few 1e-5 here) for a circular
+    arc, zero for a straight line. Positive when the line turns
+    counter-clockwise (the ends bend up).
     """
-    x, y = points[:, 0], points[:, 1]
-    A = np.column_stack([x, y, np.ones_like(x)])
-    sol, *_ = np.linalg.lstsq(A, x**2 + y**2, rcond=None)
-    cx, cy = sol[0] / 2, sol[1] / 2
-    radius = np.sqrt(sol[2] + cx**2 + cy**2)
-    mid = points[len(points) // 2]
-    return float(np.sign(cy - mid[1]) / radius)
+    seg = np.diff(points, axis=0)
+    angle = np.unwrap(np.arctan2(seg[:, 1], seg[:, 0]))
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    s = np.cumsum(length) - 0.5 * length
+    return float(np.polyfit(s, angle, 1)[0])
 
 
 def _setup(s: HydrogelSettings):

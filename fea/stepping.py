@@ -7,6 +7,11 @@ Each step solves the coupled problem at the step's end temperature
 * the bath temperature may change by at most ``max_dT_K`` per step;
 * after an easy step (at most ``easy_iterations`` Newton iterations) the next
   step grows by ``growth``; a failed step is retried at half the size;
+* Newton starts from the linear extrapolation of the previous step's
+  increment. The free bilayer needs this: a soft bending mode and the stiff,
+  nonlinear volumetric response leave Newton a tiny radius of quadratic
+  convergence, and from the previous state each 0.25 K step took 12-15
+  iterations and stalled after 1.25 K; with the predictor it takes 4-7;
 * steps are never shorter than ``min_dt_s`` (except to land on a target),
   which should be at least ``0.2 h^2 / D_c``: shorter steps after a sudden
   change leave a diffusion layer thinner than an element and ``mu``
@@ -79,6 +84,8 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
         out_index = 1
     dt = control.initial_dt_s
     stats = {"steps": 0, "newton_iterations": 0, "rejected_steps": 0}
+    free = np.setdiff1d(np.arange(len(U0)), fixed)
+    last_increment, last_step = np.zeros_like(U0), None
     for target in targets[targets > t + 1e-9]:
         while t < target - 1e-9 * max(1.0, target):
             seg = min(int(np.searchsorted(schedule.time_s, t, side="right")) - 1, len(schedule.time_s) - 2)
@@ -90,8 +97,11 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
                 step = target - t
             while True:
                 T_end = float(schedule.temperature_at([t + step])[0]) + C_TO_K
+                guess = U.copy()
+                if last_step is not None:  # linear extrapolation of the last step's increment
+                    guess[free] += (step / last_step) * last_increment[free]
                 try:
-                    res = solve_step(disc, U, U, T_end, step, fixed, body_force)
+                    res = solve_step(disc, guess, U, T_end, step, fixed, body_force)
                     break
                 except ConvergenceError as exc:
                     stats["rejected_steps"] += 1
@@ -99,6 +109,7 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
                         raise ConvergenceError(f"step failed at the minimum step {step:g} s from t = {t:g} s "
                                                f"(T = {T_end - C_TO_K:.3f} C): {exc}") from None
                     step = max(0.5 * step, control.min_dt_s)
+            last_increment, last_step = res.U - U, step
             U, t = res.U, t + step
             stats["steps"] += 1
             stats["newton_iterations"] += res.iterations

@@ -73,5 +73,22 @@ def test_curvature_fit():
     theta = np.linspace(-0.3, 0.3, 21)
     R = 0.05
     down = np.column_stack([R * np.sin(theta), R * np.cos(theta)])  # centre below: ends bend down
-    assert fit_curvature(down) == pytest.approx(-1 / R, rel=1e-10)
-    assert fit_curvature(down * [1, -1]) == pytest.approx(1 / R, rel=1e-10)
+    assert fit_curvature(down) == pytest.approx(-1 / R, rel=1e-4)
+    assert fit_curvature(down * [1, -1]) == pytest.approx(1 / R, rel=1e-4)
+    straight = np.column_stack([np.linspace(0, 1e-3, 9), np.full(9, 1e-4)])
+    assert fit_curvature(straight) == 0.0
+
+
+def test_bilayer_bends_the_physical_way_when_cooled():
+    # 1 h ramp from 50 C to 35 C, then a 1 h hold: pNIPAM (on top) swells, the ends bend down.
+    schedule = Schedule([0.0, 3600.0, 7200.0], [50.0, 35.0, 35.0])
+    settings = HydrogelSettings(problem="bilayer", nx=8, output_dt_s=1800.0, initial_dt_s=40.0, min_dt_s=40.0)
+    rec = simulate_hydrogel(schedule, settings)
+    area_active, area_passive, curvature = rec.shape.T
+    assert curvature[0] == 0.0
+    assert curvature[-1] < -50.0  # 1/m: ends down, the swollen active layer on the convex side
+    assert area_active[-1] > 1.05 * area_active[0]  # the active layer swelled
+    # pAAm gives water cheaply (osmotic modulus 1.4e6 vs 7e7 Pa): pNIPAM draws some across the interface
+    assert area_passive[-1] < area_passive[0]
+    assert area_active[-1] + area_passive[-1] > area_active[0] + area_passive[0]  # net uptake from the bath
+    assert rec.solver_stats["rejected_steps"] == 0
