@@ -61,7 +61,10 @@ def _verify(args: argparse.Namespace) -> int:
     for o in results["oscillation"]:
         rows.append((f"mu excursion, first step {o['first_step_over_h2_per_Dc']:g} h^2/Dc",
                      f"{o['max_excursion_fraction']:.2e}", "<= 0.01 (steps >= 0.2 h^2/Dc)", ""))
-    rows.append(("bilayer curvature (Timoshenko)", "not available", results["bilayer"]["reason"], ""))
+    for b in results["bilayer"]:
+        rows.append((f"bilayer curvature {b['T_C']:.2f} C, mesh {b['mesh'][0]}x{b['mesh'][1]}",
+                     f"{b['curvature_fe_1_per_m']:.3f} 1/m", f"{b['curvature_timoshenko_1_per_m']:.3f} (Timoshenko)",
+                     f"{b['rel_error']:.1e}" + ("" if b["small_mismatch"] else " (large)")))
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
     for r in rows:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)))

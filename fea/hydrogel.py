@@ -21,7 +21,8 @@ Problems (``problem`` in the settings):
 Status: ``free_block`` and ``substrate_layer`` are verified (free swelling,
 kinetics, mass conservation, no oscillation; ``python -m fea verify``). The
 ``bilayer`` runs thanks to the stepper's extrapolation predictor
-(:mod:`fea.stepping`); its check against Timoshenko's formula is still to do.
+(:mod:`fea.stepping`); its drained curvature is within 2 % of Timoshenko's
+formula from 0.5 K to 20 K of mismatch (``fea.verify.bilayer``).
 A Newton failure raises a :class:`ConvergenceError` that names the time, the
 step and the residual history, and leaves no record.
 

@@ -16,8 +16,13 @@ coarser settings.
 * ``oscillation``: after a sudden bath change, ``mu`` stays within
   [undrained value, bath value] when the first step is at least
   ``0.2 h^2 / D_c`` (and how far it undershoots for a much shorter step).
-* ``bilayer`` (Timoshenko curvature) is not yet available: the free bilayer
-  does not converge yet (see :mod:`fea.hydrogel`).
+* ``bilayer``: the drained (``mu = 0``) equilibrium curvature of a free
+  pNIPAM/pAAm strip against Timoshenko's bilayer formula with the drained
+  plane-strain moduli ``E' = 4 G (lambda + G) / (lambda + 2 G)``
+  (``lambda = dPi/dJ`` at the reference) and the free plane-strain swelling
+  strain of pNIPAM as the mismatch; at two mesh sizes, for small mismatches
+  (checked) and larger ones (reported). The strip bends with the ends down
+  when cooled, so the FE curvature is negative and the formula gives its size.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ import numpy as np
 from fea.assembly import assemble, discretise
 from fea.gel import (OMEGA, PAAM, PNIPAM, T_CURE_K, GelLayer, collective_diffusivity, confined_swelling_stretch,
                      free_swelling_J, mixing_pressure, solvent_content)
+from fea.hydrogel import HydrogelSettings, _setup, fit_curvature
 from fea.mesh import layered_rectangle
 from fea.newton import solve_step
 
@@ -188,9 +194,56 @@ def oscillation(ny: int = 8, first_step_factors=(0.25, 0.02), steps: int = 15) -
     return out
 
 
+def drained_plane_strain_modulus(layer: GelLayer, T_K: float) -> float:
+    """``E' = 4 G (lambda + G) / (lambda + 2 G)`` with the drained Lame constant ``lambda = dPi/dJ`` at ``J = 1``."""
+    lam = float(mixing_pressure(np.array(1.0), T_K, layer)[1])
+    G = layer.shear_modulus_Pa
+    return 4 * G * (lam + G) / (lam + 2 * G)
+
+
+def timoshenko_curvature(T_K: float, active_m: float, passive_m: float) -> float:
+    """Size of Timoshenko's bilayer curvature (1/m) for the pNIPAM-on-pAAm mismatch at ``T_K``."""
+    mismatch = np.sqrt(free_swelling_J(T_K, PNIPAM)) - 1.0  # pAAm does not swell
+    m = passive_m / active_m
+    n = drained_plane_strain_modulus(PAAM, T_K) / drained_plane_strain_modulus(PNIPAM, T_K)
+    h = active_m + passive_m
+    return float(abs(6 * mismatch * (1 + m) ** 2 / (h * (3 * (1 + m) ** 2 + (1 + m * n) * (m**2 + 1 / (m * n))))))
+
+
+def drained_bilayer_curvature(T_K: float, nx: int, ny: int, length_m: float = 2e-3, thickness_m: float = 1e-4,
+                              continuation_steps: int = 10) -> float:
+    """FE equilibrium curvature of the free strip with ``mu = 0`` everywhere, by continuation in T."""
+    settings = HydrogelSettings(problem="bilayer", nx=nx, ny_active=ny, ny_passive=ny, length_m=length_m,
+                                active_thickness_m=thickness_m, passive_thickness_m=thickness_m)
+    mesh, layers, fixed, _ = _setup(settings)
+    disc = discretise(mesh, layers)
+    n = mesh.n_nodes
+    fixed = np.unique(np.concatenate([fixed, 2 * n + np.arange(mesh.n_vertices)]))
+    free = np.setdiff1d(np.arange(mesh.n_dof), fixed)
+    U, last = np.zeros(mesh.n_dof), np.zeros(mesh.n_dof)
+    for T in np.linspace(T_CURE_K, T_K, continuation_steps + 1)[1:]:
+        guess = U.copy()
+        guess[free] += last[free]
+        new = solve_step(disc, guess, U, T, np.inf, fixed, max_iterations=40).U
+        last, U = new - U, new
+    x = mesh.nodes + U[: 2 * n].reshape(n, 2)
+    return fit_curvature(x[np.isclose(mesh.nodes[:, 1], thickness_m)])
+
+
+def bilayer(small_steps_K=(0.5, 1.0, 2.0), large_C=(41.0, 30.0), meshes=((16, 2), (32, 4))) -> list[dict]:
+    """Drained bilayer curvature against Timoshenko (see module docstring)."""
+    out = []
+    for T_K, small in [(T_CURE_K - d, True) for d in small_steps_K] + [(c + 273.15, False) for c in large_C]:
+        reference = timoshenko_curvature(T_K, 1e-4, 1e-4)
+        for nx, ny in meshes:
+            steps = 10 if small else 60
+            fe = drained_bilayer_curvature(T_K, nx, ny, continuation_steps=steps)
+            out.append({"T_C": T_K - 273.15, "mesh": [nx, ny], "small_mismatch": small, "curvature_fe_1_per_m": fe,
+                        "curvature_timoshenko_1_per_m": -reference, "rel_error": abs(abs(fe) / reference - 1)})
+    return out
+
+
 def run_all() -> dict:
     """Every available check at its full setting."""
     return {"free_swelling": free_swelling(), "kinetics": kinetics(), "mass_conservation": mass_conservation(),
-            "tangent_check": tangent_check(), "oscillation": oscillation(),
-            "bilayer": {"available": False,
-                        "reason": "the free bilayer does not converge yet (see fea/hydrogel.py)"}}
+            "tangent_check": tangent_check(), "oscillation": oscillation(), "bilayer": bilayer()}

@@ -92,3 +92,16 @@ def test_bilayer_bends_the_physical_way_when_cooled():
     assert area_passive[-1] < area_passive[0]
     assert area_active[-1] + area_passive[-1] > area_active[0] + area_passive[0]  # net uptake from the bath
     assert rec.solver_stats["rejected_steps"] == 0
+
+
+def test_drained_bilayer_curvature_matches_timoshenko_and_converges():
+    from fea.gel import T_CURE_K
+    from fea.verify import drained_bilayer_curvature, timoshenko_curvature
+
+    T = T_CURE_K - 1.0
+    reference = timoshenko_curvature(T, 1e-4, 1e-4)
+    coarse = drained_bilayer_curvature(T, 16, 2)
+    fine = drained_bilayer_curvature(T, 32, 4)
+    assert coarse < 0 and fine < 0  # cooled: ends down
+    assert abs(-fine / reference - 1) < 0.05
+    assert abs(fine / coarse - 1) < 0.01  # mesh converged to under 1 %

@@ -52,3 +52,5 @@ def test_verify_command_writes_every_entry(tmp_path):
     assert all(r["rel_error"] < 1e-6 for r in data["free_swelling"])
     assert data["tangent_check"]["max_rel_error"] < 1e-6
     assert "free swelling J at 20 C" in out.stdout
+    small = [b for b in data["bilayer"] if b["small_mismatch"]]
+    assert small and all(b["rel_error"] < 0.05 and b["curvature_fe_1_per_m"] < 0 for b in small)
