@@ -56,7 +56,7 @@ def nominal_cycle(repeats: int) -> dict:
     from fea.schedule import Schedule
 
     schedule = Schedule([0.0, 3 * 3600.0, 6 * 3600.0], [50.0, 25.0, 55.0])
-    settings = HydrogelSettings(problem="bilayer", initial_dt_s=40.0, min_dt_s=40.0)
+    settings = HydrogelSettings(problem="bilayer")
     times, stats = [], None
     for _ in range(repeats):
         start = time.perf_counter()

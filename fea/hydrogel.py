@@ -47,7 +47,7 @@ from fea.schedule import Schedule
 from fea.settings import bounded, settings_from_mapping, settings_to_mapping
 from fea.stepping import StepControl, integrate
 
-__all__ = ["HydrogelSettings", "PROBLEMS", "simulate_hydrogel", "boundary_loop", "fit_curvature"]
+__all__ = ["HydrogelSettings", "PROBLEMS", "simulate_hydrogel", "boundary_loop", "fit_curvature", "minimum_step"]
 
 PROBLEMS = ("free_block", "substrate_layer", "bilayer")
 
@@ -64,16 +64,14 @@ class HydrogelSettings:
     ny_active: int = bounded(2, low=1, doc="elements through the pNIPAM layer")
     ny_passive: int = bounded(2, low=1, doc="elements through the pAAm layer (bilayer)")
     output_dt_s: float = bounded(120.0, low=0.0, low_open=True, doc="output grid spacing")
-    initial_dt_s: float = bounded(10.0, low=0.0, low_open=True, doc="first time step")
-    min_dt_s: float = bounded(1.0, low=0.0, low_open=True, doc="smallest time step (landing steps excepted)")
+    min_dt_fraction: float = bounded(0.25, low=0.0, low_open=True,
+                                     doc="first and smallest step, in units of h^2 / D_c (h: thinnest element)")
     max_dt_s: float = bounded(600.0, low=0.0, low_open=True, doc="largest time step")
     max_dT_K: float = bounded(0.5, low=0.0, low_open=True, doc="largest bath temperature change per step")
 
     def __post_init__(self) -> None:
         if self.problem not in PROBLEMS:
             raise SettingsError(f"hydrogel setting 'problem' = {self.problem!r}; expected one of {list(PROBLEMS)}")
-        if self.min_dt_s > self.max_dt_s:
-            raise SettingsError(f"hydrogel setting 'min_dt_s' = {self.min_dt_s} exceeds 'max_dt_s' = {self.max_dt_s}")
 
     @classmethod
     def from_mapping(cls, mapping: dict | None) -> "HydrogelSettings":
@@ -102,6 +100,21 @@ def fit_curvature(points: np.ndarray) -> float:
     length = np.hypot(seg[:, 0], seg[:, 1])
     s = np.cumsum(length) - 0.5 * length
     return float(np.polyfit(s, angle, 1)[0])
+
+
+def minimum_step(settings: HydrogelSettings) -> float:
+    """First and smallest time step (s): ``min_dt_fraction * h^2 / D_c``.
+
+    ``h`` is the thinnest element and ``D_c`` pNIPAM's collective diffusivity at
+    ``T_cure``. Shorter steps after a sudden change leave a diffusion layer
+    thinner than an element and ``mu`` undershoots (no undershoot at 0.2 and
+    above, 22 % at 0.02; ``fea.verify.oscillation``). Steps that land on a
+    breakpoint or an output time may be shorter.
+    """
+    h = settings.active_thickness_m / settings.ny_active
+    if settings.problem == "bilayer":
+        h = min(h, settings.passive_thickness_m / settings.ny_passive)
+    return settings.min_dt_fraction * h**2 / gel.collective_diffusivity(gel.T_CURE_K, gel.PNIPAM)
 
 
 def _setup(s: HydrogelSettings):
@@ -134,6 +147,7 @@ def simulate_hydrogel(schedule: Schedule, settings: HydrogelSettings) -> Record:
     mesh, layers, fixed, loop = _setup(settings)
     disc = discretise(mesh, layers)
     n = mesh.n_nodes
+    min_dt = minimum_step(settings)
     interface = np.flatnonzero(np.isclose(mesh.nodes[:, 1], settings.passive_thickness_m))
 
     def observe(U: np.ndarray, T_K: float) -> tuple:
@@ -149,7 +163,7 @@ def simulate_hydrogel(schedule: Schedule, settings: HydrogelSettings) -> Record:
             shape = [sum(areas)]
         return np.array(shape), np.array([centroid[0], centroid[1], 0.0]), x[loop]
 
-    control = StepControl(settings.initial_dt_s, settings.min_dt_s, settings.max_dt_s, settings.max_dT_K)
+    control = StepControl(min_dt, min_dt, max(settings.max_dt_s, min_dt), settings.max_dT_K)
     grid = schedule.output_grid(settings.output_dt_s)
     obs, stats = integrate(disc, schedule, np.zeros(mesh.n_dof), fixed, grid, observe, control)
     names = (("area_active_m2", "area_passive_m2", "curvature_1_per_m") if settings.problem == "bilayer"

@@ -18,7 +18,7 @@ HOLD = Schedule([0.0, 1800.0, 6 * 3600.0], [50.0, 30.0, 30.0])  # cool to 30 C i
 
 def test_free_block_reaches_free_swelling_on_a_hold():
     settings = HydrogelSettings(problem="free_block", length_m=2e-4, active_thickness_m=1e-4, nx=2, ny_active=1,
-                                output_dt_s=1800.0, initial_dt_s=20.0, min_dt_s=10.0, max_dt_s=900.0)
+                                output_dt_s=1800.0, max_dt_s=900.0)
     rec = simulate_hydrogel(HOLD, settings)
     area0 = 2e-4 * 1e-4
     ratio = rec.shape[:, 0] / area0
@@ -33,7 +33,7 @@ def test_free_block_reaches_free_swelling_on_a_hold():
 def test_hydrogel_runs_through_the_cli_and_the_cache(tmp_path):
     (tmp_path / "W.json").write_text(json.dumps(Schedule([0.0, 600.0, 1200.0], [50.0, 45.0, 45.0]).to_json_dict()))
     (tmp_path / "S.yaml").write_text("problem: substrate_layer\nnx: 1\nny_active: 2\nlength_m: 5.0e-5\n"
-                                     "active_thickness_m: 5.0e-5\noutput_dt_s: 300\nmin_dt_s: 5\n")
+                                     "active_thickness_m: 5.0e-5\noutput_dt_s: 300\n")
     cmd = [sys.executable, "-m", "fea", "simulate", "--plant", "hydrogel", "--settings", "S.yaml",
            "--schedule", "W.json", "--out", "R.h5", "--cache", "cache"]
     out = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True)
@@ -51,8 +51,8 @@ def test_newton_failure_at_the_minimum_step_leaves_nothing(tmp_path, monkeypatch
 
     monkeypatch.setattr(fea.stepping, "solve_step", always_fails)
     cache = SimulationCache(tmp_path / "cache")
-    settings = {"problem": "free_block", "nx": 1, "ny_active": 1, "initial_dt_s": 40.0, "min_dt_s": 10.0}
-    with pytest.raises(ConvergenceError, match=r"minimum step 10 s from t = 0 s \(T = 4\d.\d+ C\).*"
+    settings = {"problem": "free_block", "nx": 1, "ny_active": 1}
+    with pytest.raises(ConvergenceError, match=r"minimum step \d+(\.\d+)? s from t = 0 s \(T = 4\d.\d+ C\).*"
                                                r"residual history \[1.0, 2.0\]"):
         simulate_cached("hydrogel", settings, HOLD, cache)
     assert not list((tmp_path / "cache").rglob("*.h5"))
@@ -62,7 +62,7 @@ def test_newton_failure_at_the_minimum_step_leaves_nothing(tmp_path, monkeypatch
     ({"problem": "slab"}, r"'problem' = 'slab'; expected one of \['free_block', 'substrate_layer', 'bilayer'\]"),
     ({"active_thickness_m": -1e-4}, r"'active_thickness_m' = -0.0001 is out of range; expected a value in \(0.0"),
     ({"nx": 0}, r"'nx' = 0 is out of range"),
-    ({"min_dt_s": 10.0, "max_dt_s": 5.0}, "'min_dt_s' = 10.0 exceeds 'max_dt_s' = 5.0"),
+    ({"min_dt_fraction": 0.0}, r"'min_dt_fraction' = 0.0 is out of range; expected a value in \(0.0"),
 ])
 def test_bad_settings(mapping, message):
     with pytest.raises(SettingsError, match=message):
@@ -82,7 +82,7 @@ def test_curvature_fit():
 def test_bilayer_bends_the_physical_way_when_cooled():
     # 1 h ramp from 50 C to 35 C, then a 1 h hold: pNIPAM (on top) swells, the ends bend down.
     schedule = Schedule([0.0, 3600.0, 7200.0], [50.0, 35.0, 35.0])
-    settings = HydrogelSettings(problem="bilayer", nx=8, output_dt_s=1800.0, initial_dt_s=40.0, min_dt_s=40.0)
+    settings = HydrogelSettings(problem="bilayer", nx=8, output_dt_s=1800.0)
     rec = simulate_hydrogel(schedule, settings)
     area_active, area_passive, curvature = rec.shape.T
     assert curvature[0] == 0.0
@@ -105,3 +105,12 @@ def test_drained_bilayer_curvature_matches_timoshenko_and_converges():
     assert coarse < 0 and fine < 0  # cooled: ends down
     assert abs(-fine / reference - 1) < 0.05
     assert abs(fine / coarse - 1) < 0.01  # mesh converged to under 1 %
+
+
+def test_default_minimum_step_respects_the_oscillation_bound():
+    from fea.gel import T_CURE_K, collective_diffusivity
+    from fea.hydrogel import minimum_step
+
+    s = HydrogelSettings(problem="bilayer")
+    h = min(s.active_thickness_m / s.ny_active, s.passive_thickness_m / s.ny_passive)
+    assert minimum_step(s) >= 0.2 * h**2 / collective_diffusivity(T_CURE_K, PNIPAM)
