@@ -70,7 +70,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
     print(f"{'dof':>7} {'element ms':>11} {'scatter ms':>11} {'factor ms':>10} {'solve ms':>9}")
-    for nx, ny in ((16, 2), (40, 4), (80, 8), (128, 12)):
+    for nx, ny in ((16, 2), (40, 4), (80, 8), (128, 12), (176, 16)):
         r = measure(nx, ny, args.repeats)
         print(f"{r['dof']:>7} {1e3 * r['element_s']:>11.1f} {1e3 * r['scatter_s']:>11.1f} "
               f"{1e3 * r['factor_s']:>10.1f} {1e3 * r['solve_s']:>9.1f}")

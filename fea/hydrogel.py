@@ -68,6 +68,15 @@ class HydrogelSettings:
                                      doc="first and smallest step, in units of h^2 / D_c (h: thinnest element)")
     max_dt_s: float = bounded(600.0, low=0.0, low_open=True, doc="largest time step")
     max_dT_K: float = bounded(0.5, low=0.0, low_open=True, doc="largest bath temperature change per step")
+    diffusivity_cold_m2_s: float = bounded(1e-11, low=0.0, low_open=True, doc="solvent diffusivity, cold side")
+    diffusivity_hot_m2_s: float = bounded(1e-10, low=0.0, low_open=True, doc="solvent diffusivity, hot side")
+
+    def layers(self) -> tuple:
+        """(passive, active) gel layers with this run's diffusivities."""
+        from dataclasses import replace
+
+        D = {"D_cold_m2_s": self.diffusivity_cold_m2_s, "D_hot_m2_s": self.diffusivity_hot_m2_s}
+        return replace(gel.PAAM, **D), replace(gel.PNIPAM, **D)
 
     def __post_init__(self) -> None:
         if self.problem not in PROBLEMS:
@@ -114,17 +123,17 @@ def minimum_step(settings: HydrogelSettings) -> float:
     h = settings.active_thickness_m / settings.ny_active
     if settings.problem == "bilayer":
         h = min(h, settings.passive_thickness_m / settings.ny_passive)
-    return settings.min_dt_fraction * h**2 / gel.collective_diffusivity(gel.T_CURE_K, gel.PNIPAM)
+    return settings.min_dt_fraction * h**2 / gel.collective_diffusivity(gel.T_CURE_K, settings.layers()[1])
 
 
 def _setup(s: HydrogelSettings):
     if s.problem == "bilayer":
         mesh = layered_rectangle(s.length_m, [s.passive_thickness_m, s.active_thickness_m], s.nx,
                                  [s.ny_passive, s.ny_active])
-        layers = [gel.PAAM, gel.PNIPAM]
+        layers = list(s.layers())
     else:
         mesh = layered_rectangle(s.length_m, [s.active_thickness_m], s.nx, [s.ny_active])
-        layers = [gel.PNIPAM]
+        layers = [s.layers()[1]]
     n, b = mesh.n_nodes, mesh.boundaries
     vertex = mesh.vertex_of_node
     loop = boundary_loop(mesh)

@@ -63,6 +63,9 @@ def test_newton_failure_at_the_minimum_step_leaves_nothing(tmp_path, monkeypatch
     ({"active_thickness_m": -1e-4}, r"'active_thickness_m' = -0.0001 is out of range; expected a value in \(0.0"),
     ({"nx": 0}, r"'nx' = 0 is out of range"),
     ({"min_dt_fraction": 0.0}, r"'min_dt_fraction' = 0.0 is out of range; expected a value in \(0.0"),
+    ({"diffusivity_cold_m2_s": 0.0}, r"'diffusivity_cold_m2_s' = 0.0 is out of range; expected a value in \(0.0, inf\]"),
+    ({"length_m": "long"}, "'length_m' must be a number, got 'long'"),
+    ({"colour": "red"}, r"unknown hydrogel setting\(s\) \['colour'\]"),
 ])
 def test_bad_settings(mapping, message):
     with pytest.raises(SettingsError, match=message):
