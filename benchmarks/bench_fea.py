@@ -19,7 +19,6 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from fea.assembly import assemble, discretise
-from fea.gel import PAAM, PNIPAM
 from fea.hydrogel import HydrogelSettings, _setup
 from fea.newton import _scales
 

@@ -2,7 +2,6 @@ import numpy as np
 import pytest
 
 from analysis.features import cycle_displacements, extract_features, read_features, write_features
-from fea import se2
 from fea.swimmer import local_connection, simulate_swimmer
 
 
