@@ -23,18 +23,25 @@ def test_chi_assignment_is_physical():
     assert PAAM.chi(293.15) == PAAM.chi(338.15)
 
 
+def derivative_wrt_F(fn, F, h=1e-7):
+    """Central differences of ``fn(F)`` with respect to each F_kL; the kL axes are appended last."""
+    columns = []
+    for k in range(2):
+        for L in range(2):
+            dF = np.zeros((2, 2))
+            dF[k, L] = h
+            columns.append((fn(F + dF) - fn(F - dF)) / (2 * h))
+    out = np.stack(columns, axis=-1)
+    return out.reshape(out.shape[:-1] + (2, 2))
+
+
 @pytest.mark.parametrize("layer", [PNIPAM, PAAM])
 def test_stress_is_the_gradient_of_the_energy(layer, rng):
     F, mu = random_states(rng)
     T = 305.0
     P = first_piola(F, mu, T, layer)
-    h = 1e-7
-    for k in range(2):
-        for L in range(2):
-            dF = np.zeros((2, 2))
-            dF[k, L] = h
-            fd = (free_energy(F + dF, mu, T, layer) - free_energy(F - dF, mu, T, layer)) / (2 * h)
-            np.testing.assert_allclose(P[:, k, L], fd, rtol=1e-6, atol=1e-6 * np.abs(P).max())
+    fd = derivative_wrt_F(lambda G: free_energy(G, mu, T, layer), F)
+    np.testing.assert_allclose(P, fd, rtol=1e-6, atol=1e-6 * np.abs(P).max())
     dpsi_dmu = (free_energy(F, mu + 1e-3, T, layer) - free_energy(F, mu - 1e-3, T, layer)) / 2e-3
     np.testing.assert_allclose(-dpsi_dmu, solvent_content(F, layer), rtol=1e-7)
 
@@ -44,13 +51,8 @@ def test_tangents_match_finite_differences(layer, rng):
     F, mu = random_states(rng)
     T = 330.0
     A = stress_tangent(F, mu, T, layer)
-    h = 1e-7
-    for k in range(2):
-        for L in range(2):
-            dF = np.zeros((2, 2))
-            dF[k, L] = h
-            fd = (first_piola(F + dF, mu, T, layer) - first_piola(F - dF, mu, T, layer)) / (2 * h)
-            np.testing.assert_allclose(A[:, :, :, k, L], fd, rtol=1e-6, atol=1e-6 * np.abs(A).max())
+    fd = derivative_wrt_F(lambda G: first_piola(G, mu, T, layer), F)
+    np.testing.assert_allclose(A, fd, rtol=1e-6, atol=1e-6 * np.abs(A).max())
     fd_mu = (first_piola(F, mu + 1e-2, T, layer) - first_piola(F, mu - 1e-2, T, layer)) / 2e-2
     np.testing.assert_allclose(stress_mu_tangent(F, layer), fd_mu, rtol=1e-6)
 
