@@ -1,7 +1,7 @@
 """Data side of gelcrawl: waveforms, sampling, features, models, optimisation, summaries.
 
 ``analysis`` reads simulation records only through the documented record
-format (:mod:`fea.record`).
+format (:mod:`fea.core.record`).
 """
 
 __all__ = ["__version__"]

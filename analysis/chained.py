@@ -23,8 +23,8 @@ from sklearn.base import BaseEstimator
 from analysis.models import DEFAULT_ALPHAS, ActuatorModel, LimitCycle, LocomotionModel, gamma
 from analysis.samples import PhaseSamples
 from analysis.waveforms import parameterisation_of, to_six
-from fea import se2
-from fea.schedule import Schedule
+from fea.core import se2
+from fea.core.schedule import Schedule
 
 __all__ = ["ChainedModel", "ChainedPrediction", "phase_grid"]
 

@@ -12,8 +12,8 @@ import yaml
 from analysis.config import ConfigError, deep_merge, resolve_runs
 from analysis.pipeline import write_record_features, write_sim_schedule
 from analysis.waveforms import build_schedule, parameter_names
-from fea.clitools import base_parser, configure_logging
-from fea.record import atomic_path
+from fea.core.clitools import base_parser, configure_logging
+from fea.core.atomic import atomic_path
 
 log = logging.getLogger("analysis")
 

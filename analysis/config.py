@@ -24,8 +24,8 @@ import yaml
 from analysis.box import Box
 from analysis.models import ActuatorModel
 from analysis.waveforms import WaveformError, parameter_names
-from fea.errors import SettingsError
-from fea.plants import get_plant
+from fea.core.errors import SettingsError
+from fea.plants.registry import get_plant
 
 __all__ = ["ConfigError", "GLOBAL_KEYS", "load_schema", "validate_config", "deep_merge", "resolve_runs",
            "full_box", "initial_box"]

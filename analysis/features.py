@@ -34,8 +34,9 @@ import numpy as np
 from analysis.phaser import estimate_phase
 from analysis.smoothing import cutoff_for_cycles, lowpass, smooth_derivative
 from analysis.waveforms import cycle_bounds, input_phase
-from fea import se2
-from fea.record import Record, atomic_path
+from fea.core import se2
+from fea.core.atomic import atomic_path
+from fea.core.record import Record
 
 __all__ = ["Features", "cycle_displacements", "extract_features", "write_features", "read_features"]
 

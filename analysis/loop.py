@@ -19,7 +19,7 @@ from analysis.features import Features, read_features
 from analysis.model_io import load_model
 from analysis.optimise import CycleObjective, optimise_cycle, shrink_box
 from analysis.waveforms import build_schedule, cycle_time_h
-from fea.record import atomic_path
+from fea.core.atomic import atomic_path
 
 __all__ = ["sampled_objective", "write_iteration_box", "write_optimum", "write_periodic_schedule",
            "write_verification"]

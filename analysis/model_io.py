@@ -21,7 +21,7 @@ import numpy as np
 
 from analysis.chained import ChainedModel
 from analysis.models import ActuatorModel, LimitCycle, LocomotionModel
-from fea.record import atomic_path
+from fea.core.atomic import atomic_path
 
 __all__ = ["MODEL_FORMAT", "save_model", "load_model"]
 

@@ -22,7 +22,8 @@ from analysis.features import extract_features, read_features, write_features
 from analysis.plan import plan_iteration, schedule_from_samples, write_plan
 from analysis.summary import (final_summary, iteration_summary, render_markdown, render_sweep, write_json_atomic,
                               write_text_atomic)
-from fea.record import atomic_path, read_record
+from fea.core.atomic import atomic_path
+from fea.core.record import read_record
 
 __all__ = ["log_to", "write_samples", "write_sim_schedule", "write_plant_settings",
            "write_record_features", "fit_iteration", "write_run_summary", "write_sweep_summary"]
@@ -151,7 +152,7 @@ def write_plots(summary_path: str, metrics: list[str], models: list[str], featur
     """All figures of a run: ``out`` maps cycles, tube, phase_error, displacement, trajectory to PNG paths."""
     from analysis import plots
     from analysis.model_io import load_model
-    from fea.schedule import load_schedule
+    from fea.core.schedule import load_schedule
     import numpy as np
 
     summary = _json(summary_path)

@@ -18,8 +18,8 @@ import numpy as np
 
 from analysis.box import Box, sample_cycles
 from analysis.waveforms import build_schedule
-from fea.record import atomic_path
-from fea.schedule import Schedule
+from fea.core.atomic import atomic_path
+from fea.core.schedule import Schedule
 
 __all__ = ["SimulationPlan", "simulation_ids", "plan_iteration", "write_plan", "schedule_from_samples"]
 

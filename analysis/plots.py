@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from fea.schedule import Schedule  # noqa: E402
+from fea.core.schedule import Schedule  # noqa: E402
 
 __all__ = ["plot_cycles", "plot_tube", "plot_phase_error", "plot_displacement", "plot_trajectory"]
 

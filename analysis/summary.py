@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.features import Features
-from fea.record import atomic_path
+from fea.core.atomic import atomic_path
 
 __all__ = ["iteration_summary", "final_summary", "render_markdown", "render_sweep", "write_text_atomic"]
 

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fea.schedule import Schedule
+from fea.core.schedule import Schedule
 
 __all__ = [
     "SIX",

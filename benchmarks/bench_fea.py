@@ -18,9 +18,9 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from fea.assembly import assemble, discretise
-from fea.hydrogel import HydrogelSettings, _setup
-from fea.newton import _scales
+from fea.fem.assembly import assemble, discretise
+from fea.plants.hydrogel import HydrogelSettings, _setup
+from fea.fem.newton import _scales
 
 
 def measure(nx: int, ny: int, repeats: int) -> dict:
@@ -51,8 +51,8 @@ def measure(nx: int, ny: int, repeats: int) -> dict:
 
 def nominal_cycle(repeats: int) -> dict:
     """Wall time of the default bilayer through 3 h ramped cooling to 25 C and 3 h ramped heating to 55 C."""
-    from fea.hydrogel import simulate_hydrogel
-    from fea.schedule import Schedule
+    from fea.plants.hydrogel import simulate_hydrogel
+    from fea.core.schedule import Schedule
 
     schedule = Schedule([0.0, 3 * 3600.0, 6 * 3600.0], [50.0, 25.0, 55.0])
     settings = HydrogelSettings(problem="bilayer")

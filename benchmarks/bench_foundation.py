@@ -23,8 +23,8 @@ import numpy as np
 from analysis.box import Box, sample_cycles
 from analysis.waveforms import DEFAULT_FULL_RANGES, build_schedule
 from fea.cache import SimulationCache, cache_key, simulate_cached
-from fea.plants import get_plant
-from fea.swimmer import SwimmerSettings, simulate_swimmer
+from fea.plants.registry import get_plant
+from fea.plants.swimmer import SwimmerSettings, simulate_swimmer
 from timing import timed
 
 REPO = Path(__file__).resolve().parents[1]

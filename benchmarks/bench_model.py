@@ -17,7 +17,7 @@ from analysis.features import extract_features
 from analysis.plan import plan_iteration
 from analysis.samples import PhaseSamples
 from analysis.waveforms import DEFAULT_FULL_RANGES
-from fea.swimmer import SwimmerSettings, simulate_swimmer
+from fea.plants.swimmer import SwimmerSettings, simulate_swimmer
 from timing import timed
 
 

@@ -30,7 +30,7 @@ from analysis.metrics import evaluate_model  # noqa: E402
 from analysis.plan import plan_iteration  # noqa: E402
 from analysis.samples import PhaseSamples  # noqa: E402
 from analysis.waveforms import DEFAULT_FULL_RANGES, build_schedule  # noqa: E402
-from fea.swimmer import SwimmerSettings, local_connection, simulate_swimmer  # noqa: E402
+from fea.plants.swimmer import SwimmerSettings, local_connection, simulate_swimmer  # noqa: E402
 
 
 def verify(seed: int, settings: SwimmerSettings, model_params: dict | None = None,

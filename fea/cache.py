@@ -4,7 +4,7 @@ The key is the SHA-256 of a canonical JSON serialisation of everything that
 determines a record: the plant, its validated settings with defaults filled
 in, the schedule breakpoints and its cycle metadata, and the record format.
 Entries live at ``<root>/<key[:2]>/<key>.h5`` and are written atomically
-(:func:`fea.record.write_record`). A missing, unreadable or incomplete entry,
+(:func:`fea.core.record.write_record`). A missing, unreadable or incomplete entry,
 or one whose stored key disagrees with its name, is a miss: it is logged and
 recomputed, never served.
 """
@@ -17,10 +17,11 @@ import logging
 import os
 from pathlib import Path
 
-from fea.errors import RecordError
-from fea.plants import get_plant
-from fea.record import FORMAT, Record, atomic_path, read_record, write_record
-from fea.schedule import Schedule
+from fea.core.errors import RecordError
+from fea.plants.registry import get_plant
+from fea.core.atomic import atomic_path
+from fea.core.record import FORMAT, Record, read_record, write_record
+from fea.core.schedule import Schedule
 
 __all__ = ["cache_key", "SimulationCache", "simulate_cached", "publish"]
 

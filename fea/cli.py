@@ -13,12 +13,12 @@ import time
 from pathlib import Path
 
 from fea.cache import SimulationCache, publish, simulate_cached
-from fea.errors import ConvergenceError
-from fea.plants import PLANTS
-from fea.clitools import base_parser, configure_logging
-from fea.record import atomic_path
-from fea.schedule import load_schedule
-from fea.settings import load_settings_file
+from fea.core.errors import ConvergenceError
+from fea.plants.registry import PLANTS
+from fea.core.clitools import base_parser, configure_logging
+from fea.core.atomic import atomic_path
+from fea.core.schedule import load_schedule
+from fea.core.settings import load_settings_file
 
 log = logging.getLogger("fea")
 

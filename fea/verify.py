@@ -29,12 +29,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from fea.assembly import assemble, discretise
-from fea.gel import (OMEGA, PAAM, PNIPAM, T_CURE_K, GelLayer, collective_diffusivity, confined_swelling_stretch,
+from fea.fem.assembly import assemble, discretise
+from fea.fem.material import (OMEGA, PAAM, PNIPAM, T_CURE_K, GelLayer, collective_diffusivity, confined_swelling_stretch,
                      free_swelling_J, mixing_pressure, solvent_content)
-from fea.hydrogel import HydrogelSettings, _setup, fit_curvature
-from fea.mesh import layered_rectangle
-from fea.newton import solve_step
+from fea.plants.hydrogel import HydrogelSettings, _setup, fit_curvature
+from fea.fem.mesh import layered_rectangle
+from fea.fem.newton import solve_step
 
 __all__ = ["crank_series", "swell_layer", "free_swelling", "kinetics", "mass_conservation", "tangent_check",
            "oscillation", "run_all"]

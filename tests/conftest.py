@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from analysis.waveforms import build_schedule
-from fea.swimmer import SwimmerSettings
+from fea.plants.swimmer import SwimmerSettings
 
 
 @pytest.fixture

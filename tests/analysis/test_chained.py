@@ -6,7 +6,7 @@ from analysis.features import extract_features
 from analysis.metrics import evaluate_model
 from analysis.model_io import load_model, save_model
 from analysis.waveforms import build_schedule
-from fea.swimmer import simulate_swimmer
+from fea.plants.swimmer import simulate_swimmer
 
 PARAMS = np.array([[30.0, 55.0, 5.0, 0.5], [22.0, 60.0, 3.0, 0.1], [35.0, 50.0, 7.0, 1.0]])
 

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from analysis.features import cycle_displacements, extract_features, read_features, write_features
-from fea.swimmer import local_connection, simulate_swimmer
+from fea.plants.swimmer import local_connection, simulate_swimmer
 
 
 def test_cycle_displacement_of_a_known_arc():

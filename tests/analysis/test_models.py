@@ -5,7 +5,7 @@ import pytest
 
 from analysis.models import ActuatorModel, LimitCycle, LocomotionModel, gamma, window_members
 from analysis.samples import PhaseSamples
-from fea.swimmer import local_connection
+from fea.plants.swimmer import local_connection
 
 
 def connection_error(model: LocomotionModel) -> float:

@@ -5,7 +5,7 @@ import pytest
 
 from analysis.phaser import PhaseWarning, estimate_phase
 from analysis.waveforms import build_schedule, input_phase
-from fea.swimmer import simulate_swimmer
+from fea.plants.swimmer import simulate_swimmer
 
 PERIOD = 200  # samples per cycle
 

@@ -3,11 +3,11 @@ import logging
 import numpy as np
 import pytest
 
-import fea.record
-from fea.plants import get_plant
+import fea.core.record
+from fea.plants.registry import get_plant
 from fea.cache import SimulationCache, cache_key, publish, simulate_cached
-from fea.record import read_record
-from fea.schedule import Schedule
+from fea.core.record import read_record
+from fea.core.schedule import Schedule
 
 
 def test_key_is_canonical(nominal_schedule):
@@ -34,17 +34,17 @@ def test_miss_then_hit(tmp_path, nominal_schedule, caplog):
 
 def test_crash_mid_write_leaves_no_entry(tmp_path, nominal_schedule, monkeypatch):
     cache = SimulationCache(tmp_path / "cache")
-    real = fea.record._dataset
+    real = fea.core.record._dataset
 
     def crash(group, name, *args, **kwargs):
         if name == "pose":
             raise KeyboardInterrupt("killed while writing")
         return real(group, name, *args, **kwargs)
 
-    monkeypatch.setattr(fea.record, "_dataset", crash)
+    monkeypatch.setattr(fea.core.record, "_dataset", crash)
     with pytest.raises(KeyboardInterrupt):
         simulate_cached("swimmer", {}, nominal_schedule, cache)
-    monkeypatch.setattr(fea.record, "_dataset", real)
+    monkeypatch.setattr(fea.core.record, "_dataset", real)
     assert not list((tmp_path / "cache").rglob("*.h5"))
     assert not list((tmp_path / "cache").rglob(".*.tmp"))
     _, hit = simulate_cached("swimmer", {}, nominal_schedule, cache)

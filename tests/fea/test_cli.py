@@ -4,7 +4,7 @@ import sys
 
 import pytest
 
-from fea.record import read_record
+from fea.core.record import read_record
 
 
 def run_fea(*args, cwd):

@@ -236,7 +236,7 @@ properties:
         exclusiveMinimum: 0
         default: 1.0e-9
   swimmer:
-    description: Settings of the analytic three-link swimmer (see fea/swimmer.py).
+    description: Settings of the analytic three-link swimmer (see fea/plants/swimmer.py).
     type: object
     additionalProperties: false
     default: {}

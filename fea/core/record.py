@@ -25,17 +25,15 @@ the target. A reader refuses a file without ``complete`` or with another format.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
-from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import h5py
 import numpy as np
 
-from fea.errors import RecordError
-from fea.schedule import Schedule
+from fea.core.atomic import atomic_path
+from fea.core.errors import RecordError
+from fea.core.schedule import Schedule
 
 __all__ = ["FORMAT", "Record", "write_record", "read_record", "atomic_path"]
 
@@ -76,31 +74,6 @@ class Record:
     @property
     def param_names(self) -> tuple[str, ...]:
         return self.schedule.param_names
-
-
-@contextmanager
-def atomic_path(target: str | Path):
-    """Yield a temporary path beside ``target``; on success fsync and rename it over ``target``.
-
-    On any exception the temporary file is removed and ``target`` is left untouched.
-    """
-    target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    os.close(fd)
-    tmp = Path(tmp)
-    try:
-        yield tmp
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-        dir_fd = os.open(target.parent, os.O_RDONLY)
-        try:
-            os.fsync(dir_fd)
-        finally:
-            os.close(dir_fd)
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 def _dataset(group: h5py.Group, name: str, data, units: str, **attrs) -> None:

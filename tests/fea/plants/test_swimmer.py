@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from fea import se2
-from fea.errors import SettingsError
-from fea.swimmer import (LINK, SwimmerSettings, joint_trajectory, link_frames, link_velocity_maps,
+from fea.core import se2
+from fea.core.errors import SettingsError
+from fea.plants.swimmer import (LINK, SwimmerSettings, joint_trajectory, link_frames, link_velocity_maps,
                          local_connection, simulate_swimmer)
 
 

@@ -21,7 +21,7 @@ Problems (``problem`` in the settings):
 Status: ``free_block`` and ``substrate_layer`` are verified (free swelling,
 kinetics, mass conservation, no oscillation; ``python -m fea verify``). The
 ``bilayer`` runs thanks to the stepper's extrapolation predictor
-(:mod:`fea.stepping`); its drained curvature is within 2 % of Timoshenko's
+(:mod:`fea.fem.stepping`); its drained curvature is within 2 % of Timoshenko's
 formula from 0.5 K to 20 K of mismatch (``fea.verify.bilayer``).
 A Newton failure raises a :class:`ConvergenceError` that names the time, the
 step and the residual history, and leaves no record.
@@ -38,14 +38,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fea import gel
-from fea.assembly import discretise
-from fea.errors import SettingsError
-from fea.mesh import Mesh, layered_rectangle
-from fea.record import Record
-from fea.schedule import Schedule
-from fea.settings import bounded, settings_from_mapping, settings_to_mapping
-from fea.stepping import StepControl, integrate
+from fea.fem import material as gel
+from fea.fem.assembly import discretise
+from fea.core.errors import SettingsError
+from fea.fem.mesh import Mesh, layered_rectangle
+from fea.core.record import Record
+from fea.core.schedule import Schedule
+from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
+from fea.fem.stepping import StepControl, integrate
 
 __all__ = ["HydrogelSettings", "PROBLEMS", "simulate_hydrogel", "boundary_loop", "fit_curvature", "minimum_step"]
 

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fea.errors import ScheduleError
+from fea.core.errors import ScheduleError
 
 __all__ = ["Schedule", "load_schedule"]
 

@@ -20,7 +20,7 @@ from typing import Any
 
 import yaml
 
-from fea.errors import SettingsError
+from fea.core.errors import SettingsError
 
 __all__ = ["bounded", "settings_from_mapping", "settings_to_mapping", "load_settings_file"]
 

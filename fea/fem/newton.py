@@ -28,9 +28,9 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from fea import gel
-from fea.assembly import Discretisation, assemble
-from fea.errors import ConvergenceError
+from fea.fem import material as gel
+from fea.fem.assembly import Discretisation, assemble
+from fea.core.errors import ConvergenceError
 
 __all__ = ["NewtonResult", "solve_step"]
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from fea.errors import SettingsError
-from fea.record import Record
-from fea.schedule import Schedule
-from fea.hydrogel import HydrogelSettings, simulate_hydrogel
-from fea.swimmer import SwimmerSettings, simulate_swimmer
+from fea.core.errors import SettingsError
+from fea.core.record import Record
+from fea.core.schedule import Schedule
+from fea.plants.hydrogel import HydrogelSettings, simulate_hydrogel
+from fea.plants.swimmer import SwimmerSettings, simulate_swimmer
 
 __all__ = ["Plant", "PLANTS", "get_plant"]
 

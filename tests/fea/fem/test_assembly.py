@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from fea.assembly import assemble, discretise
-from fea.gel import PAAM, PNIPAM, free_swelling_J, solvent_content
-from fea.mesh import layered_rectangle
+from fea.fem.assembly import assemble, discretise
+from fea.fem.material import PAAM, PNIPAM, free_swelling_J, solvent_content
+from fea.fem.mesh import layered_rectangle
 
 
 @pytest.fixture(scope="module")

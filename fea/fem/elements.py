@@ -1,6 +1,6 @@
 """Reference-element shape functions and Gauss quadrature for Q2/Q1 quadrilaterals.
 
-Node order as in :mod:`fea.mesh`. All arrays are evaluated once at the
+Node order as in :mod:`fea.fem.mesh`. All arrays are evaluated once at the
 quadrature points and reused by the assembly.
 """
 

@@ -5,13 +5,13 @@ import sys
 import numpy as np
 import pytest
 
-import fea.stepping
+import fea.fem.stepping
 from fea.cache import SimulationCache, simulate_cached
-from fea.errors import ConvergenceError, SettingsError
-from fea.gel import PNIPAM, free_swelling_J
-from fea.hydrogel import HydrogelSettings, fit_curvature, simulate_hydrogel
-from fea.record import read_record
-from fea.schedule import Schedule
+from fea.core.errors import ConvergenceError, SettingsError
+from fea.fem.material import PNIPAM, free_swelling_J
+from fea.plants.hydrogel import HydrogelSettings, fit_curvature, simulate_hydrogel
+from fea.core.record import read_record
+from fea.core.schedule import Schedule
 
 HOLD = Schedule([0.0, 1800.0, 6 * 3600.0], [50.0, 30.0, 30.0])  # cool to 30 C in 30 min, then hold
 
@@ -49,7 +49,7 @@ def test_newton_failure_at_the_minimum_step_leaves_nothing(tmp_path, monkeypatch
     def always_fails(disc, U, U_prev, T_K, dt_s, fixed, body_force):
         raise ConvergenceError(f"residual history [1.0, 2.0] at dt = {dt_s:g} s")
 
-    monkeypatch.setattr(fea.stepping, "solve_step", always_fails)
+    monkeypatch.setattr(fea.fem.stepping, "solve_step", always_fails)
     cache = SimulationCache(tmp_path / "cache")
     settings = {"problem": "free_block", "nx": 1, "ny_active": 1}
     with pytest.raises(ConvergenceError, match=r"minimum step \d+(\.\d+)? s from t = 0 s \(T = 4\d.\d+ C\).*"
@@ -98,7 +98,7 @@ def test_bilayer_bends_the_physical_way_when_cooled():
 
 
 def test_drained_bilayer_curvature_matches_timoshenko_and_converges():
-    from fea.gel import T_CURE_K
+    from fea.fem.material import T_CURE_K
     from fea.verify import drained_bilayer_curvature, timoshenko_curvature
 
     T = T_CURE_K - 1.0
@@ -111,8 +111,8 @@ def test_drained_bilayer_curvature_matches_timoshenko_and_converges():
 
 
 def test_default_minimum_step_respects_the_oscillation_bound():
-    from fea.gel import T_CURE_K, collective_diffusivity
-    from fea.hydrogel import minimum_step
+    from fea.fem.material import T_CURE_K, collective_diffusivity
+    from fea.plants.hydrogel import minimum_step
 
     s = HydrogelSettings(problem="bilayer")
     h = min(s.active_thickness_m / s.ny_active, s.passive_thickness_m / s.ny_passive)

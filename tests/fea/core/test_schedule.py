@@ -3,8 +3,8 @@ import json
 import numpy as np
 import pytest
 
-from fea.errors import ScheduleError
-from fea.schedule import Schedule, load_schedule
+from fea.core.errors import ScheduleError
+from fea.core.schedule import Schedule, load_schedule
 
 
 def test_interpolation_and_grid():

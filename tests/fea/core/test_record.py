@@ -2,9 +2,9 @@ import h5py
 import numpy as np
 import pytest
 
-from fea.errors import RecordError
-from fea.record import FORMAT, read_record, write_record
-from fea.swimmer import simulate_swimmer
+from fea.core.errors import RecordError
+from fea.core.record import FORMAT, read_record, write_record
+from fea.plants.swimmer import simulate_swimmer
 
 
 @pytest.fixture

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from fea.elements import gauss_2d, geometry, q1_shape, q2_shape
-from fea.mesh import layered_rectangle
+from fea.fem.elements import gauss_2d, geometry, q1_shape, q2_shape
+from fea.fem.mesh import layered_rectangle
 
 
 def test_layered_rectangle_counts_tags_and_boundaries():

@@ -31,9 +31,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from fea import gel
-from fea.elements import gauss_2d, geometry, q1_shape, q2_shape
-from fea.mesh import Mesh
+from fea.fem import material as gel
+from fea.fem.elements import gauss_2d, geometry, q1_shape, q2_shape
+from fea.fem.mesh import Mesh
 
 __all__ = ["Discretisation", "discretise", "assemble"]
 

@@ -1,7 +1,7 @@
 """Adaptive backward-Euler time stepping driven by a temperature schedule.
 
 Each step solves the coupled problem at the step's end temperature
-(:func:`fea.newton.solve_step`). Step control:
+(:func:`fea.fem.newton.solve_step`). Step control:
 
 * steps never cross a schedule breakpoint or an output time: they land on them;
 * the bath temperature may change by at most ``max_dT_K`` per step;
@@ -30,10 +30,10 @@ from typing import Callable
 
 import numpy as np
 
-from fea.assembly import Discretisation
-from fea.errors import ConvergenceError
-from fea.newton import solve_step
-from fea.schedule import Schedule
+from fea.fem.assembly import Discretisation
+from fea.core.errors import ConvergenceError
+from fea.fem.newton import solve_step
+from fea.core.schedule import Schedule
 
 __all__ = ["StepControl", "integrate"]
 

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from fea.gel import (OMEGA, PAAM, PNIPAM, T_CURE_K, GelLayer, first_piola, free_energy, free_swelling_J,
+from fea.fem.material import (OMEGA, PAAM, PNIPAM, T_CURE_K, GelLayer, first_piola, free_energy, free_swelling_J,
                      solvent_content, stress_mu_tangent, stress_tangent)
 
 

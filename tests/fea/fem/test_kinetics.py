@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from fea import verify
-from fea.gel import PNIPAM, T_CURE_K
+from fea.fem.material import PNIPAM, T_CURE_K
 
 
 def test_thickness_follows_the_plane_sheet_series():

@@ -1,6 +1,6 @@
 import numpy as np
 
-from fea import se2
+from fea.core import se2
 
 
 def test_inverse_and_compose():

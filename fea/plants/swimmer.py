@@ -53,10 +53,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fea import se2
-from fea.record import Record
-from fea.schedule import Schedule
-from fea.settings import bounded, settings_from_mapping, settings_to_mapping
+from fea.core import se2
+from fea.core.record import Record
+from fea.core.schedule import Schedule
+from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
 
 __all__ = [
     "SwimmerSettings",

@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
 
-from fea.assembly import discretise
-from fea.errors import ConvergenceError
-from fea.gel import PNIPAM, free_swelling_J
-from fea.mesh import layered_rectangle
-from fea.newton import solve_step
+from fea.fem.assembly import discretise
+from fea.core.errors import ConvergenceError
+from fea.fem.material import PNIPAM, free_swelling_J
+from fea.fem.mesh import layered_rectangle
+from fea.fem.newton import solve_step
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +44,7 @@ def test_failure_names_temperature_step_and_history(free_block):
 def test_transient_free_block_in_the_bath_converges():
     # Regression: the natural-monotonicity test alone rejected this first step (residual falling 100x),
     # the residual test alone rejects good steps after diffusion steps; either may accept.
-    from fea.hydrogel import HydrogelSettings, _setup
+    from fea.plants.hydrogel import HydrogelSettings, _setup
 
     mesh, layers, fixed, _ = _setup(HydrogelSettings(problem="free_block", nx=8, ny_active=2))
     disc = discretise(mesh, layers)
