@@ -108,7 +108,8 @@ def _inv(F):
 
 
 def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
-             body_force: np.ndarray = np.zeros(2), timings: dict | None = None) -> tuple[np.ndarray, sp.csr_matrix]:
+             body_force: np.ndarray = np.zeros(2), timings: dict | None = None,
+             solvent_source: np.ndarray | None = None) -> tuple[np.ndarray, sp.csr_matrix]:
     """Residual (n_dof,) and tangent (CSR) at ``U`` after a step ``dt_s`` from ``U_prev``.
 
     Parameters
@@ -118,8 +119,12 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
         Bath (and body) temperature at the end of the step, K.
     dt_s : float
         Step length in s; ``np.inf`` for the steady problem.
-    body_force : ndarray, shape (2,)
-        Force per reference volume, N/m^3.
+    body_force : ndarray, shape (2,) or (e, q, 2)
+        Force per reference volume, N/m^3: uniform, or at every quadrature point
+        (for manufactured solutions). It does not depend on ``U`` (a dead load).
+    solvent_source : ndarray, shape (e, q), optional
+        Solvent supplied per reference volume and time at the quadrature points,
+        mol/(m^3 s) (for manufactured solutions); independent of ``U``.
     timings : dict, optional
         If given, receives ``element_s`` (material and element matrices) and
         ``scatter_s`` (residual and matrix scatter) for benchmarks.
@@ -162,9 +167,12 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     Bt = np.swapaxes(disc.B, -1, -2)  # (e, q, 18, 4)
     dNt = disc.dN1  # (e, q, 4, 2)
     # residuals
+    b = np.broadcast_to(np.asarray(body_force, dtype=float), (e, q, 2))
     R_u = ((Bt @ P.reshape(e, q, 4, 1))[..., 0] * dV[..., None]).sum(1) \
-        - np.einsum("i,qa,eq->eai", body_force, disc.N2, dV).reshape(e, 18)
+        - np.einsum("eqi,qa,eq->eai", b, disc.N2, dV).reshape(e, 18)
     R_mu = (rate * (C - C_prev) * dV) @ disc.N1 + ((dNt @ flux[..., None])[..., 0] * dV[..., None]).sum(1)
+    if solvent_source is not None:
+        R_mu -= (np.asarray(solvent_source, dtype=float) * dV) @ disc.N1
     R = np.bincount(disc.u_dofs.ravel(), weights=R_u.ravel(), minlength=m.n_dof)
     R += np.bincount(disc.mu_dofs.ravel(), weights=R_mu.ravel(), minlength=m.n_dof)
     # tangent blocks as batched B^T D B products, summed over quadrature points
