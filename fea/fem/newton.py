@@ -61,7 +61,7 @@ def _scales(disc: Discretisation, T_K: float, dt_s: float) -> tuple[np.ndarray, 
 def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
                fixed: np.ndarray, body_force: np.ndarray = np.zeros(2), tol_residual: float = 1e-9,
                tol_increment: float = 1e-10, max_iterations: int = 25,
-               max_backtracks: int = 8) -> NewtonResult:
+               max_backtracks: int = 8, solvent_source: np.ndarray | None = None) -> NewtonResult:
     """Solve ``R(U) = 0`` on the free dofs; ``U_guess[fixed]`` holds the prescribed values.
 
     Raises
@@ -82,7 +82,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         return float(np.abs(R[free] / scale[free]).max()) if free.size else 0.0
 
 
-    R, K = assemble(disc, U, U_prev, T_K, dt_s, body_force)
+    R, K = assemble(disc, U, U_prev, T_K, dt_s, body_force, solvent_source=solvent_source)
     history.append(norm(R))
     for it in range(1, max_iterations + 1):
         # Solve the row- and column-scaled system: the raw one mixes moduli of 1e8 Pa with
@@ -101,7 +101,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
             trial = U.copy()
             trial[free] += step * dU
             try:
-                R_t, K_t = assemble(disc, trial, U_prev, T_K, dt_s, body_force)
+                R_t, K_t = assemble(disc, trial, U_prev, T_K, dt_s, body_force, solvent_source=solvent_source)
                 # natural monotonicity test: the simplified Newton correction must shrink
                 simplified = float(np.linalg.norm(lu.solve(rows * R_t[free])))
                 monotone = simplified <= (1.0 - 0.5 * step) * size
