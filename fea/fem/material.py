@@ -38,7 +38,18 @@ Passive pAAm: ``G = 15.36 G_pNIPAM`` and a temperature-independent
 ``chi = 0.6``. The value is our choice (no published one is at hand): a
 hydrophilic polyacrylamide network with ``chi`` just above 1/2 has a stress-free
 cured state (``phi0 = 0.26``, about three quarters water) and, having no
-transition, does not swell or shrink with temperature.
+transition, does not swell or shrink with temperature. Its solvent diffusivity
+is its own and temperature-independent (``PAAM_DIFFUSIVITY_M2_S``, 1e-9 m^2/s):
+inheriting pNIPAM's sigmoid gave pAAm a collective diffusivity of 6e-14 m^2/s,
+a 46 h slow mode through 100 um that made the passive layer shrink transiently
+and the bilayer bend the wrong way at the start of cooling.
+
+``D`` is the solvent diffusivity in the mobility ``M = D c / (R T)`` of the flux
+``j = -M grad mu``; the rate of swelling is set by the collective diffusivity
+``D_c = D (lambda - phi0) Omega K_eff / (R T lambda^2)`` (:func:`collective_diffusivity`),
+which is ``D`` times a factor of order ``Omega K_eff / (R T)``: 0.17 for pNIPAM at
+T_cure (D_c = 1.3e-11 m^2/s, H^2/D_c = 12 min through 100 um; 2.3e-12 and 73 min at
+20 C) and 0.006 for pAAm (5.9e-12 m^2/s, 28 min).
 """
 
 from __future__ import annotations
@@ -49,7 +60,7 @@ from functools import cached_property
 import numpy as np
 from scipy.optimize import brentq
 
-__all__ = ["R_GAS", "OMEGA", "T_CURE_K", "GelLayer", "PNIPAM", "PAAM", "mixing_pressure", "free_energy",
+__all__ = ["R_GAS", "OMEGA", "T_CURE_K", "PAAM_DIFFUSIVITY_M2_S", "GelLayer", "PNIPAM", "PAAM", "mixing_pressure", "free_energy",
            "first_piola", "solvent_content", "stress_tangent", "stress_mu_tangent", "content_tangent",
            "free_swelling_J", "confined_swelling_stretch", "collective_diffusivity"]
 
@@ -99,8 +110,16 @@ class GelLayer:
         return brentq(lambda p: np.log1p(-p) + p + chi * p * p, 1e-9, 1 - 1e-12, xtol=1e-15, rtol=1e-15)
 
 
+#: Solvent (water) diffusivity in pAAm, m^2/s, temperature-independent. Water's self-diffusivity
+#: is 2.3e-9 m^2/s at 25 C; Mackie and Meares' obstruction factor ((1 - phi)/(1 + phi))^2 at the
+#: cured polymer fraction phi0 = 0.244 gives 0.37 of it, 0.85e-9, rounded to 1e-9. The implied
+#: collective diffusivity is 5.9e-12 m^2/s at T_cure (``collective_diffusivity``), inside the
+#: 1e-12 to 1e-11 m^2/s measured for polyacrylamide gels (Tanaka and Fillmore 1979 report
+#: 3e-11 for a more dilute gel); 100 um of pAAm then equilibrates in H^2/D_c = 28 min.
+PAAM_DIFFUSIVITY_M2_S = 1e-9
+
 PNIPAM = GelLayer("pNIPAM", 2320.0, 0.8031, 1.0483)
-PAAM = GelLayer("pAAm", 15.36 * 2320.0, 0.6, 0.6)
+PAAM = GelLayer("pAAm", 15.36 * 2320.0, 0.6, 0.6, D_cold_m2_s=PAAM_DIFFUSIVITY_M2_S, D_hot_m2_s=PAAM_DIFFUSIVITY_M2_S)
 
 
 def _det_inv_T(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

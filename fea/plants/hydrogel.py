@@ -70,13 +70,16 @@ class HydrogelSettings:
     max_dT_K: float = bounded(0.5, low=0.0, low_open=True, doc="largest bath temperature change per step")
     diffusivity_cold_m2_s: float = bounded(1e-11, low=0.0, low_open=True, doc="solvent diffusivity, cold side")
     diffusivity_hot_m2_s: float = bounded(1e-10, low=0.0, low_open=True, doc="solvent diffusivity, hot side")
+    diffusivity_passive_m2_s: float = bounded(gel.PAAM_DIFFUSIVITY_M2_S, low=0.0, low_open=True,
+                                              doc="pAAm solvent diffusivity (temperature-independent)")
 
     def layers(self) -> tuple:
         """(passive, active) gel layers with this run's diffusivities."""
         from dataclasses import replace
 
         D = {"D_cold_m2_s": self.diffusivity_cold_m2_s, "D_hot_m2_s": self.diffusivity_hot_m2_s}
-        return replace(gel.PAAM, **D), replace(gel.PNIPAM, **D)
+        D_passive = {"D_cold_m2_s": self.diffusivity_passive_m2_s, "D_hot_m2_s": self.diffusivity_passive_m2_s}
+        return replace(gel.PAAM, **D_passive), replace(gel.PNIPAM, **D)
 
     def __post_init__(self) -> None:
         if self.problem not in PROBLEMS:
