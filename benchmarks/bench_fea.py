@@ -20,7 +20,7 @@ import scipy.sparse.linalg as spla
 
 from fea.fem.assembly import assemble, discretise
 from fea.plants.hydrogel import HydrogelSettings, _setup
-from fea.fem.newton import _scales
+from fea.fem.newton import residual_scales as _scales
 
 
 def measure(nx: int, ny: int, repeats: int) -> dict:

@@ -1,16 +1,22 @@
 """Residual and consistent tangent of the coupled gel problem on a Q2/Q1 mesh (backward Euler).
 
-Unknowns ``U``: the displacement of every node (``U[2 n + i]``, m) followed by
-the chemical potential of every vertex (``U[2 n_nodes + v]``, J/mol).
+Unknowns ``U`` (:class:`DofMap`): the displacement of every node
+(``U[2 n + i]``, m), then the chemical potential of every vertex
+(``U[2 n_nodes + v]``, J/mol), then, in generalised plane strain, one global
+unknown: the uniform out-of-plane stretch minus one (``U[-1]``). Its
+equation is zero net out-of-plane force, ``int P_33 dV = 0``: a long strip
+free in its width direction. In plane strain the stretch is 1 and there is
+no such unknown.
 
 Weak forms per unit thickness, over the reference (as-cured) body::
 
     R_u[a, i] = int P_iJ(F, mu) dN_a/dX_J dV - int b_i N_a dV
-    R_mu[A]   = int (C(F) - C_prev) / dt M_A dV + int M_JK dmu/dX_K dM_A/dX_J dV
+    R_z       = int P_33 dV                            (generalised plane strain)
+    R_mu[A]   = int (C(F) - C_prev) / dt M_A dV + int M_JK dmu/dX_K dM_A/dX_J dV - int s M_A dV
 
 with the reference mobility ``M = D C / (R T) F^-1 F^-T`` (the pull-back of
 ``j = -(D c / R T) grad mu``, ``c = C / J``) and ``b`` the body force per
-reference volume. Boundaries without prescribed ``mu`` are impermeable; those
+reference volume, ``s`` a solvent source (manufactured solutions only). Boundaries without prescribed ``mu`` are impermeable; those
 with ``mu`` prescribed (the bath) exchange solvent freely. ``dt = inf`` gives
 the steady problem (no storage term). The tangent is the exact derivative of
 this residual (unsymmetric through the mobility and the coupling).
@@ -26,7 +32,7 @@ fourth-order tangent (``benchmarks/bench_fea.py``).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -35,15 +41,63 @@ from fea.fem import material as gel
 from fea.fem.elements import gauss_2d, geometry, q1_shape, q2_shape
 from fea.fem.mesh import Mesh
 
-__all__ = ["Discretisation", "discretise", "assemble"]
+__all__ = ["KINEMATICS", "DofMap", "Discretisation", "discretise", "assemble", "inverse_2x2", "deformation_gradient"]
+
+KINEMATICS = ("generalised_plane_strain", "plane_strain")
+
+
+@dataclass(frozen=True)
+class DofMap:
+    """Where each unknown sits in the global vector ``U``.
+
+    Attributes
+    ----------
+    n_nodes, n_vertices : int
+    stretch : int or None
+        Index of the out-of-plane stretch unknown (generalised plane strain), else None.
+    """
+
+    n_nodes: int
+    n_vertices: int
+    stretch: int | None
+
+    @property
+    def n_dof(self) -> int:
+        return 2 * self.n_nodes + self.n_vertices + (self.stretch is not None)
+
+    @property
+    def u(self) -> slice:
+        return slice(0, 2 * self.n_nodes)
+
+    @property
+    def mu(self) -> slice:
+        return slice(2 * self.n_nodes, 2 * self.n_nodes + self.n_vertices)
+
+    def mu_dof(self, vertex) -> np.ndarray:
+        """Global index of the potential at vertex index ``vertex``."""
+        return 2 * self.n_nodes + np.asarray(vertex)
+
+    def kind(self) -> np.ndarray:
+        """0 for displacements, 1 for potentials, 2 for the stretch; shape (n_dof,)."""
+        out = np.zeros(self.n_dof, dtype=int)
+        out[self.mu] = 1
+        if self.stretch is not None:
+            out[self.stretch] = 2
+        return out
+
+    def stretch_z(self, U: np.ndarray) -> float:
+        """Out-of-plane stretch of state ``U``."""
+        return 1.0 if self.stretch is None else 1.0 + float(U[self.stretch])
 
 
 @dataclass(frozen=True)
 class Discretisation:
-    """Precomputed quadrature data, dof maps and the sparsity pattern of one mesh."""
+    """Precomputed quadrature data, dof map and the sparsity pattern of one mesh."""
 
     mesh: Mesh
     layers: tuple
+    kinematics: str
+    dofs: DofMap
     N2: np.ndarray  # (q, 9)
     dN2: np.ndarray  # (e, q, 9, 2)
     N1: np.ndarray  # (q, 4)
@@ -52,20 +106,27 @@ class Discretisation:
     B: np.ndarray  # (e, q, 4, 18): vec(F - I) = B u_e, rows (iJ) = 00, 01, 10, 11
     u_dofs: np.ndarray  # (e, 18)
     mu_dofs: np.ndarray  # (e, 4)
+    layer_elements: tuple  # element indices of each layer tag
     indptr: np.ndarray
     indices: np.ndarray
-    scatter: np.ndarray  # (e * 22 * 22,) position of each element entry in the CSR data
+    scatter: np.ndarray  # position of each element-matrix entry in the CSR data
 
     @property
     def n_dof(self) -> int:
-        return self.mesh.n_dof
+        return self.dofs.n_dof
 
     @property
     def elem_dofs(self) -> np.ndarray:
-        return np.concatenate([self.u_dofs, self.mu_dofs], axis=1)
+        """Dofs of each element's matrix: 18 displacements, [the stretch,] 4 potentials."""
+        parts = [self.u_dofs]
+        if self.dofs.stretch is not None:
+            parts.append(np.full((len(self.u_dofs), 1), self.dofs.stretch))
+        parts.append(self.mu_dofs)
+        return np.concatenate(parts, axis=1)
 
 
-def discretise(mesh: Mesh, layers, quadrature_order: int = 3) -> Discretisation:
+def discretise(mesh: Mesh, layers, quadrature_order: int = 3,
+               kinematics: str = "plane_strain") -> Discretisation:
     """Build the quadrature data and the fixed sparsity pattern.
 
     Parameters
@@ -73,10 +134,19 @@ def discretise(mesh: Mesh, layers, quadrature_order: int = 3) -> Discretisation:
     mesh : Mesh
     layers : sequence of GelLayer
         Material of each ``mesh.layer`` tag.
+    quadrature_order : int
+        Gauss points per direction.
+    kinematics : {"plane_strain", "generalised_plane_strain"}
+        Out-of-plane stretch fixed at 1, or one uniform unknown stretch with
+        zero net out-of-plane force.
     """
     layers = tuple(layers)
     if mesh.layer.max() >= len(layers):
         raise ValueError(f"mesh has layer tag {int(mesh.layer.max())} but only {len(layers)} materials were given")
+    if kinematics not in KINEMATICS:
+        raise ValueError(f"kinematics = {kinematics!r}; expected one of {list(KINEMATICS)}")
+    n_dof_mesh = mesh.n_dof
+    dofs = DofMap(mesh.n_nodes, mesh.n_vertices, n_dof_mesh if kinematics == "generalised_plane_strain" else None)
     pts, w = gauss_2d(quadrature_order)
     N2, dN2_ref = q2_shape(pts)
     N1, dN1_ref = q1_shape(pts)
@@ -88,18 +158,22 @@ def discretise(mesh: Mesh, layers, quadrature_order: int = 3) -> Discretisation:
         B[:, :, i, :, :, i] = np.swapaxes(dN2, -1, -2)  # d(F_iJ)/d(u_ai) = dN_a/dX_J
     B = B.reshape(dN2.shape[:2] + (4, 18))
     u_dofs = (2 * mesh.elements[:, :, None] + np.arange(2)).reshape(len(mesh.elements), 18)
-    mu_dofs = 2 * mesh.n_nodes + mesh.vertex_elements
-    dofs = np.concatenate([u_dofs, mu_dofs], axis=1)
-    rows = np.repeat(dofs, dofs.shape[1], axis=1).ravel()
-    cols = np.tile(dofs, (1, dofs.shape[1])).ravel()
-    key = rows.astype(np.int64) * mesh.n_dof + cols
-    unique, scatter = np.unique(key, return_inverse=True)
-    r, c = unique // mesh.n_dof, unique % mesh.n_dof
-    indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=mesh.n_dof))])
-    return Discretisation(mesh, layers, N2, dN2, N1, dN1, dV, B, u_dofs, mu_dofs, indptr, c, scatter)
+    mu_dofs = dofs.mu_dof(mesh.vertex_elements)
+    layer_elements = tuple(np.flatnonzero(mesh.layer == tag) for tag in range(len(layers)))
+    disc = Discretisation(mesh, layers, kinematics, dofs, N2, dN2, N1, dN1, dV, B, u_dofs, mu_dofs, layer_elements,
+                          np.zeros(0, int), np.zeros(0, int), np.zeros(0, int))
+    edofs = disc.elem_dofs
+    n = dofs.n_dof
+    rows = np.repeat(edofs, edofs.shape[1], axis=1).ravel()
+    cols = np.tile(edofs, (1, edofs.shape[1])).ravel()
+    unique, scatter = np.unique(rows.astype(np.int64) * n + cols, return_inverse=True)
+    r, c = unique // n, unique % n
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=n))])
+    return replace(disc, indptr=indptr, indices=c, scatter=scatter)
 
 
-def _inv(F):
+def inverse_2x2(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inverse and determinant of stacked 2x2 matrices, shapes (..., 2, 2) and (...)."""
     J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
     inv = np.empty_like(F)
     inv[..., 0, 0], inv[..., 1, 1] = F[..., 1, 1], F[..., 0, 0]
@@ -107,9 +181,16 @@ def _inv(F):
     return inv / J[..., None, None], J
 
 
+def deformation_gradient(disc: Discretisation, U: np.ndarray) -> np.ndarray:
+    """In-plane deformation gradient at every quadrature point, shape (e, q, 2, 2)."""
+    e, q = disc.dV.shape
+    return np.eye(2) + (disc.B @ U[disc.u_dofs][:, None, :, None])[..., 0].reshape(e, q, 2, 2)
+
+
 def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
              body_force: np.ndarray = np.zeros(2), timings: dict | None = None,
-             solvent_source: np.ndarray | None = None) -> tuple[np.ndarray, sp.csr_matrix]:
+             solvent_source: np.ndarray | None = None,
+             tangent: bool = True) -> tuple[np.ndarray, sp.csr_matrix | None]:
     """Residual (n_dof,) and tangent (CSR) at ``U`` after a step ``dt_s`` from ``U_prev``.
 
     Parameters
@@ -122,79 +203,93 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     body_force : ndarray, shape (2,) or (e, q, 2)
         Force per reference volume, N/m^3: uniform, or at every quadrature point
         (for manufactured solutions). It does not depend on ``U`` (a dead load).
-    solvent_source : ndarray, shape (e, q), optional
-        Solvent supplied per reference volume and time at the quadrature points,
-        mol/(m^3 s) (for manufactured solutions); independent of ``U``.
     timings : dict, optional
         If given, receives ``element_s`` (material and element matrices) and
         ``scatter_s`` (residual and matrix scatter) for benchmarks.
+    solvent_source : ndarray, shape (e, q), optional
+        Solvent supplied per reference volume and time at the quadrature points,
+        mol/(m^3 s) (for manufactured solutions); independent of ``U``.
+    tangent : bool
+        If False, only the residual is computed and ``None`` is returned for
+        the tangent (chord Newton iterations need no new matrix).
     """
     start = time.perf_counter()
-    m = disc.mesh
+    dofs = disc.dofs
     e, q = disc.dV.shape
-    eye = np.eye(2)
-    u_e = U[disc.u_dofs][:, None, :, None]  # (e, 1, 18, 1)
-    F = eye + (disc.B @ u_e)[..., 0].reshape(e, q, 2, 2)
-    F_prev = eye + (disc.B @ U_prev[disc.u_dofs][:, None, :, None])[..., 0].reshape(e, q, 2, 2)
+    F = deformation_gradient(disc, U)
+    F_prev = deformation_gradient(disc, U_prev)
+    lam, lam_prev = dofs.stretch_z(U), dofs.stretch_z(U_prev)
     mu_e = U[disc.mu_dofs]
     mu = mu_e @ disc.N1.T  # (e, q)
     grad_mu = (mu_e[:, None, None, :] @ disc.dN1)[:, :, 0, :]  # (e, q, 2)
-    P = np.empty((e, q, 2, 2))
-    A = np.empty((e, q, 2, 2, 2, 2))
-    dP_dmu = np.empty((e, q, 2, 2))
+    P = np.empty((e, q, 5))
+    A = np.empty((e, q, 5, 5)) if tangent else None
+    dP_dmu = np.empty((e, q, 5))
     C = np.empty((e, q))
     C_prev = np.empty((e, q))
     mob = np.empty((e, q))  # D C / (R T)
-    dmob_dJ = np.empty((e, q))
-    for tag, layer in enumerate(disc.layers):
-        sel = m.layer == tag
-        if not sel.any():
+    dmob_dC = np.empty((e, q))
+    for layer, sel in zip(disc.layers, disc.layer_elements):
+        if not sel.size:
             continue
-        P[sel] = gel.first_piola(F[sel], mu[sel], T_K, layer)
-        A[sel] = gel.stress_tangent(F[sel], mu[sel], T_K, layer)
-        dP_dmu[sel] = gel.stress_mu_tangent(F[sel], layer)
-        C[sel] = gel.solvent_content(F[sel], layer)
-        C_prev[sel] = gel.solvent_content(F_prev[sel], layer)
+        P_l, A_l, dP_l, C_l = gel.gel_state(F[sel], lam, mu[sel], T_K, layer, tangent)
+        P[sel], dP_dmu[sel], C[sel] = P_l, dP_l, C_l
+        if tangent:
+            A[sel] = A_l
+        J_prev = inverse_2x2(F_prev[sel])[1] * lam_prev
+        C_prev[sel] = (J_prev - layer.phi0) / gel.OMEGA
         D = float(layer.diffusivity(T_K))
-        mob[sel] = D * C[sel] / (gel.R_GAS * T_K)
-        dmob_dJ[sel] = D / (gel.OMEGA * gel.R_GAS * T_K)
-    Finv, J = _inv(F)
+        mob[sel] = D * C_l / (gel.R_GAS * T_K)
+        dmob_dC[sel] = D / (gel.R_GAS * T_K)
+    Finv, _ = inverse_2x2(F)
     B_cg = Finv @ np.swapaxes(Finv, -1, -2)  # F^-1 F^-T
-    Mref = mob[..., None, None] * B_cg
-    flux = (Mref @ grad_mu[..., None])[..., 0]  # minus the reference flux, (e, q, 2)
+    flux = mob[..., None] * (B_cg @ grad_mu[..., None])[..., 0]  # minus the reference flux, (e, q, 2)
     rate = 0.0 if np.isinf(dt_s) else 1.0 / dt_s
     dV = disc.dV
     Bt = np.swapaxes(disc.B, -1, -2)  # (e, q, 18, 4)
     dNt = disc.dN1  # (e, q, 4, 2)
-    # residuals
     b = np.broadcast_to(np.asarray(body_force, dtype=float), (e, q, 2))
-    R_u = ((Bt @ P.reshape(e, q, 4, 1))[..., 0] * dV[..., None]).sum(1) \
+    R_u = ((Bt @ P[..., :4, None])[..., 0] * dV[..., None]).sum(1) \
         - np.einsum("eqi,qa,eq->eai", b, disc.N2, dV).reshape(e, 18)
     R_mu = (rate * (C - C_prev) * dV) @ disc.N1 + ((dNt @ flux[..., None])[..., 0] * dV[..., None]).sum(1)
     if solvent_source is not None:
         R_mu -= (np.asarray(solvent_source, dtype=float) * dV) @ disc.N1
-    R = np.bincount(disc.u_dofs.ravel(), weights=R_u.ravel(), minlength=m.n_dof)
-    R += np.bincount(disc.mu_dofs.ravel(), weights=R_mu.ravel(), minlength=m.n_dof)
+    R = np.bincount(disc.u_dofs.ravel(), weights=R_u.ravel(), minlength=dofs.n_dof)
+    R += np.bincount(disc.mu_dofs.ravel(), weights=R_mu.ravel(), minlength=dofs.n_dof)
+    gps = dofs.stretch is not None
+    if gps:
+        R[dofs.stretch] = float((P[..., 4] * dV).sum())
+    if not tangent:
+        if timings is not None:
+            timings["element_s"], timings["scatter_s"] = time.perf_counter() - start, 0.0
+        return R, None
     # tangent blocks as batched B^T D B products, summed over quadrature points
     w = dV[..., None, None]
-    K_uu = (Bt @ (A.reshape(e, q, 4, 4) @ disc.B) * w).sum(1)
-    K_um = (Bt @ (dP_dmu.reshape(e, q, 4, 1) * disc.N1[None, :, None, :]) * w).sum(1)
-    dC_dF = -dP_dmu.reshape(e, q, 1, 4)  # (J / Omega) F^-T
-    # d(flux_J)/dF_kL = dmob/dJ J F^-T_kL B_JK g_K + mob dB_JK/dF_kL g_K,
-    # dB_JK/dF_kL = -F^-1_Jk B_LK - B_JL F^-1_Kk
+    dC_df = -dP_dmu  # (J / Omega) g, (e, q, 5)
+    # d(flux_J)/dF_kL = dmob/dC dC/dF_kL (B g)_J + mob dB_JK/dF_kL g_K,
+    # dB_JK/dF_kL = -F^-1_Jk B_LK - B_JL F^-1_Kk; the stretch enters through C only
     Bg = (B_cg @ grad_mu[..., None])[..., 0]
     Fg = (np.swapaxes(Finv, -1, -2) @ grad_mu[..., None])[..., 0]
-    dflux = ((dmob_dJ * J)[..., None, None, None] * Bg[..., :, None, None] * np.swapaxes(Finv, -1, -2)[..., None, :, :]
-             - mob[..., None, None, None] * (Finv[..., :, :, None] * Bg[..., None, None, :]
-                                              + B_cg[..., :, None, :] * Fg[..., None, :, None])).reshape(e, q, 2, 4)
-    K_mu_u = ((rate * disc.N1[None, :, :, None] * dC_dF + dNt @ dflux) @ disc.B * w).sum(1)
-    K_mm = (dNt @ Mref @ np.swapaxes(dNt, -1, -2) * w).sum(1)
-    Ke = np.empty((e, 22, 22))
-    Ke[:, :18, :18], Ke[:, :18, 18:] = K_uu, K_um
-    Ke[:, 18:, :18], Ke[:, 18:, 18:] = K_mu_u, K_mm
+    dflux_F = (dmob_dC[..., None, None, None] * Bg[..., :, None, None] * dC_df[..., None, :4].reshape(e, q, 1, 2, 2)
+               - mob[..., None, None, None] * (Finv[..., :, :, None] * Bg[..., None, None, :]
+                                                + B_cg[..., :, None, :] * Fg[..., None, :, None])).reshape(e, q, 2, 4)
+    n_u = 18 + gps
+    Ke = np.empty((e, n_u + 4, n_u + 4))
+    Ke[:, :18, :18] = (Bt @ (A[..., :4, :4] @ disc.B) * w).sum(1)
+    Ke[:, :18, n_u:] = (Bt @ (dP_dmu[..., :4, None] * disc.N1[None, :, None, :]) * w).sum(1)
+    Ke[:, n_u:, :18] = ((rate * disc.N1[None, :, :, None] * dC_df[..., None, :4] + dNt @ dflux_F) @ disc.B * w).sum(1)
+    Ke[:, n_u:, n_u:] = (dNt @ (mob[..., None, None] * B_cg) @ np.swapaxes(dNt, -1, -2) * w).sum(1)
+    if gps:
+        Ke[:, :18, 18] = ((Bt @ A[..., :4, 4:5])[..., 0] * dV[..., None]).sum(1)
+        Ke[:, 18, :18] = ((A[..., 4:5, :4] @ disc.B)[..., 0, :] * dV[..., None]).sum(1)
+        Ke[:, 18, 18] = (A[..., 4, 4] * dV).sum(1)
+        Ke[:, 18, n_u:] = ((dP_dmu[..., 4] * dV) @ disc.N1)
+        dflux_z = (dmob_dC * dC_df[..., 4])[..., None] * Bg  # (e, q, 2)
+        Ke[:, n_u:, 18] = ((rate * dC_df[..., 4] * dV) @ disc.N1 + ((dNt @ dflux_z[..., None])[..., 0]
+                                                                    * dV[..., None]).sum(1))
     mid = time.perf_counter()
     data = np.bincount(disc.scatter, weights=Ke.ravel(), minlength=len(disc.indices))
-    K = sp.csr_matrix((data, disc.indices, disc.indptr), shape=(m.n_dof, m.n_dof))
+    K = sp.csr_matrix((data, disc.indices, disc.indptr), shape=(dofs.n_dof, dofs.n_dof))
     if timings is not None:
         timings["element_s"] = mid - start
         timings["scatter_s"] = time.perf_counter() - mid

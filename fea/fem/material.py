@@ -61,7 +61,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 __all__ = ["R_GAS", "OMEGA", "T_CURE_K", "PAAM_DIFFUSIVITY_M2_S", "GelLayer", "PNIPAM", "PAAM", "mixing_pressure", "free_energy",
-           "first_piola", "solvent_content", "stress_tangent", "stress_mu_tangent", "content_tangent",
+           "first_piola", "gel_state", "solvent_content", "stress_tangent", "stress_mu_tangent", "content_tangent",
            "free_swelling_J", "confined_swelling_stretch", "collective_diffusivity"]
 
 R_GAS = 8.314462618  # J/(mol K)
@@ -168,6 +168,67 @@ def first_piola(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> n
     Pi, _ = mixing_pressure(J, T_K, layer)
     p = J * (Pi - np.asarray(mu) / OMEGA)
     return layer.shear_modulus_Pa * (F - inv_T) + p[..., None, None] * inv_T
+
+
+def gel_state(F: np.ndarray, stretch_z: float, mu: np.ndarray, T_K: float, layer: GelLayer,
+              tangent: bool = True) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
+    """Stress, tangents and solvent content with an out-of-plane stretch (generalised plane strain).
+
+    The deformation gradient is block diagonal, ``diag(F, stretch_z)``, written
+    as the 5-vector ``f = (F_00, F_01, F_10, F_11, F_33)``. Then
+    ``J = det F * stretch_z``, ``I1 = |F|^2 + stretch_z^2`` and, with
+    ``g = (F^-T flattened, 1 / stretch_z)`` and ``p = J (Pi(J) - mu / Omega)``::
+
+        P = G (f - g) + p g
+        dP/df = G I + (G - p) S + J dp/dJ g g^T
+        dP/dmu = -(J / Omega) g,    C = (J - phi0) / Omega,    dC/df = (J / Omega) g
+
+    where ``S`` is ``(F^-T)_iL (F^-T)_kJ`` on the in-plane block and ``g_4^2``
+    on the out-of-plane entry. ``stretch_z = 1`` is plane strain.
+
+    Parameters
+    ----------
+    F : ndarray, shape (..., 2, 2)
+        In-plane deformation gradient.
+    stretch_z : float
+        Out-of-plane stretch (uniform).
+    mu : ndarray, shape (...)
+        Chemical potential, J/mol.
+    T_K : float
+    layer : GelLayer
+    tangent : bool
+        Compute ``dP/df`` (else ``None``).
+
+    Returns
+    -------
+    P : ndarray, shape (..., 5)
+        First Piola-Kirchhoff stress components conjugate to ``f``, Pa.
+    A : ndarray, shape (..., 5, 5) or None
+    dP_dmu : ndarray, shape (..., 5)
+    C : ndarray, shape (...)
+        Solvent per reference volume, mol/m^3.
+    """
+    F = np.asarray(F, dtype=float)
+    J2, inv_T = _det_inv_T(F)
+    J = J2 * stretch_z
+    _check_J(J, layer)
+    Pi, dPi = mixing_pressure(J, T_K, layer)
+    mu = np.asarray(mu, dtype=float)
+    p = J * (Pi - mu / OMEGA)
+    shape = F.shape[:-2]
+    f = np.concatenate([F.reshape(shape + (4,)), np.full(shape + (1,), float(stretch_z))], axis=-1)
+    g = np.concatenate([inv_T.reshape(shape + (4,)), np.full(shape + (1,), 1.0 / stretch_z)], axis=-1)
+    G = layer.shear_modulus_Pa
+    P = G * (f - g) + p[..., None] * g
+    A = None
+    if tangent:
+        S = np.zeros(shape + (5, 5))
+        S[..., :4, :4] = np.einsum("...iL,...kJ->...iJkL", inv_T, inv_T).reshape(shape + (4, 4))
+        S[..., 4, 4] = 1.0 / stretch_z**2
+        dp_dJ = Pi - mu / OMEGA + J * dPi
+        A = (G * np.eye(5) + (G - p)[..., None, None] * S
+             + (dp_dJ * J)[..., None, None] * g[..., :, None] * g[..., None, :])
+    return P, A, -(J / OMEGA)[..., None] * g, (J - layer.phi0) / OMEGA
 
 
 def solvent_content(F: np.ndarray, layer: GelLayer) -> np.ndarray:

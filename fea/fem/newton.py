@@ -1,4 +1,4 @@
-"""Full Newton with a backtracking line search, for one backward-Euler step or a steady state.
+"""Newton's method with factorisation reuse and a backtracking line search, for one backward-Euler step.
 
 Convergence (all three scaled to be dimensionless):
 
@@ -9,15 +9,27 @@ Convergence (all three scaled to be dimensionless):
 
 where ``L_ref`` is the smallest element size and ``C_ref = 1 / Omega``. The
 linear system is solved with rows scaled by the residual scales and columns by
-the increment scales (``L_ref`` and ``R T``), which makes it well conditioned. A step
-is accepted if either test passes: Deuflhard's natural monotonicity test
-(the simplified Newton correction at the trial point, i.e. the same
-factorisation applied to the new residual, in the increment scales, is at
-most ``(1 - step / 2)`` times the current correction), or a decrease of the
-scaled residual's max-norm. Each test alone rejects good steps: after a
-diffusion step the stiff mixing pressure makes the residual of a good full
-step rise before it falls quadratically, and in the first iteration of a
-free, bath-surrounded body the simplified correction can stay large while the
+the increment scales (``L_ref`` and ``R T``), which makes it well conditioned
+(raw condition number 1e18, scaled 1e7).
+
+Factorisation reuse. The sparse LU of the scaled tangent (SuperLU, COLAMD)
+is kept in a :class:`NewtonCache` across iterations and steps and reused
+(a chord, or simplified Newton, iteration: only the residual is assembled)
+while it contracts quickly: a chord correction is taken if it at least halves
+the scaled residual and is at most ``reuse_contraction`` times the previous
+correction. Otherwise it is discarded, and the tangent is assembled and
+refactorised at the current state (a full Newton iteration with line search). A factorisation from a step of another length is not reused
+if the step changed by more than a factor ``reuse_dt_ratio`` (the storage
+term scales with ``1 / dt``).
+
+Globalisation (full Newton iterations). A step is accepted if either test
+passes: Deuflhard's natural monotonicity test (the simplified Newton
+correction at the trial point, in the increment scales, is at most
+``(1 - step / 2)`` times the current correction), or a decrease of the scaled
+residual's max-norm. Each test alone rejects good steps: after a diffusion
+step the stiff mixing pressure makes the residual of a good full step rise
+before it falls quadratically, and in the first iteration of a free,
+bath-surrounded body the simplified correction can stay large while the
 residual drops a hundredfold. A step that fails both (or leaves the
 admissible set ``J > phi0``) is halved up to ``max_backtracks`` times.
 """
@@ -28,82 +40,173 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from fea.core.errors import ConvergenceError
 from fea.fem import material as gel
 from fea.fem.assembly import Discretisation, assemble
-from fea.core.errors import ConvergenceError
 
-__all__ = ["NewtonResult", "solve_step"]
+__all__ = ["NewtonResult", "NewtonCache", "solve_step", "residual_scales", "increment_scales"]
 
 
 class NewtonResult:
     """Converged state, the iteration history (scaled max-norm residuals) and the line-search steps."""
 
-    def __init__(self, U: np.ndarray, history: list[float], iterations: int, steps: list[float]):
+    def __init__(self, U: np.ndarray, history: list[float], iterations: int, steps: list[float],
+                 factorisations: int = 0):
         self.U = U
         self.history = history
         self.iterations = iterations
         self.steps = steps
+        self.factorisations = factorisations
 
 
-def _scales(disc: Discretisation, T_K: float, dt_s: float) -> tuple[np.ndarray, float]:
-    m = disc.mesh
+class NewtonCache:
+    """Linear-algebra state kept across Newton iterations and time steps.
+
+    Holds the extraction of the free-dof block from the assembled CSR pattern
+    (built once per set of prescribed dofs) and the last LU factorisation with
+    the step length it was computed for. ``factorisations`` counts the LUs.
+    """
+
+    def __init__(self) -> None:
+        self.factorisations = 0
+        self._fixed_key: bytes | None = None
+        self.lu = None
+        self.lu_dt: float | None = None
+
+    def block(self, disc: Discretisation, free: np.ndarray) -> tuple:
+        """Positions in the CSR data of the free-free entries and the CSR pattern of that block."""
+        key = free.tobytes()
+        if key != self._fixed_key:
+            n = disc.n_dof
+            position = np.full(n, -1)
+            position[free] = np.arange(free.size)
+            rows = np.repeat(np.arange(n), np.diff(disc.indptr))
+            keep = (position[rows] >= 0) & (position[disc.indices] >= 0)
+            sub_rows, sub_cols = position[rows[keep]], position[disc.indices[keep]]
+            indptr = np.concatenate([[0], np.cumsum(np.bincount(sub_rows, minlength=free.size))])
+            self._block = (np.flatnonzero(keep), sub_rows, sub_cols, indptr)
+            self._fixed_key = key
+            self.lu = None
+        return self._block
+
+
+def residual_scales(disc: Discretisation, T_K: float, dt_s: float) -> tuple[np.ndarray, float]:
+    """Residual scale of every dof and the reference length ``L_ref`` (m)."""
     sizes = np.sqrt(disc.dV.sum(1))
     L = float(sizes.min())
     G = max(layer.shear_modulus_Pa for layer in disc.layers)
     D = min(float(layer.diffusivity(T_K)) for layer in disc.layers)
     dt_ref = dt_s if np.isfinite(dt_s) else L**2 / D
-    scale = np.empty(m.n_dof)
-    scale[: 2 * m.n_nodes] = G * L
-    scale[2 * m.n_nodes:] = L**2 / (gel.OMEGA * dt_ref)
-    return scale, L
+    # displacements: force G L; potentials: solvent flow L^2 / (Omega dt); stretch: force G * area
+    return np.array([G * L, L**2 / (gel.OMEGA * dt_ref), G * float(disc.dV.sum())])[disc.dofs.kind()], L
+
+
+def increment_scales(disc: Discretisation, L: float, T_K: float) -> np.ndarray:
+    """Natural size of a change of each unknown: ``L`` (m), ``R T`` (J/mol) and 1 (stretch)."""
+    return np.array([L, gel.R_GAS * T_K, 1.0])[disc.dofs.kind()]
+
+
+def _factorise(K: sp.csr_matrix, block: tuple, rows: np.ndarray, cols: np.ndarray):
+    """LU of the scaled free block; returns a solver of ``K_ff x = b`` in the scaled variables."""
+    keep, sub_rows, sub_cols, indptr = block
+    data = K.data[keep] * rows[sub_rows] * cols[sub_cols]
+    # the CSR arrays of the block read as CSC are its transpose: factorise that, solve transposed
+    lu = spla.splu(sp.csc_matrix((data, sub_cols, indptr), shape=(rows.size, rows.size)), permc_spec="COLAMD")
+    return lambda b: lu.solve(b, trans="T")
 
 
 def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
-               fixed: np.ndarray, body_force: np.ndarray = np.zeros(2), tol_residual: float = 1e-9,
-               tol_increment: float = 1e-10, max_iterations: int = 25,
-               max_backtracks: int = 8, solvent_source: np.ndarray | None = None) -> NewtonResult:
+               fixed: np.ndarray, body_force: np.ndarray = np.zeros(2), tol_residual: float = 1e-8,
+               tol_increment: float = 1e-7, max_iterations: int = 25, max_backtracks: int = 8,
+               solvent_source: np.ndarray | None = None, cache: NewtonCache | None = None,
+               reuse_contraction: float = 0.1, reuse_dt_ratio: float = 1.5) -> NewtonResult:
     """Solve ``R(U) = 0`` on the free dofs; ``U_guess[fixed]`` holds the prescribed values.
+
+    Parameters
+    ----------
+    disc : Discretisation
+    U_guess, U_prev : ndarray, shape (n_dof,)
+        Starting point and the state at the start of the step.
+    T_K : float
+        Temperature at the end of the step, K.
+    dt_s : float
+        Step, s (``np.inf``: steady state).
+    fixed : ndarray of int
+        Prescribed dofs.
+    cache : NewtonCache, optional
+        Reuse factorisations across calls (chord iterations); without one,
+        every iteration is a full Newton iteration.
 
     Raises
     ------
     ConvergenceError
         With the temperature, the step and the residual history, if Newton fails.
     """
-    m = disc.mesh
     U = U_guess.copy()
-    fixed = np.asarray(fixed)
-    free = np.setdiff1d(np.arange(m.n_dof), fixed)
-    scale, L = _scales(disc, T_K, dt_s)
-    inc_scale = np.where(np.arange(m.n_dof) < 2 * m.n_nodes, L, gel.R_GAS * T_K)
+    free = np.setdiff1d(np.arange(disc.n_dof), np.asarray(fixed))
+    chord = cache is not None
+    cache = NewtonCache() if cache is None else cache
+    block = cache.block(disc, free)
+    scale, L = residual_scales(disc, T_K, dt_s)
+    inc_scale = increment_scales(disc, L, T_K)
+    rows, cols = 1.0 / scale[free], inc_scale[free]
     history: list[float] = []
     steps: list[float] = []
+    factorisations = 0
 
     def norm(R):
         return float(np.abs(R[free] / scale[free]).max()) if free.size else 0.0
 
+    def residual(V, tangent):
+        return assemble(disc, V, U_prev, T_K, dt_s, body_force, solvent_source=solvent_source, tangent=tangent)
 
-    R, K = assemble(disc, U, U_prev, T_K, dt_s, body_force, solvent_source=solvent_source)
+    # a factorisation from a step of similar length may serve for chord iterations
+    reusable = (cache.lu is not None and cache.lu_dt is not None and np.isfinite(dt_s) and np.isfinite(cache.lu_dt)
+                and max(dt_s / cache.lu_dt, cache.lu_dt / dt_s) <= reuse_dt_ratio)
+    solve = cache.lu if reusable else None
+    R, _ = residual(U, tangent=False)
     history.append(norm(R))
+    last_size = None  # size of the last correction, in the increment scales
     for it in range(1, max_iterations + 1):
-        # Solve the row- and column-scaled system: the raw one mixes moduli of 1e8 Pa with
-        # mobilities of 1e-11 and loses all accuracy in the factorisation.
-        rows, cols = 1.0 / scale[free], inc_scale[free]
-        Kff = (sp.diags(rows) @ K[free][:, free] @ sp.diags(cols)).tocsc()
+        if chord and solve is not None:  # chord iteration with a factorisation from an earlier state
+            dU = -cols * solve(rows * R[free])
+            size = float(np.abs(dU / cols).max())
+            trial = U.copy()
+            trial[free] += dU
+            try:
+                R_t, _ = residual(trial, tangent=False)
+                r_t = norm(R_t)
+                fast = r_t <= tol_residual or (r_t <= 0.5 * history[-1] and (
+                    last_size is None or size <= reuse_contraction * last_size))
+            except ValueError:  # left the admissible set J > phi0
+                fast = False
+            if fast:
+                U, R, last_size = trial, R_t, size
+                steps.append(1.0)
+                history.append(r_t)
+                if r_t <= tol_residual and size <= tol_increment:
+                    return NewtonResult(U, history, it, steps, factorisations)
+                continue
+        # full Newton iteration: tangent and factorisation at the current state
+        R, K = residual(U, tangent=True)
         try:
-            lu = spla.splu(Kff, permc_spec="COLAMD")
-            dU = -cols * lu.solve(rows * R[free])
+            solve = _factorise(K, block, rows, cols)
         except RuntimeError as exc:
             raise ConvergenceError(f"singular tangent at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}: {exc}; "
                                    f"residual history {history}") from None
+        factorisations += 1
+        cache.factorisations += 1
+        cache.lu, cache.lu_dt = solve, dt_s
+        dU = -cols * solve(rows * R[free])
         step = 1.0
-        size = float(np.linalg.norm(dU / inc_scale[free]))
+        size = float(np.linalg.norm(dU / cols))
         for _ in range(max_backtracks + 1):
             trial = U.copy()
             trial[free] += step * dU
             try:
-                R_t, K_t = assemble(disc, trial, U_prev, T_K, dt_s, body_force, solvent_source=solvent_source)
+                R_t, _ = residual(trial, tangent=False)
                 # natural monotonicity test: the simplified Newton correction must shrink
-                simplified = float(np.linalg.norm(lu.solve(rows * R_t[free])))
+                simplified = float(np.linalg.norm(solve(rows * R_t[free])))
                 monotone = simplified <= (1.0 - 0.5 * step) * size
                 if monotone or norm(R_t) < (1.0 - 1e-4 * step) * history[-1] or history[-1] < tol_residual:
                     break
@@ -113,11 +216,11 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         else:
             raise ConvergenceError(f"line search failed at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}; "
                                    f"residual history {history}")
-        U, R, K = trial, R_t, K_t
+        U, R = trial, R_t
         steps.append(step)
         history.append(norm(R))
-        increment = float(np.abs(step * dU / inc_scale[free]).max())
-        if history[-1] <= tol_residual and increment <= tol_increment:
-            return NewtonResult(U, history, it, steps)
+        last_size = float(np.abs(step * dU / cols).max())
+        if history[-1] <= tol_residual and last_size <= tol_increment:
+            return NewtonResult(U, history, it, steps, factorisations)
     raise ConvergenceError(f"Newton did not converge in {max_iterations} iterations at T = {T_K:.2f} K, "
                            f"dt = {dt_s:g} s; residual history {history}")

@@ -1,123 +1,185 @@
-"""Adaptive backward-Euler time stepping driven by a temperature schedule.
+"""Error-controlled adaptive backward-Euler time stepping driven by a temperature schedule.
 
 Each step solves the coupled problem at the step's end temperature
-(:func:`fea.fem.newton.solve_step`). Step control:
+(:func:`fea.fem.newton.solve_step`), starting Newton from the linear
+extrapolation of the last two accepted states (the predictor).
 
-* steps never cross a schedule breakpoint or an output time: they land on them;
-* the bath temperature may change by at most ``max_dT_K`` per step;
-* after an easy step (at most ``easy_iterations`` Newton iterations) the next
-  step grows by ``growth``; a failed step is retried at half the size;
-* Newton starts from the linear extrapolation of the previous step's
-  increment. The free bilayer needs this: a soft bending mode and the stiff,
-  nonlinear volumetric response leave Newton a tiny radius of quadratic
-  convergence, and from the previous state each 0.25 K step took 12-15
-  iterations and stalled after 1.25 K; with the predictor it takes 4-7;
-* steps are never shorter than ``min_dt_s`` (except to land on a target),
-  which should be at least ``0.2 h^2 / D_c``: shorter steps after a sudden
-  change leave a diffusion layer thinner than an element and ``mu``
-  undershoots (see ``tests/fea/test_kinetics.py``). A Newton failure at the
-  minimum step raises :class:`ConvergenceError` with the time, the step and
-  the residual history.
-
-The state at every output time is passed to ``observe`` and collected.
+Step control
+------------
+* **Local error.** With the predictor ``U_p = U_n + (dt / dt_prev) (U_n - U_{n-1})``
+  and the backward-Euler solution ``U_c``, the local truncation error of the
+  step is estimated as ``e = dt / (dt + dt_prev) (U_c - U_p)`` (both differ
+  from the exact solution by terms in ``U''``; the predictor's error is
+  ``(dt + dt_prev) / dt`` times the corrector's). The step is accepted when
+  ``max |e_i| / (rtol * scale_i) <= 1``, with ``scale`` from the caller (a
+  length for displacements, a chemical potential for ``mu``). The next step is
+  ``dt * clip(safety * err^(-1/2), 1 / max_growth ... max_growth)``; a rejected
+  step is retried at ``dt * max(0.2, safety * err^(-1/2))``.
+* **Kinks.** A breakpoint of the schedule is a kink of ``T(t)`` and hence of
+  ``U(t)``. Steps land on every breakpoint, and the first step after one has no
+  history across the kink: it starts from the last state (zeroth-order
+  predictor) with at most a quarter of the last step, and is accepted on its
+  Newton convergence alone; the error control takes over from the next step.
+* **Temperature cap.** The bath may change by at most ``max_dT_K`` per step,
+  which keeps Newton's starting point close on steep ramps.
+* **Failures.** A Newton failure cuts the step by ``4`` and retries. Only a
+  failure at ``min_dt_s`` raises :class:`ConvergenceError`, with the time, the
+  temperature, the step and the residual history.
+* **Output.** The observer is called on the output grid with the state
+  interpolated linearly between the accepted steps around each output time
+  (consistent with the first-order scheme); outputs never force a step.
 """
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
-from fea.fem.assembly import Discretisation
 from fea.core.errors import ConvergenceError
-from fea.fem.newton import solve_step
 from fea.core.schedule import Schedule
+from fea.fem.assembly import Discretisation
+from fea.fem.newton import NewtonCache, solve_step
 
-__all__ = ["StepControl", "integrate"]
+__all__ = ["StepControl", "integrate", "C_TO_K"]
 
 C_TO_K = 273.15
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
 class StepControl:
-    """Step-size limits (s, K) and the growth rule."""
+    """Step-size control (s, K, dimensionless)."""
 
     initial_dt_s: float = 60.0
-    min_dt_s: float = 1.0
-    max_dt_s: float = 600.0
-    max_dT_K: float = 0.5
-    growth: float = 1.5
-    easy_iterations: int = 4
+    min_dt_s: float = 1e-3
+    max_dt_s: float = 1800.0
+    max_dT_K: float = 1.0
+    rtol: float = 1e-3
+    max_growth: float = 2.0
+    safety: float = 0.9
+
+
+def _step_limit(schedule: Schedule, t: float, control: StepControl) -> float:
+    """Longest step from ``t`` allowed by the temperature cap on the current segment."""
+    seg = min(int(np.searchsorted(schedule.time_s, t, side="right")) - 1, len(schedule.time_s) - 2)
+    slope = abs(schedule.temperature_C[seg + 1] - schedule.temperature_C[seg]) / (
+        schedule.time_s[seg + 1] - schedule.time_s[seg])
+    return control.max_dT_K / slope if slope > 0 else np.inf
 
 
 def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: np.ndarray,
-              output_times: np.ndarray, observe: Callable[[np.ndarray, float], np.ndarray],
-              control: StepControl, body_force: np.ndarray = np.zeros(2)) -> tuple[list, dict]:
-    """March from the first breakpoint to the last.
+              output_times: np.ndarray, observe: Callable[[np.ndarray, float], object],
+              control: StepControl, error_scale: np.ndarray,
+              body_force: np.ndarray = np.zeros(2)) -> tuple[list, dict]:
+    """March from the first breakpoint to the last with error-controlled steps.
 
     Parameters
     ----------
+    disc : Discretisation
+    schedule : Schedule
     U0 : ndarray, shape (n_dof,)
         State at ``schedule.time_s[0]`` (prescribed values included).
     fixed : ndarray of int
         Prescribed dofs (their values stay those of ``U0``).
     output_times : ndarray, shape (m,)
-        Increasing times inside the schedule; ``observe(U, T_K)`` is called at each.
+        Increasing times inside the schedule, s; ``observe(U, T_K)`` is called at each.
+    control : StepControl
+    error_scale : ndarray, shape (n_dof,)
+        Size of each unknown against which ``rtol`` is applied (m for
+        displacements, J/mol for ``mu``).
+    body_force : ndarray, shape (2,)
+        Dead load per reference volume, N/m^3.
 
     Returns
     -------
     observations : list
         ``observe`` at every output time.
     stats : dict
-        ``steps``, ``newton_iterations``, ``rejected_steps``, ``wall_time_s``.
+        ``steps``, ``newton_iterations``, ``factorisations``, ``rejected_error``,
+        ``rejected_newton``, ``smallest_step_s``, ``wall_time_s``.
+
+    Raises
+    ------
+    ConvergenceError
+        If Newton fails at the minimum step.
     """
     start = time.perf_counter()
-    targets = np.union1d(schedule.time_s, output_times)
+    output_times = np.asarray(output_times, dtype=float)
     t = float(schedule.time_s[0])
     U = U0.copy()
-    observations = []
-    out_index = 0
-    if abs(output_times[0] - t) <= 1e-9 * max(1.0, abs(t)):
-        observations.append(observe(U, float(schedule.temperature_at([t])[0]) + C_TO_K))
-        out_index = 1
-    dt = control.initial_dt_s
-    stats = {"steps": 0, "newton_iterations": 0, "rejected_steps": 0}
+    weight = 1.0 / (control.rtol * np.asarray(error_scale, dtype=float))
     free = np.setdiff1d(np.arange(len(U0)), fixed)
-    last_increment, last_step = np.zeros_like(U0), None
-    for target in targets[targets > t + 1e-9]:
-        while t < target - 1e-9 * max(1.0, target):
-            seg = min(int(np.searchsorted(schedule.time_s, t, side="right")) - 1, len(schedule.time_s) - 2)
-            slope = abs(schedule.temperature_C[seg + 1] - schedule.temperature_C[seg]) / (
-                schedule.time_s[seg + 1] - schedule.time_s[seg])
-            limit = control.max_dT_K / slope if slope > 0 else np.inf
-            step = min(dt, control.max_dt_s, limit, target - t)
-            if target - t - step < 0.25 * step:  # avoid a sliver before the target
-                step = target - t
+    observations: list = []
+    out_index = 0
+
+    def emit(U_a: np.ndarray, t_a: float, U_b: np.ndarray, t_b: float) -> None:
+        nonlocal out_index
+        while out_index < len(output_times) and output_times[out_index] <= t_b + 1e-9 * max(1.0, abs(t_b)):
+            t_o = output_times[out_index]
+            w = 1.0 if t_b == t_a else min(1.0, max(0.0, (t_o - t_a) / (t_b - t_a)))
+            T_o = float(schedule.temperature_at([t_o])[0]) + C_TO_K
+            observations.append(observe(U_a + w * (U_b - U_a), T_o))
+            out_index += 1
+
+    emit(U, t, U, t)
+    stats = {"steps": 0, "newton_iterations": 0, "factorisations": 0, "rejected_error": 0,
+             "rejected_newton": 0, "smallest_step_s": np.inf}
+    cache = NewtonCache()
+    dt = control.initial_dt_s
+    U_last, dt_last = None, None  # previous accepted state and step (None right after a breakpoint)
+    for target in schedule.time_s[1:]:
+        target = float(target)
+        while t < target - 1e-9 * max(1.0, abs(target)):
+            step = min(dt, control.max_dt_s, _step_limit(schedule, t, control))
+            if U_last is None and dt_last is not None:
+                step = min(step, 0.25 * dt_last)
+            remaining = target - t
+            if remaining <= 1.25 * step:
+                step = remaining
+            elif remaining < 2.0 * step:
+                step = 0.5 * remaining
             while True:
                 T_end = float(schedule.temperature_at([t + step])[0]) + C_TO_K
                 guess = U.copy()
-                if last_step is not None:  # linear extrapolation of the last step's increment
-                    guess[free] += (step / last_step) * last_increment[free]
+                if U_last is not None:
+                    guess[free] += (step / dt_last) * (U[free] - U_last[free])
                 try:
-                    res = solve_step(disc, guess, U, T_end, step, fixed, body_force)
-                    break
+                    res = solve_step(disc, guess, U, T_end, step, fixed, body_force, cache=cache)
                 except ConvergenceError as exc:
-                    stats["rejected_steps"] += 1
+                    stats["rejected_newton"] += 1
                     if step <= control.min_dt_s * (1 + 1e-12):
                         raise ConvergenceError(f"step failed at the minimum step {step:g} s from t = {t:g} s "
                                                f"(T = {T_end - C_TO_K:.3f} C): {exc}") from None
-                    step = max(0.5 * step, control.min_dt_s)
-            last_increment, last_step = res.U - U, step
+                    log.debug("Newton failed at t = %g s, dt = %g s; cutting the step", t, step)
+                    step = max(0.25 * step, control.min_dt_s)
+                    continue
+                stats["newton_iterations"] += res.iterations
+                if U_last is None:
+                    err = 0.0  # no history across a kink or at the start
+                else:
+                    estimate = step / (step + dt_last) * (res.U[free] - guess[free])
+                    err = float(np.abs(estimate * weight[free]).max())
+                if err <= 1.0:
+                    break
+                stats["rejected_error"] += 1
+                new = step * max(0.2, control.safety * err ** -0.5)
+                if step <= control.min_dt_s * (1 + 1e-12):
+                    break  # accept: the error cannot be reduced further
+                step = max(new, control.min_dt_s)
+            U_last, dt_last = U, step
+            emit(U, t, res.U, t + step)
             U, t = res.U, t + step
             stats["steps"] += 1
-            stats["newton_iterations"] += res.iterations
-            dt = step * control.growth if res.iterations <= control.easy_iterations else step
-            dt = max(dt, control.min_dt_s)
-        t = float(target)
-        while out_index < len(output_times) and abs(output_times[out_index] - t) <= 1e-9 * max(1.0, t):
-            observations.append(observe(U, float(schedule.temperature_at([t])[0]) + C_TO_K))
-            out_index += 1
+            stats["smallest_step_s"] = min(stats["smallest_step_s"], step)
+            factor = control.max_growth if err == 0.0 else control.safety * err ** -0.5
+            dt = step * min(control.max_growth, max(1.0 / control.max_growth, factor))
+        t = target
+        U_last = None  # a breakpoint: the next step starts without history
+    emit(U, t, U, t)
+    stats["factorisations"] = cache.factorisations
     stats["wall_time_s"] = time.perf_counter() - start
     return observations, stats

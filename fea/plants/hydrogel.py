@@ -39,13 +39,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from fea.fem import material as gel
-from fea.fem.assembly import discretise
+from fea.fem.assembly import KINEMATICS, Discretisation, deformation_gradient, discretise, inverse_2x2
 from fea.core.errors import SettingsError
 from fea.fem.mesh import Mesh, layered_rectangle
 from fea.core.record import Record
 from fea.core.schedule import Schedule
 from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
-from fea.fem.stepping import StepControl, integrate
+from fea.fem.newton import solve_step
+from fea.fem.stepping import C_TO_K, StepControl, integrate
 
 __all__ = ["HydrogelSettings", "PROBLEMS", "simulate_hydrogel", "boundary_loop", "fit_curvature", "minimum_step"]
 
@@ -57,6 +58,8 @@ class HydrogelSettings:
     """Settings of the hydrogel test problems (SI units)."""
 
     problem: str = bounded("free_block", doc="free_block, substrate_layer or bilayer")
+    kinematics: str = bounded("generalised_plane_strain",
+                              doc="generalised_plane_strain (a long strip free in its width) or plane_strain")
     length_m: float = bounded(2e-3, low=0.0, low_open=True, doc="body length")
     active_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pNIPAM thickness")
     passive_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pAAm thickness (bilayer)")
@@ -65,9 +68,12 @@ class HydrogelSettings:
     ny_passive: int = bounded(2, low=1, doc="elements through the pAAm layer (bilayer)")
     output_dt_s: float = bounded(120.0, low=0.0, low_open=True, doc="output grid spacing")
     min_dt_fraction: float = bounded(0.25, low=0.0, low_open=True,
-                                     doc="first and smallest step, in units of h^2 / D_c (h: thinnest element)")
-    max_dt_s: float = bounded(600.0, low=0.0, low_open=True, doc="largest time step")
-    max_dT_K: float = bounded(0.5, low=0.0, low_open=True, doc="largest bath temperature change per step")
+                                     doc="first time step, in units of h^2 / D_c (h: thinnest element)")
+    time_rtol: float = bounded(1e-3, low=0.0, high=0.1, low_open=True,
+                               doc="local error tolerance per step (of the thinnest layer for displacements, "
+                                   "of R T / 100 for mu)")
+    max_dt_s: float = bounded(1800.0, low=0.0, low_open=True, doc="largest time step")
+    max_dT_K: float = bounded(1.0, low=0.0, low_open=True, doc="largest bath temperature change per step")
     diffusivity_cold_m2_s: float = bounded(1e-11, low=0.0, low_open=True, doc="solvent diffusivity, cold side")
     diffusivity_hot_m2_s: float = bounded(1e-10, low=0.0, low_open=True, doc="solvent diffusivity, hot side")
     diffusivity_passive_m2_s: float = bounded(gel.PAAM_DIFFUSIVITY_M2_S, low=0.0, low_open=True,
@@ -84,6 +90,9 @@ class HydrogelSettings:
     def __post_init__(self) -> None:
         if self.problem not in PROBLEMS:
             raise SettingsError(f"hydrogel setting 'problem' = {self.problem!r}; expected one of {list(PROBLEMS)}")
+        if self.kinematics not in KINEMATICS:
+            raise SettingsError(f"hydrogel setting 'kinematics' = {self.kinematics!r}; "
+                                f"expected one of {list(KINEMATICS)}")
 
     @classmethod
     def from_mapping(cls, mapping: dict | None) -> "HydrogelSettings":
@@ -126,10 +135,35 @@ def minimum_step(settings: HydrogelSettings) -> float:
     h = settings.active_thickness_m / settings.ny_active
     if settings.problem == "bilayer":
         h = min(h, settings.passive_thickness_m / settings.ny_passive)
-    return settings.min_dt_fraction * h**2 / gel.collective_diffusivity(gel.T_CURE_K, settings.layers()[1])
+    return settings.min_dt_fraction * h**2 / max(gel.collective_diffusivity(gel.T_CURE_K, layer)
+                                                 for layer in settings.layers())
 
 
-def _setup(s: HydrogelSettings):
+@dataclass(frozen=True)
+class Problem:
+    """A discretised test problem: mesh, materials, prescribed dofs and the nodes that are observed.
+
+    Attributes
+    ----------
+    mesh : Mesh
+    disc : Discretisation
+    fixed : ndarray of int
+        Prescribed dofs (rigid-body supports, bath potentials, a fixed stretch).
+    boundary : ndarray of int
+        Boundary nodes, counter-clockwise from the lower-left corner.
+    interface : ndarray of int
+        Nodes on the pAAm/pNIPAM interface (bilayer), ordered along x; else empty.
+    """
+
+    mesh: Mesh
+    disc: Discretisation
+    fixed: np.ndarray
+    boundary: np.ndarray
+    interface: np.ndarray
+
+
+def build_problem(s: HydrogelSettings) -> Problem:
+    """Mesh, materials, supports and bath conditions of the problem ``s.problem``."""
     if s.problem == "bilayer":
         mesh = layered_rectangle(s.length_m, [s.passive_thickness_m, s.active_thickness_m], s.nx,
                                  [s.ny_passive, s.ny_active])
@@ -137,50 +171,87 @@ def _setup(s: HydrogelSettings):
     else:
         mesh = layered_rectangle(s.length_m, [s.active_thickness_m], s.nx, [s.ny_active])
         layers = [s.layers()[1]]
+    # a layer bonded to a rigid base cannot stretch out of plane either
+    kinematics = "plane_strain" if s.problem == "substrate_layer" else s.kinematics
+    disc = discretise(mesh, layers, kinematics=kinematics)
+    dofs = disc.dofs
     n, b = mesh.n_nodes, mesh.boundaries
     vertex = mesh.vertex_of_node
     loop = boundary_loop(mesh)
     if s.problem == "substrate_layer":
         top_v = vertex[b["top"]]
-        fixed = [2 * np.arange(n), 2 * b["bottom"] + 1, 2 * n + top_v[top_v >= 0]]
+        fixed = [2 * np.arange(n), 2 * b["bottom"] + 1, dofs.mu_dof(top_v[top_v >= 0])]
     else:
         bath_v = vertex[loop]
-        fixed = [2 * n + bath_v[bath_v >= 0]]
+        fixed = [dofs.mu_dof(bath_v[bath_v >= 0])]
         if s.problem == "free_block":
             fixed.append(np.array([2 * b["bottom"][0], 2 * b["bottom"][0] + 1, 2 * b["bottom"][-1] + 1]))
         else:
             mid_bottom, mid_top = b["bottom"][s.nx], b["top"][s.nx]
             fixed.append(np.array([2 * mid_bottom, 2 * mid_bottom + 1, 2 * mid_top]))
-    return mesh, layers, np.unique(np.concatenate(fixed)), loop
+    interface = np.zeros(0, dtype=int)
+    if s.problem == "bilayer":
+        interface = np.flatnonzero(np.isclose(mesh.nodes[:, 1], s.passive_thickness_m))
+        interface = interface[np.argsort(mesh.nodes[interface, 0])]
+    return Problem(mesh, disc, np.unique(np.concatenate(fixed)), loop, interface)
+
+
+def _setup(s: HydrogelSettings):
+    """(mesh, layers, fixed, boundary) of :func:`build_problem`, for the verification suite."""
+    problem = build_problem(s)
+    return problem.mesh, list(problem.disc.layers), problem.fixed, problem.boundary
+
+
+def initial_state(disc: Discretisation, fixed: np.ndarray, T_K: float, steps_per_K: float = 1.0) -> np.ndarray:
+    """Equilibrium with the bath at ``T_K``, reached from the as-cured state by continuation in temperature.
+
+    The schedules start at 50 C and the body is cured at ``T_CURE_K`` = 323 K:
+    starting from the cured state would begin every run with a sudden 0.15 K
+    jump. Instead the body starts in drained equilibrium (``mu = 0``
+    everywhere) at the first temperature of the schedule.
+    """
+    mu_dofs = np.arange(disc.n_dof)[disc.dofs.mu]
+    all_fixed = np.union1d(fixed, mu_dofs)
+    U = np.zeros(disc.n_dof)
+    n_steps = max(1, int(np.ceil(abs(T_K - gel.T_CURE_K) * steps_per_K)))
+    for T in np.linspace(gel.T_CURE_K, T_K, n_steps + 1)[1:]:
+        U = solve_step(disc, U, U, float(T), np.inf, all_fixed).U
+    return U
 
 
 def simulate_hydrogel(schedule: Schedule, settings: HydrogelSettings) -> Record:
     """Run one test problem over the schedule and return its record (see module docstring)."""
-    mesh, layers, fixed, loop = _setup(settings)
-    disc = discretise(mesh, layers)
+    problem = build_problem(settings)
+    mesh, disc, fixed = problem.mesh, problem.disc, problem.fixed
     n = mesh.n_nodes
+    n_layers = len(disc.layers)
     min_dt = minimum_step(settings)
-    interface = np.flatnonzero(np.isclose(mesh.nodes[:, 1], settings.passive_thickness_m))
 
     def observe(U: np.ndarray, T_K: float) -> tuple:
         x = mesh.nodes + U[: 2 * n].reshape(n, 2)
-        F = np.eye(2) + np.einsum("eai,eqaJ->eqiJ", U[disc.u_dofs].reshape(-1, 9, 2), disc.dN2)
-        J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
-        dA = J * disc.dV
-        areas = [float(dA[mesh.layer == k].sum()) for k in range(len(layers))]
+        dA = inverse_2x2(deformation_gradient(disc, U))[1] * disc.dV
+        areas = [float(dA[mesh.layer == k].sum()) for k in range(n_layers)]
         centroid = np.einsum("eq,eqi->i", dA, np.einsum("qa,eai->eqi", disc.N2, x[mesh.elements])) / dA.sum()
         if settings.problem == "bilayer":
-            shape = [areas[1], areas[0], fit_curvature(x[interface])]
+            shape = [areas[1], areas[0], fit_curvature(x[problem.interface])]
         else:
             shape = [sum(areas)]
-        return np.array(shape), np.array([centroid[0], centroid[1], 0.0]), x[loop]
+        return np.array(shape), np.array([centroid[0], centroid[1], 0.0]), x[problem.boundary], \
+            disc.dofs.stretch_z(U)
 
-    control = StepControl(min_dt, min_dt, max(settings.max_dt_s, min_dt), settings.max_dT_K)
+    control = StepControl(initial_dt_s=min_dt, max_dt_s=max(settings.max_dt_s, min_dt), max_dT_K=settings.max_dT_K,
+                          rtol=settings.time_rtol)
     grid = schedule.output_grid(settings.output_dt_s)
-    obs, stats = integrate(disc, schedule, np.zeros(mesh.n_dof), fixed, grid, observe, control)
+    thinnest = settings.active_thickness_m if settings.problem != "bilayer" else min(
+        settings.active_thickness_m, settings.passive_thickness_m)
+    # local error scales: the thinnest layer, R T / 100 for mu, 1 % for the stretch
+    error_scale = np.array([thinnest, 0.01 * gel.R_GAS * gel.T_CURE_K, 0.01])[disc.dofs.kind()]
+    U0 = initial_state(disc, fixed, float(schedule.temperature_C[0]) + C_TO_K)
+    obs, stats = integrate(disc, schedule, U0, fixed, grid, observe, control, error_scale)
     names = (("area_active_m2", "area_passive_m2", "curvature_1_per_m") if settings.problem == "bilayer"
              else ("area_m2",))
-    stats.update({"dof": int(mesh.n_dof), "elements": int(len(mesh.elements))})
+    stats.update({"dof": int(disc.n_dof), "elements": int(len(mesh.elements)),
+                  "stretch_z": [float(o[3]) for o in obs]})
     return Record(
         plant="hydrogel",
         time_s=grid,
