@@ -64,12 +64,12 @@ class HydrogelSettings:
     active_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pNIPAM thickness")
     passive_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pAAm thickness (bilayer)")
     nx: int = bounded(16, low=1, doc="elements along the length")
-    ny_active: int = bounded(2, low=1, doc="elements through the pNIPAM layer")
-    ny_passive: int = bounded(2, low=1, doc="elements through the pAAm layer (bilayer)")
+    ny_active: int = bounded(4, low=1, doc="elements through the pNIPAM layer")
+    ny_passive: int = bounded(4, low=1, doc="elements through the pAAm layer (bilayer)")
     output_dt_s: float = bounded(120.0, low=0.0, low_open=True, doc="output grid spacing")
     min_dt_fraction: float = bounded(0.25, low=0.0, low_open=True,
                                      doc="first time step, in units of h^2 / D_c (h: thinnest element)")
-    time_rtol: float = bounded(1e-3, low=0.0, high=0.1, low_open=True,
+    time_rtol: float = bounded(1e-2, low=0.0, high=0.1, low_open=True,
                                doc="local error tolerance per step (of the thinnest layer for displacements, "
                                    "of R T / 100 for mu)")
     max_dt_s: float = bounded(1800.0, low=0.0, low_open=True, doc="largest time step")
@@ -202,7 +202,7 @@ def _setup(s: HydrogelSettings):
     return problem.mesh, list(problem.disc.layers), problem.fixed, problem.boundary
 
 
-def initial_state(disc: Discretisation, fixed: np.ndarray, T_K: float, steps_per_K: float = 1.0) -> np.ndarray:
+def initial_state(disc: Discretisation, fixed: np.ndarray, T_K: float, steps_per_K: float = 20.0) -> np.ndarray:
     """Equilibrium with the bath at ``T_K``, reached from the as-cured state by continuation in temperature.
 
     The schedules start at 50 C and the body is cured at ``T_CURE_K`` = 323 K:

@@ -18,16 +18,19 @@ HOLD = Schedule([0.0, 1800.0, 6 * 3600.0], [50.0, 30.0, 30.0])  # cool to 30 C i
 
 def test_free_block_reaches_free_swelling_on_a_hold():
     settings = HydrogelSettings(problem="free_block", length_m=2e-4, active_thickness_m=1e-4, nx=2, ny_active=1,
-                                output_dt_s=1800.0, max_dt_s=900.0)
+                                output_dt_s=1800.0, max_dt_s=900.0, kinematics="plane_strain")
     rec = simulate_hydrogel(HOLD, settings)
     area0 = 2e-4 * 1e-4
     ratio = rec.shape[:, 0] / area0
     assert rec.shape_names == ("area_m2",)
-    np.testing.assert_allclose(ratio[0], 1.0, atol=1e-12)
+    # the body starts in equilibrium with the bath at the schedule's first temperature, not as cured
+    assert ratio[0] == pytest.approx(free_swelling_J(323.15, PNIPAM), rel=1e-9)
+    assert ratio[0] < 1.0  # 50 C is above T_cure = 323 K: slightly shrunk
     assert np.all(np.diff(ratio) >= -1e-12)  # swelling on cooling, monotone
     assert ratio[-1] == pytest.approx(free_swelling_J(303.15, PNIPAM), rel=1e-4)
     assert rec.contours["body"].shape == (len(rec.time_s), 4 * 2 + 2 * 2, 2)
-    assert {"steps", "newton_iterations", "rejected_steps", "wall_time_s", "dof"} <= set(rec.solver_stats)
+    assert {"steps", "newton_iterations", "factorisations", "rejected_error", "rejected_newton", "wall_time_s",
+            "dof"} <= set(rec.solver_stats)
 
 
 def test_hydrogel_runs_through_the_cli_and_the_cache(tmp_path):
@@ -46,13 +49,13 @@ def test_hydrogel_runs_through_the_cli_and_the_cache(tmp_path):
 
 
 def test_newton_failure_at_the_minimum_step_leaves_nothing(tmp_path, monkeypatch):
-    def always_fails(disc, U, U_prev, T_K, dt_s, fixed, body_force):
+    def always_fails(disc, U, U_prev, T_K, dt_s, fixed, body_force, **kwargs):
         raise ConvergenceError(f"residual history [1.0, 2.0] at dt = {dt_s:g} s")
 
     monkeypatch.setattr(fea.fem.stepping, "solve_step", always_fails)
     cache = SimulationCache(tmp_path / "cache")
     settings = {"problem": "free_block", "nx": 1, "ny_active": 1}
-    with pytest.raises(ConvergenceError, match=r"minimum step \d+(\.\d+)? s from t = 0 s \(T = 4\d.\d+ C\).*"
+    with pytest.raises(ConvergenceError, match=r"minimum step 0.001 s from t = 0 s \(T = \d+\.\d+ C\).*"
                                                r"residual history \[1.0, 2.0\]"):
         simulate_cached("hydrogel", settings, HOLD, cache)
     assert not list((tmp_path / "cache").rglob("*.h5"))
@@ -88,13 +91,14 @@ def test_bilayer_bends_the_physical_way_when_cooled():
     settings = HydrogelSettings(problem="bilayer", nx=8, output_dt_s=1800.0)
     rec = simulate_hydrogel(schedule, settings)
     area_active, area_passive, curvature = rec.shape.T
-    assert curvature[0] == 0.0
+    # drained equilibrium at 50 C, 0.15 K above T_cure: pNIPAM slightly shrunk, the ends slightly up
+    assert 0.0 < curvature[0] < 5.0
     assert curvature[-1] < -50.0  # 1/m: ends down, the swollen active layer on the convex side
     assert area_active[-1] > 1.05 * area_active[0]  # the active layer swelled
-    # pAAm gives water cheaply (osmotic modulus 1.4e6 vs 7e7 Pa): pNIPAM draws some across the interface
-    assert area_passive[-1] < area_passive[0]
+    # with its own diffusivity pAAm stays close to its cured size (it shrank 9 % with pNIPAM's D)
+    assert abs(area_passive / area_passive[0] - 1).max() < 0.02
     assert area_active[-1] + area_passive[-1] > area_active[0] + area_passive[0]  # net uptake from the bath
-    assert rec.solver_stats["rejected_steps"] == 0
+    assert rec.solver_stats["rejected_newton"] == 0
 
 
 def test_drained_bilayer_curvature_matches_timoshenko_and_converges():
