@@ -12,12 +12,15 @@ def bilayer():
     return discretise(mesh, [PNIPAM, PAAM])
 
 
-def random_state(disc, rng, scale=0.02):
-    m = disc.mesh
+def _random_mesh_state(m, rng, scale=0.02):
     U = np.zeros(m.n_dof)
-    U[: 2 * m.n_nodes] = scale * 1e-4 * rng.normal(size=2 * m.n_nodes) + 0.03 * np.repeat(m.nodes, 1, 0).ravel()
+    U[: 2 * m.n_nodes] = scale * 1e-4 * rng.normal(size=2 * m.n_nodes) + 0.03 * m.nodes.ravel()
     U[2 * m.n_nodes:] = rng.normal(scale=100.0, size=m.n_vertices)
     return U
+
+
+def random_state(disc, rng, scale=0.02):
+    return _random_mesh_state(disc.mesh, rng, scale)
 
 
 def test_tangent_matches_finite_differences(bilayer, rng):
@@ -68,3 +71,45 @@ def test_storage_term_counts_solvent(bilayer, rng):
         sel = m.layer == tag
         gained += ((solvent_content(F[sel], layer) - solvent_content(np.eye(2), layer)) * bilayer.dV[sel]).sum()
     assert R[2 * m.n_nodes:].sum() == pytest.approx(gained / dt, rel=1e-10)
+
+
+def test_generalised_plane_strain_tangent_matches_finite_differences(rng):
+    mesh = layered_rectangle(4e-4, [1e-4, 1e-4], nx=2, ny_per_layer=1)
+    disc = discretise(mesh, [PNIPAM, PAAM], kinematics="generalised_plane_strain")
+    n = mesh.n_nodes
+    assert disc.n_dof == mesh.n_dof + 1 and disc.dofs.stretch == mesh.n_dof
+    U = np.zeros(disc.n_dof)
+    U[:-1] = _random_mesh_state(mesh, rng)
+    U[-1] = 0.04  # out-of-plane stretch 1.04
+    U_prev = U + 1e-6 * rng.normal(size=disc.n_dof)
+    body = np.array([0.0, -981.0])
+    K = assemble(disc, U, U_prev, 310.0, 600.0, body)[1].toarray()
+    kind = disc.dofs.kind()
+    h = np.choose(kind, [1e-10, 1e-4, 1e-7])
+    fd = np.empty_like(K)
+    for j in range(disc.n_dof):
+        dU = np.zeros_like(U)
+        dU[j] = h[j]
+        fd[:, j] = (assemble(disc, U + dU, U_prev, 310.0, 600.0, body)[0]
+                    - assemble(disc, U - dU, U_prev, 310.0, 600.0, body)[0]) / (2 * h[j])
+    z = disc.dofs.stretch
+    assert np.abs(fd - K).max() / np.abs(K).max() < 1e-6
+    # the stretch row and column on their own scale (they couple to every dof)
+    assert np.abs(fd[z] - K[z]).max() / np.abs(K[z]).max() < 1e-6
+    assert np.abs(fd[:, z] - K[:, z]).max() / np.abs(K[:, z]).max() < 1e-6
+    assert np.abs(K[z, :2 * n]).max() > 0 and np.abs(K[2 * n:z, z]).max() > 0
+
+
+def test_generalised_plane_strain_residual_is_the_net_out_of_plane_force():
+    mesh = layered_rectangle(2e-4, [1e-4], nx=1, ny_per_layer=1)
+    disc = discretise(mesh, [PNIPAM], kinematics="generalised_plane_strain")
+    U = np.zeros(disc.n_dof)
+    U[-1] = 0.01
+    R, _ = assemble(disc, U, U, 323.0, np.inf, tangent=False)
+    # F = diag(1, 1, 1.01), mu = 0, J = lam: P_33 = G (lam - 1/lam) + J Pi(J) / lam, uniform over 2e-8 m^2
+    lam = 1.01
+    from fea.fem.material import mixing_pressure
+    Pi = float(mixing_pressure(np.array(lam), 323.0, PNIPAM)[0])
+    expected = (PNIPAM.shear_modulus_Pa * (lam - 1 / lam) + Pi) * 2e-8
+    assert R[-1] == pytest.approx(expected, rel=1e-10)
+    assert expected > 0  # stretched out of plane at the stress-free state: a tensile force
