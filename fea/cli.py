@@ -37,41 +37,41 @@ def _parser() -> argparse.ArgumentParser:
     chk.add_argument("--cache", type=Path, required=True, help="cache folder")
     chk.add_argument("--remove-stale", action="store_true",
                      help="delete temporary files left by killed writers")
-    ver = sub.add_parser("verify", help="run the solver verification suite and print computed against analytic")
+    ver = sub.add_parser("verify", help="run the solver verification suite; exit 1 if any check fails")
     ver.add_argument("--json", type=Path, default=None, help="also write the results as JSON")
+    ver.add_argument("--only", nargs="+", default=None, metavar="NAME",
+                     help="run only these check groups (mms, free_swelling, kinetics, mass_conservation, "
+                          "tangent_check, oscillation, bilayer)")
+    ver.add_argument("--quick", action="store_true", help="cheaper settings (fewer meshes and temperatures)")
+    ver.add_argument("--tolerance-scale", type=float, default=1.0, metavar="FACTOR",
+                     help="multiply every tolerance (0 makes every inexact check fail; for testing the exit status)")
     return parser
 
 
 def _verify(args: argparse.Namespace) -> int:
-    from fea.verify import run_all
+    from fea.verify import CHECKS, format_table, run
 
-    results = run_all()
-    rows = [("check", "computed", "analytic / bound", "error")]
-    for r in results["free_swelling"]:
-        rows.append((f"free swelling J at {r['T_C']:g} C", f"{r['volume_ratio_fe']:.10f}",
-                     f"{r['volume_ratio_analytic']:.10f}", f"{r['rel_error']:.1e}"))
-    k = results["kinetics"]
-    rows += [("kinetics vs plane-sheet series", f"max |diff| {k['max_abs_error']:.4f}", "<= 0.02", ""),
-             ("half time, 2 x thickness", f"{k['half_time_ratio_double_thickness']:.4f}", "4", ""),
-             ("half time, 10 x D", f"{k['half_time_ratio_tenfold_diffusivity']:.4f}", "10", "")]
-    m = results["mass_conservation"]
-    rows.append(("solvent gained vs boundary flux", f"{m['integrated_flux_mol_per_m']:.6e}",
-                 f"{m['solvent_gained_mol_per_m']:.6e}", f"{m['rel_error']:.1e}"))
-    rows.append(("tangent vs finite differences", f"{results['tangent_check']['max_rel_error']:.1e}", "<= 1e-6", ""))
-    for o in results["oscillation"]:
-        rows.append((f"mu excursion, first step {o['first_step_over_h2_per_Dc']:g} h^2/Dc",
-                     f"{o['max_excursion_fraction']:.2e}", "<= 0.01 (steps >= 0.2 h^2/Dc)", ""))
-    for b in results["bilayer"]:
-        rows.append((f"bilayer curvature {b['T_C']:.2f} C, mesh {b['mesh'][0]}x{b['mesh'][1]}",
-                     f"{b['curvature_fe_1_per_m']:.3f} 1/m", f"{b['curvature_timoshenko_1_per_m']:.3f} (Timoshenko)",
-                     f"{b['rel_error']:.1e}" + ("" if b["small_mismatch"] else " (large)")))
-    widths = [max(len(r[i]) for r in rows) for i in range(4)]
-    for r in rows:
-        print("  ".join(c.ljust(w) for c, w in zip(r, widths)))
+    if args.only is not None:
+        unknown = sorted(set(args.only) - set(CHECKS))
+        if unknown:
+            raise ValueError(f"--only: unknown check group(s) {unknown}; choose from {list(CHECKS)}")
+    if not args.tolerance_scale >= 0:
+        raise ValueError(f"--tolerance-scale must be >= 0, got {args.tolerance_scale!r}")
+    start = time.perf_counter()
+    results = run(args.only, quick=args.quick, tolerance_scale=args.tolerance_scale)
+    wall = time.perf_counter() - start
+    results["summary"]["wall_time_s"] = round(wall, 1)
+    print(format_table(results["checks"]))
+    s = results["summary"]
+    print(f"\nverification: {s['verification']['passed']} passed, {s['verification']['failed']} failed; "
+          f"identities (not verification): {s['identity']['passed']} passed, {s['identity']['failed']} failed; "
+          f"{s['reports']} reports, {len(s['skipped'])} skipped; {wall:.0f} s")
+    for name in s["failed_checks"]:
+        print(f"FAILED: {name}")
     if args.json is not None:
         with atomic_path(args.json) as tmp:
             tmp.write_text(json.dumps(results, indent=2) + "\n")
-    return 0
+    return 0 if s["all_passed"] else 1
 
 
 def _check_cache(args: argparse.Namespace) -> int:
