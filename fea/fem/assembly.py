@@ -41,9 +41,10 @@ from fea.fem import material as gel
 from fea.fem.elements import gauss_2d, geometry, q1_shape, q2_shape
 from fea.fem.mesh import Mesh
 
-__all__ = ["KINEMATICS", "DofMap", "Discretisation", "discretise", "assemble", "inverse_2x2", "deformation_gradient"]
+__all__ = ["KINEMATICS", "MIXING", "DofMap", "Discretisation", "discretise", "assemble", "inverse_2x2", "deformation_gradient"]
 
 KINEMATICS = ("generalised_plane_strain", "plane_strain")
+MIXING = ("pointwise", "projected")
 
 
 @dataclass(frozen=True)
@@ -106,7 +107,9 @@ class Discretisation:
     B: np.ndarray  # (e, q, 4, 18): vec(F - I) = B u_e, rows (iJ) = 00, 01, 10, 11
     u_dofs: np.ndarray  # (e, 18)
     mu_dofs: np.ndarray  # (e, 4)
+    mixing: str  # "pointwise" or "projected" (see discretise)
     layer_elements: tuple  # element indices of each layer tag
+    M1_inv: np.ndarray  # (e, 4, 4) inverse of each element's Q1 mass matrix (the projection of J)
     indptr: np.ndarray
     indices: np.ndarray
     scatter: np.ndarray  # position of each element-matrix entry in the CSR data
@@ -126,7 +129,7 @@ class Discretisation:
 
 
 def discretise(mesh: Mesh, layers, quadrature_order: int = 3,
-               kinematics: str = "plane_strain") -> Discretisation:
+               kinematics: str = "plane_strain", mixing: str = "pointwise") -> Discretisation:
     """Build the quadrature data and the fixed sparsity pattern.
 
     Parameters
@@ -139,12 +142,23 @@ def discretise(mesh: Mesh, layers, quadrature_order: int = 3,
     kinematics : {"plane_strain", "generalised_plane_strain"}
         Out-of-plane stretch fixed at 1, or one uniform unknown stretch with
         zero net out-of-plane force.
+    mixing : {"pointwise", "projected"}
+        Evaluate the Flory-Huggins mixing energy (and the mobility) with the
+        volume ratio at each quadrature point, or with its element-wise L2
+        projection onto Q1 (the space of the mass balance's test functions),
+        so that sub-element volume modes the mass balance cannot see do not
+        feel the mixing energy. Experimental (issue 8): "projected" lets a
+        free pNIPAM block survive a 20 -> 65 C ramp in 56 s that stalls the
+        pointwise form, changes the nominal bilayer cycle by 0.2 %, but its
+        Newton fails on the drained manufactured solution with pNIPAM's own G.
     """
     layers = tuple(layers)
     if mesh.layer.max() >= len(layers):
         raise ValueError(f"mesh has layer tag {int(mesh.layer.max())} but only {len(layers)} materials were given")
     if kinematics not in KINEMATICS:
         raise ValueError(f"kinematics = {kinematics!r}; expected one of {list(KINEMATICS)}")
+    if mixing not in MIXING:
+        raise ValueError(f"mixing = {mixing!r}; expected one of {list(MIXING)}")
     n_dof_mesh = mesh.n_dof
     dofs = DofMap(mesh.n_nodes, mesh.n_vertices, n_dof_mesh if kinematics == "generalised_plane_strain" else None)
     pts, w = gauss_2d(quadrature_order)
@@ -160,8 +174,10 @@ def discretise(mesh: Mesh, layers, quadrature_order: int = 3,
     u_dofs = (2 * mesh.elements[:, :, None] + np.arange(2)).reshape(len(mesh.elements), 18)
     mu_dofs = dofs.mu_dof(mesh.vertex_elements)
     layer_elements = tuple(np.flatnonzero(mesh.layer == tag) for tag in range(len(layers)))
-    disc = Discretisation(mesh, layers, kinematics, dofs, N2, dN2, N1, dN1, dV, B, u_dofs, mu_dofs, layer_elements,
-                          np.zeros(0, int), np.zeros(0, int), np.zeros(0, int))
+    M1_inv = np.linalg.inv(np.einsum("eq,qa,qb->eab", dV, N1, N1))
+    disc = Discretisation(mesh, layers, kinematics, dofs, N2, dN2, N1, dN1, dV, B, u_dofs, mu_dofs, mixing,
+                          layer_elements,
+                          M1_inv, np.zeros(0, int), np.zeros(0, int), np.zeros(0, int))
     edofs = disc.elem_dofs
     n = dofs.n_dof
     rows = np.repeat(edofs, edofs.shape[1], axis=1).ravel()
@@ -179,6 +195,15 @@ def inverse_2x2(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     inv[..., 0, 0], inv[..., 1, 1] = F[..., 1, 1], F[..., 0, 0]
     inv[..., 0, 1], inv[..., 1, 0] = -F[..., 0, 1], -F[..., 1, 0]
     return inv / J[..., None, None], J
+
+
+def _project(disc: Discretisation, values: np.ndarray, sel: np.ndarray | None = None) -> np.ndarray:
+    """Element-wise L2 projection onto Q1 of values at the quadrature points, evaluated there; shape (e, q)."""
+    N1, dV, M_inv = disc.N1, disc.dV, disc.M1_inv
+    if sel is not None:
+        dV, M_inv = dV[sel], M_inv[sel]
+    coef = (M_inv @ ((values * dV) @ N1)[..., None])[..., 0]  # (e, 4)
+    return coef @ N1.T
 
 
 def deformation_gradient(disc: Discretisation, U: np.ndarray) -> np.ndarray:
@@ -229,22 +254,35 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     C_prev = np.empty((e, q))
     mob = np.empty((e, q))  # D C / (R T)
     dmob_dC = np.empty((e, q))
+    rate = 0.0 if np.isinf(dt_s) else 1.0 / dt_s
+    Finv, J2 = inverse_2x2(F)
+    J = J2 * lam
+    projected = disc.mixing == "projected"
+    J_bar = _project(disc, J) if projected else J  # what the mixing energy and the mobility see
+    Pi_bar = np.empty((e, q))
+    dPi_bar = np.empty((e, q))
     for layer, sel in zip(disc.layers, disc.layer_elements):
         if not sel.size:
             continue
-        P_l, A_l, dP_l, C_l = gel.gel_state(F[sel], lam, mu[sel], T_K, layer, tangent)
+        if np.any(J_bar[sel] <= layer.phi0):
+            raise ValueError(f"{layer.name}: projected J = {float(J_bar[sel].min())!r} is at or below the polymer "
+                             f"fraction phi0 = {layer.phi0:.6f}")
+        J_prev = inverse_2x2(F_prev[sel])[1] * lam_prev
+        if projected:
+            Pi_q, dPi_bar[sel] = gel.mixing_pressure(J_bar[sel], T_K, layer)
+            Pi_bar[sel] = _project(disc, Pi_q, sel)
+            P_l, A_l, dP_l, C_l = gel.gel_state(F[sel], lam, mu[sel], T_K, layer, tangent, Pi_bar[sel])
+        else:
+            P_l, A_l, dP_l, C_l = gel.gel_state(F[sel], lam, mu[sel], T_K, layer, tangent)
         P[sel], dP_dmu[sel], C[sel] = P_l, dP_l, C_l
         if tangent:
             A[sel] = A_l
-        J_prev = inverse_2x2(F_prev[sel])[1] * lam_prev
         C_prev[sel] = (J_prev - layer.phi0) / gel.OMEGA
         D = float(layer.diffusivity(T_K))
-        mob[sel] = D * C_l / (gel.R_GAS * T_K)
+        mob[sel] = D * (J_bar[sel] - layer.phi0) / (gel.OMEGA * gel.R_GAS * T_K)
         dmob_dC[sel] = D / (gel.R_GAS * T_K)
-    Finv, _ = inverse_2x2(F)
     B_cg = Finv @ np.swapaxes(Finv, -1, -2)  # F^-1 F^-T
     flux = mob[..., None] * (B_cg @ grad_mu[..., None])[..., 0]  # minus the reference flux, (e, q, 2)
-    rate = 0.0 if np.isinf(dt_s) else 1.0 / dt_s
     dV = disc.dV
     Bt = np.swapaxes(disc.B, -1, -2)  # (e, q, 18, 4)
     dNt = disc.dN1  # (e, q, 4, 2)
@@ -270,9 +308,8 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     # dB_JK/dF_kL = -F^-1_Jk B_LK - B_JL F^-1_Kk; the stretch enters through C only
     Bg = (B_cg @ grad_mu[..., None])[..., 0]
     Fg = (np.swapaxes(Finv, -1, -2) @ grad_mu[..., None])[..., 0]
-    dflux_F = (dmob_dC[..., None, None, None] * Bg[..., :, None, None] * dC_df[..., None, :4].reshape(e, q, 1, 2, 2)
-               - mob[..., None, None, None] * (Finv[..., :, :, None] * Bg[..., None, None, :]
-                                                + B_cg[..., :, None, :] * Fg[..., None, :, None])).reshape(e, q, 2, 4)
+    dflux_F = -(mob[..., None, None, None] * (Finv[..., :, :, None] * Bg[..., None, None, :]
+                                              + B_cg[..., :, None, :] * Fg[..., None, :, None])).reshape(e, q, 2, 4)
     n_u = 18 + gps
     Ke = np.empty((e, n_u + 4, n_u + 4))
     Ke[:, :18, :18] = (Bt @ (A[..., :4, :4] @ disc.B) * w).sum(1)
@@ -284,9 +321,21 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
         Ke[:, 18, :18] = ((A[..., 4:5, :4] @ disc.B)[..., 0, :] * dV[..., None]).sum(1)
         Ke[:, 18, 18] = (A[..., 4, 4] * dV).sum(1)
         Ke[:, 18, n_u:] = ((dP_dmu[..., 4] * dV) @ disc.N1)
-        dflux_z = (dmob_dC * dC_df[..., 4])[..., None] * Bg  # (e, q, 2)
-        Ke[:, n_u:, 18] = ((rate * dC_df[..., 4] * dV) @ disc.N1 + ((dNt @ dflux_z[..., None])[..., 0]
-                                                                    * dV[..., None]).sum(1))
+        Ke[:, n_u:, 18] = (rate * dC_df[..., 4] * dV) @ disc.N1
+    # projected mixing term: K += W^T M^-1 H M^-1 W with W = int N1 (J g . B) dV, H = int N1 dPi(J_bar) N1 dV
+    JgB = J[..., None] * (np.swapaxes(Finv, -1, -2).reshape(e, q, 1, 4) @ disc.B)[..., 0, :]  # dJ/du_e, (e, q, 18)
+    if gps:
+        JgB = np.concatenate([JgB, J2[..., None]], axis=-1)  # dJ/dstretch = det F
+    if projected:
+        W = np.einsum("eq,qa,eqk->eak", dV, disc.N1, JgB)
+        MW = disc.M1_inv @ W
+        H = np.einsum("eq,qa,qb->eab", dV * dPi_bar, disc.N1, disc.N1)
+        Ke[:, :n_u, :n_u] += np.swapaxes(MW, 1, 2) @ H @ MW
+        dJbar = disc.N1 @ MW  # dJ_bar/du_e at the quadrature points, (e, q, n_u)
+    else:
+        dJbar = JgB
+    # the mobility follows the content C_bar = (J_bar - phi0) / Omega
+    Ke[:, n_u:, :n_u] += np.einsum("eq,eqai,eqi,eqk->eak", dV * dmob_dC / gel.OMEGA, dNt, Bg, dJbar)
     mid = time.perf_counter()
     data = np.bincount(disc.scatter, weights=Ke.ravel(), minlength=len(disc.indices))
     K = sp.csr_matrix((data, disc.indices, disc.indptr), shape=(dofs.n_dof, dofs.n_dof))

@@ -171,7 +171,8 @@ def first_piola(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> n
 
 
 def gel_state(F: np.ndarray, stretch_z: float, mu: np.ndarray, T_K: float, layer: GelLayer,
-              tangent: bool = True) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
+              tangent: bool = True, mixing_pressure_Pa: np.ndarray | None = None
+              ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
     """Stress, tangents and solvent content with an out-of-plane stretch (generalised plane strain).
 
     The deformation gradient is block diagonal, ``diag(F, stretch_z)``, written
@@ -198,6 +199,10 @@ def gel_state(F: np.ndarray, stretch_z: float, mu: np.ndarray, T_K: float, layer
     layer : GelLayer
     tangent : bool
         Compute ``dP/df`` (else ``None``).
+    mixing_pressure_Pa : ndarray, shape (...), optional
+        Use this mixing pressure instead of ``Pi(J)`` (the assembly passes the
+        element-wise projected one) and leave its derivative out of ``A``: the
+        caller adds the tangent of the projected term.
 
     Returns
     -------
@@ -211,8 +216,13 @@ def gel_state(F: np.ndarray, stretch_z: float, mu: np.ndarray, T_K: float, layer
     F = np.asarray(F, dtype=float)
     J2, inv_T = _det_inv_T(F)
     J = J2 * stretch_z
-    _check_J(J, layer)
-    Pi, dPi = mixing_pressure(J, T_K, layer)
+    if mixing_pressure_Pa is None:
+        _check_J(J, layer)
+        Pi, dPi = mixing_pressure(J, T_K, layer)
+    else:  # the admissibility J > phi0 is the caller's, on its projected J
+        if np.any(J <= 0):
+            raise ValueError(f"{layer.name}: J = {float(np.min(J))!r} <= 0, an inverted point")
+        Pi, dPi = np.asarray(mixing_pressure_Pa, dtype=float), 0.0
     mu = np.asarray(mu, dtype=float)
     p = J * (Pi - mu / OMEGA)
     shape = F.shape[:-2]

@@ -164,7 +164,15 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     reusable = (cache.lu is not None and cache.lu_dt is not None and np.isfinite(dt_s) and np.isfinite(cache.lu_dt)
                 and max(dt_s / cache.lu_dt, cache.lu_dt / dt_s) <= reuse_dt_ratio)
     solve = cache.lu if reusable else None
-    R, _ = residual(U, tangent=False)
+    try:
+        R, _ = residual(U, tangent=False)
+    except ValueError:  # the predictor left the admissible set: start from the last state instead
+        U = U_prev.copy()
+        U[np.asarray(fixed)] = U_guess[np.asarray(fixed)]
+        try:
+            R, _ = residual(U, tangent=False)
+        except ValueError as exc:
+            raise ConvergenceError(f"inadmissible start at T = {T_K:.2f} K, dt = {dt_s:g} s: {exc}") from None
     history.append(norm(R))
     last_size = None  # size of the last correction, in the increment scales
     for it in range(1, max_iterations + 1):

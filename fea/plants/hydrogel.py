@@ -13,7 +13,8 @@ Problems (``problem`` in the settings):
     problem). Shape: its area.
 ``bilayer``
     A free strip: passive pAAm below, active pNIPAM on top, in the bath on
-    every face, held against rigid-body motion at mid-length. Shape: the area
+    every face, held on its mid-length symmetry plane (``u_x = 0`` there, and
+    ``u_y = 0`` at its bottom node). Shape: the area
     of each layer and the curvature of the interface (1/m; negative when the
     ends bend down, which is the physical sense on cooling: the swelling
     active layer ends up on the convex side).
@@ -39,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fea.fem import material as gel
-from fea.fem.assembly import KINEMATICS, Discretisation, deformation_gradient, discretise, inverse_2x2
+from fea.fem.assembly import KINEMATICS, MIXING, Discretisation, deformation_gradient, discretise, inverse_2x2
 from fea.core.errors import SettingsError
 from fea.fem.mesh import Mesh, layered_rectangle
 from fea.core.record import Record
@@ -60,6 +61,8 @@ class HydrogelSettings:
     problem: str = bounded("free_block", doc="free_block, substrate_layer or bilayer")
     kinematics: str = bounded("generalised_plane_strain",
                               doc="generalised_plane_strain (a long strip free in its width) or plane_strain")
+    mixing: str = bounded("pointwise", doc="pointwise or projected (experimental) mixing energy, see "
+                                           "fea.fem.assembly.discretise")
     length_m: float = bounded(2e-3, low=0.0, low_open=True, doc="body length")
     active_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pNIPAM thickness")
     passive_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pAAm thickness (bilayer)")
@@ -90,6 +93,8 @@ class HydrogelSettings:
     def __post_init__(self) -> None:
         if self.problem not in PROBLEMS:
             raise SettingsError(f"hydrogel setting 'problem' = {self.problem!r}; expected one of {list(PROBLEMS)}")
+        if self.mixing not in MIXING:
+            raise SettingsError(f"hydrogel setting 'mixing' = {self.mixing!r}; expected one of {list(MIXING)}")
         if self.kinematics not in KINEMATICS:
             raise SettingsError(f"hydrogel setting 'kinematics' = {self.kinematics!r}; "
                                 f"expected one of {list(KINEMATICS)}")
@@ -173,7 +178,7 @@ def build_problem(s: HydrogelSettings) -> Problem:
         layers = [s.layers()[1]]
     # a layer bonded to a rigid base cannot stretch out of plane either
     kinematics = "plane_strain" if s.problem == "substrate_layer" else s.kinematics
-    disc = discretise(mesh, layers, kinematics=kinematics)
+    disc = discretise(mesh, layers, kinematics=kinematics, mixing=s.mixing)
     dofs = disc.dofs
     n, b = mesh.n_nodes, mesh.boundaries
     vertex = mesh.vertex_of_node
@@ -187,8 +192,11 @@ def build_problem(s: HydrogelSettings) -> Problem:
         if s.problem == "free_block":
             fixed.append(np.array([2 * b["bottom"][0], 2 * b["bottom"][0] + 1, 2 * b["bottom"][-1] + 1]))
         else:
-            mid_bottom, mid_top = b["bottom"][s.nx], b["top"][s.nx]
-            fixed.append(np.array([2 * mid_bottom, 2 * mid_bottom + 1, 2 * mid_top]))
+            # the mid-length section is a symmetry plane of the free strip: u_x = 0 on all of it (exact),
+            # plus u_y at its bottom. Pinning only three dofs left a rigid rotation resisted by one
+            # column of soft elements (scaled singular value 6e-5), and Newton stalled on steep ramps.
+            mid = np.flatnonzero(np.isclose(mesh.nodes[:, 0], 0.5 * s.length_m))
+            fixed.append(np.concatenate([2 * mid, [2 * b["bottom"][s.nx] + 1]]))
     interface = np.zeros(0, dtype=int)
     if s.problem == "bilayer":
         interface = np.flatnonzero(np.isclose(mesh.nodes[:, 1], s.passive_thickness_m))

@@ -73,9 +73,10 @@ def test_storage_term_counts_solvent(bilayer, rng):
     assert R[2 * m.n_nodes:].sum() == pytest.approx(gained / dt, rel=1e-10)
 
 
-def test_generalised_plane_strain_tangent_matches_finite_differences(rng):
+@pytest.mark.parametrize("mixing", ["pointwise", "projected"])
+def test_generalised_plane_strain_tangent_matches_finite_differences(rng, mixing):
     mesh = layered_rectangle(4e-4, [1e-4, 1e-4], nx=2, ny_per_layer=1)
-    disc = discretise(mesh, [PNIPAM, PAAM], kinematics="generalised_plane_strain")
+    disc = discretise(mesh, [PNIPAM, PAAM], kinematics="generalised_plane_strain", mixing=mixing)
     n = mesh.n_nodes
     assert disc.n_dof == mesh.n_dof + 1 and disc.dofs.stretch == mesh.n_dof
     U = np.zeros(disc.n_dof)
@@ -113,3 +114,20 @@ def test_generalised_plane_strain_residual_is_the_net_out_of_plane_force():
     expected = (PNIPAM.shear_modulus_Pa * (lam - 1 / lam) + Pi) * 2e-8
     assert R[-1] == pytest.approx(expected, rel=1e-10)
     assert expected > 0  # stretched out of plane at the stress-free state: a tensile force
+
+
+def test_projected_mixing_filters_sub_element_volume_modes():
+    """The projection reproduces Q1 fields and removes exactly the part the Q1 test functions cannot see."""
+    from fea.fem.assembly import _project
+
+    mesh = layered_rectangle(1e-4, [1e-4], nx=1, ny_per_layer=1)
+    disc = discretise(mesh, [PNIPAM], mixing="projected")
+    rng = np.random.default_rng(3)
+    bilinear = (rng.normal(size=4) @ disc.N1.T)[None, :]  # a Q1 field at the 9 points
+    np.testing.assert_allclose(_project(disc, bilinear), bilinear, rtol=1e-12)
+    field = 1.2 + 0.01 * rng.normal(size=(1, 9))
+    residual = field - _project(disc, field)
+    # orthogonal to every Q1 function under the element's quadrature, and not zero
+    np.testing.assert_allclose((residual * disc.dV) @ disc.N1, 0.0, atol=1e-14 * disc.dV.sum())
+    assert np.abs(residual).max() > 1e-3
+    np.testing.assert_allclose(_project(disc, _project(disc, field)), _project(disc, field), rtol=1e-12)
