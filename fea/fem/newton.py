@@ -106,13 +106,35 @@ def increment_scales(disc: Discretisation, L: float, T_K: float) -> np.ndarray:
     return np.array([L, gel.R_GAS * T_K, 1.0])[disc.dofs.kind()]
 
 
-def _factorise(K: sp.csr_matrix, block: tuple, rows: np.ndarray, cols: np.ndarray):
-    """LU of the scaled free block; returns a solver of ``K_ff x = b`` in the scaled variables."""
+def _factorise(K: sp.csr_matrix, block: tuple, rows: np.ndarray, cols: np.ndarray, bordered: bool = False):
+    """LU of the scaled free block; returns a solver of ``K_ff x = b`` in the scaled variables.
+
+    With ``bordered``, the last free unknown (the out-of-plane stretch, coupled to
+    every other one) is eliminated by a Schur complement: its dense row and
+    column would otherwise make SuperLU's factorisation several times slower.
+    """
     keep, sub_rows, sub_cols, indptr = block
     data = K.data[keep] * rows[sub_rows] * cols[sub_cols]
-    # the CSR arrays of the block read as CSC are its transpose: factorise that, solve transposed
-    lu = spla.splu(sp.csc_matrix((data, sub_cols, indptr), shape=(rows.size, rows.size)), permc_spec="COLAMD")
-    return lambda b: lu.solve(b, trans="T")
+    n = rows.size
+    M = sp.csr_matrix((data, sub_cols, indptr), shape=(n, n))
+    if not bordered:
+        # the CSR arrays of the block read as CSC are its transpose: factorise that, solve transposed
+        lu = spla.splu(M.T, permc_spec="COLAMD")
+        return lambda b: lu.solve(b, trans="T")
+    A = M[:-1, :-1]
+    border_col = M[:-1, -1].toarray()[:, 0]
+    border_row = M[-1, :-1].toarray()[0]
+    corner = float(M[-1, -1])
+    lu = spla.splu(A.T.tocsc(), permc_spec="COLAMD")
+    y = lu.solve(border_col, trans="T")
+    schur = corner - border_row @ y
+
+    def solve(b):
+        x1 = lu.solve(b[:-1], trans="T")
+        z = (b[-1] - border_row @ x1) / schur
+        return np.concatenate([x1 - y * z, [z]])
+
+    return solve
 
 
 def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
@@ -147,6 +169,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     chord = cache is not None
     cache = NewtonCache() if cache is None else cache
     block = cache.block(disc, free)
+    bordered = disc.dofs.stretch is not None and free.size > 1 and free[-1] == disc.dofs.stretch
     scale, L = residual_scales(disc, T_K, dt_s)
     inc_scale = increment_scales(disc, L, T_K)
     rows, cols = 1.0 / scale[free], inc_scale[free]
@@ -164,6 +187,8 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     reusable = (cache.lu is not None and cache.lu_dt is not None and np.isfinite(dt_s) and np.isfinite(cache.lu_dt)
                 and max(dt_s / cache.lu_dt, cache.lu_dt / dt_s) <= reuse_dt_ratio)
     solve = cache.lu if reusable else None
+    try_chord = chord and solve is not None
+    K = None  # the tangent at U, when already assembled
     try:
         R, _ = residual(U, tangent=False)
     except ValueError:  # the predictor left the admissible set: start from the last state instead
@@ -176,7 +201,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     history.append(norm(R))
     last_size = None  # size of the last correction, in the increment scales
     for it in range(1, max_iterations + 1):
-        if chord and solve is not None:  # chord iteration with a factorisation from an earlier state
+        if try_chord:  # chord iteration with a factorisation from an earlier state
             dU = -cols * solve(rows * R[free])
             size = float(np.abs(dU / cols).max())
             trial = U.copy()
@@ -189,16 +214,18 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
             except ValueError:  # left the admissible set J > phi0
                 fast = False
             if fast:
-                U, R, last_size = trial, R_t, size
+                U, R, K, last_size = trial, R_t, None, size
                 steps.append(1.0)
                 history.append(r_t)
                 if r_t <= tol_residual and size <= tol_increment:
                     return NewtonResult(U, history, it, steps, factorisations)
                 continue
+            try_chord = False  # too slow: full Newton from here on
         # full Newton iteration: tangent and factorisation at the current state
-        R, K = residual(U, tangent=True)
+        if K is None:
+            R, K = residual(U, tangent=True)
         try:
-            solve = _factorise(K, block, rows, cols)
+            solve = _factorise(K, block, rows, cols, bordered)
         except RuntimeError as exc:
             raise ConvergenceError(f"singular tangent at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}: {exc}; "
                                    f"residual history {history}") from None
@@ -212,7 +239,8 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
             trial = U.copy()
             trial[free] += step * dU
             try:
-                R_t, _ = residual(trial, tangent=False)
+                # the trial's tangent serves the next full iteration
+                R_t, K_t = residual(trial, tangent=True)
                 # natural monotonicity test: the simplified Newton correction must shrink
                 simplified = float(np.linalg.norm(solve(rows * R_t[free])))
                 monotone = simplified <= (1.0 - 0.5 * step) * size
@@ -224,11 +252,13 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         else:
             raise ConvergenceError(f"line search failed at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}; "
                                    f"residual history {history}")
-        U, R = trial, R_t
+        U, R, K = trial, R_t, K_t
         steps.append(step)
         history.append(norm(R))
         last_size = float(np.abs(step * dU / cols).max())
         if history[-1] <= tol_residual and last_size <= tol_increment:
             return NewtonResult(U, history, it, steps, factorisations)
+        # in the fast (quadratic) phase the factorisation just made serves as a chord
+        try_chord = chord and step == 1.0 and history[-1] <= 0.1 * history[-2]
     raise ConvergenceError(f"Newton did not converge in {max_iterations} iterations at T = {T_K:.2f} K, "
                            f"dt = {dt_s:g} s; residual history {history}")
