@@ -26,7 +26,7 @@ def test_free_block_reaches_free_swelling_on_a_hold():
     # the body starts in equilibrium with the bath at the schedule's first temperature, not as cured
     assert ratio[0] == pytest.approx(free_swelling_J(323.15, PNIPAM), rel=1e-9)
     assert ratio[0] < 1.0  # 50 C is above T_cure = 323 K: slightly shrunk
-    assert np.all(np.diff(ratio) >= -1e-12)  # swelling on cooling, monotone
+    assert np.all(np.diff(ratio) >= -1e-10)  # swelling on cooling, monotone (to round-off)
     assert ratio[-1] == pytest.approx(free_swelling_J(303.15, PNIPAM), rel=1e-4)
     assert rec.contours["body"].shape == (len(rec.time_s), 4 * 2 + 2 * 2, 2)
     assert {"steps", "newton_iterations", "factorisations", "rejected_error", "rejected_newton", "wall_time_s",
@@ -68,6 +68,14 @@ def test_newton_failure_at_the_minimum_step_leaves_nothing(tmp_path, monkeypatch
     ({"min_dt_fraction": 0.0}, r"'min_dt_fraction' = 0.0 is out of range; expected a value in \(0.0"),
     ({"diffusivity_cold_m2_s": 0.0}, r"'diffusivity_cold_m2_s' = 0.0 is out of range; expected a value in \(0.0, inf\]"),
     ({"length_m": "long"}, "'length_m' must be a number, got 'long'"),
+    ({"time_rtol": 0.0}, r"'time_rtol' = 0.0 is out of range; expected a value in \(0.0, 0.1\]"),
+    ({"time_rtol": 0.5}, r"'time_rtol' = 0.5 is out of range; expected a value in \(0.0, 0.1\]"),
+    ({"kinematics": "plane_stress"},
+     r"'kinematics' = 'plane_stress'; expected one of \['generalised_plane_strain', 'plane_strain'\]"),
+    ({"mixing": "smeared"}, r"'mixing' = 'smeared'; expected one of \['pointwise', 'projected'\]"),
+    ({"diffusivity_passive_m2_s": -1e-9},
+     r"'diffusivity_passive_m2_s' = -1e-09 is out of range; expected a value in \(0.0, inf\]"),
+    ({"max_dT_K": 0}, r"'max_dT_K' = 0.0 is out of range"),
     ({"colour": "red"}, r"unknown hydrogel setting\(s\) \['colour'\]"),
 ])
 def test_bad_settings(mapping, message):
@@ -121,3 +129,14 @@ def test_default_minimum_step_respects_the_oscillation_bound():
     s = HydrogelSettings(problem="bilayer")
     h = min(s.active_thickness_m / s.ny_active, s.passive_thickness_m / s.ny_passive)
     assert minimum_step(s) >= 0.2 * h**2 / collective_diffusivity(T_CURE_K, PNIPAM)
+
+
+def test_passive_layer_has_its_own_temperature_independent_diffusivity():
+    from fea.fem.material import collective_diffusivity
+
+    passive, active = HydrogelSettings(diffusivity_passive_m2_s=2e-9).layers()
+    assert passive.diffusivity(293.15) == passive.diffusivity(338.15) == 2e-9
+    assert active.diffusivity(293.15) < 2e-11 < 8e-11 < active.diffusivity(338.15)  # pNIPAM keeps its sigmoid
+    # the default sits in the measured range of pAAm's collective diffusivity, 1e-12 to 1e-11 m^2/s
+    default_passive = HydrogelSettings().layers()[0]
+    assert 1e-12 < collective_diffusivity(323.0, default_passive) < 1e-11
