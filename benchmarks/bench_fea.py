@@ -67,15 +67,17 @@ def nominal_cycle(repeats: int) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--cycle-only", action="store_true", help="skip the per-iteration split")
     args = parser.parse_args()
     print(f"{'dof':>7} {'element ms':>11} {'scatter ms':>11} {'factor ms':>10} {'solve ms':>9}")
-    for nx, ny in ((16, 2), (40, 4), (80, 8), (128, 12), (176, 16)):
+    for nx, ny in (() if args.cycle_only else ((16, 2), (16, 4), (40, 4), (80, 8), (128, 12))):
         r = measure(nx, ny, args.repeats)
         print(f"{r['dof']:>7} {1e3 * r['element_s']:>11.1f} {1e3 * r['scatter_s']:>11.1f} "
               f"{1e3 * r['factor_s']:>10.1f} {1e3 * r['solve_s']:>9.1f}")
-    c = nominal_cycle(max(1, args.repeats // 2))
-    print(f"bilayer nominal cycle ({c['dof']} DOF): median {c['median_s']:.2f} s, {c['steps']} steps, "
-          f"{c['newton_iterations']} Newton iterations, {c['rejected_steps']} rejected")
+    c = nominal_cycle(max(3, args.repeats // 2))
+    print(f"bilayer nominal cycle ({c['dof']} DOF, default settings): median {c['median_s']:.2f} s, {c['steps']} steps, "
+          f"{c['newton_iterations']} Newton iterations, {c['factorisations']} factorisations, "
+          f"{c['rejected_error'] + c['rejected_newton']} rejected")
 
 
 if __name__ == "__main__":
