@@ -105,7 +105,8 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
     Raises
     ------
     ConvergenceError
-        If Newton fails at the minimum step.
+        If Newton fails at the minimum step; its ``state`` attribute holds the
+        last accepted state, its time (s) and the temperature that failed (K).
     """
     start = time.perf_counter()
     output_times = np.asarray(output_times, dtype=float)
@@ -152,8 +153,10 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
                 except ConvergenceError as exc:
                     stats["rejected_newton"] += 1
                     if step <= control.min_dt_s * (1 + 1e-12):
-                        raise ConvergenceError(f"step failed at the minimum step {step:g} s from t = {t:g} s "
-                                               f"(T = {T_end - C_TO_K:.3f} C): {exc}") from None
+                        error = ConvergenceError(f"step failed at the minimum step {step:g} s from t = {t:g} s "
+                                                 f"(T = {T_end - C_TO_K:.3f} C): {exc}")
+                        error.state = (U.copy(), t, T_end)  # the last accepted state, for diagnostics
+                        raise error from None
                     log.debug("Newton failed at t = %g s, dt = %g s; cutting the step", t, step)
                     step = max(0.25 * step, control.min_dt_s)
                     continue

@@ -41,7 +41,7 @@ import numpy as np
 
 from fea.fem import material as gel
 from fea.fem.assembly import KINEMATICS, MIXING, Discretisation, deformation_gradient, discretise, inverse_2x2
-from fea.core.errors import SettingsError
+from fea.core.errors import ConvergenceError, SettingsError
 from fea.fem.mesh import Mesh, layered_rectangle
 from fea.core.record import Record
 from fea.core.schedule import Schedule
@@ -227,6 +227,26 @@ def initial_state(disc: Discretisation, fixed: np.ndarray, T_K: float, steps_per
     return U
 
 
+def stability_report(disc: Discretisation, U: np.ndarray, T_K: float) -> str:
+    """One sentence on how close the state is to the gels' spinodal at ``T_K``.
+
+    The Flory-Huggins mixing energy is convex in ``J`` only for
+    ``phi > 1 - 1 / (2 chi)``; a state that crosses it can phase-separate, and
+    the solver cannot follow it (docs/fea.md, "Open problem: fast heating").
+    """
+    J = inverse_2x2(deformation_gradient(disc, U))[1] * disc.dofs.stretch_z(U)
+    parts = []
+    for layer, sel in zip(disc.layers, disc.layer_elements):
+        if not sel.size:
+            continue
+        phi = layer.phi0 / J[sel]
+        spinodal = 1.0 - 1.0 / (2.0 * float(layer.chi(T_K)))
+        past = int((phi < spinodal).sum())
+        parts.append(f"{layer.name}: {past} of {phi.size} points past the spinodal phi < {spinodal:.4f} "
+                     f"(smallest phi {float(phi.min()):.4f})")
+    return f"last accepted state at {T_K - C_TO_K:.2f} C: " + "; ".join(parts)
+
+
 def simulate_hydrogel(schedule: Schedule, settings: HydrogelSettings) -> Record:
     """Run one test problem over the schedule and return its record (see module docstring)."""
     problem = build_problem(settings)
@@ -255,7 +275,13 @@ def simulate_hydrogel(schedule: Schedule, settings: HydrogelSettings) -> Record:
     # local error scales: the thinnest layer, R T / 100 for mu, 1 % for the stretch
     error_scale = np.array([thinnest, 0.01 * gel.R_GAS * gel.T_CURE_K, 0.01])[disc.dofs.kind()]
     U0 = initial_state(disc, fixed, float(schedule.temperature_C[0]) + C_TO_K)
-    obs, stats = integrate(disc, schedule, U0, fixed, grid, observe, control, error_scale)
+    try:
+        obs, stats = integrate(disc, schedule, U0, fixed, grid, observe, control, error_scale)
+    except ConvergenceError as exc:
+        if getattr(exc, "state", None) is None:
+            raise
+        U, _, T_fail = exc.state
+        raise ConvergenceError(f"{exc}; {stability_report(disc, U, T_fail)}") from None
     names = (("area_active_m2", "area_passive_m2", "curvature_1_per_m") if settings.problem == "bilayer"
              else ("area_m2",))
     stats.update({"dof": int(disc.n_dof), "elements": int(len(mesh.elements)),

@@ -140,3 +140,30 @@ def test_passive_layer_has_its_own_temperature_independent_diffusivity():
     # the default sits in the measured range of pAAm's collective diffusivity, 1e-12 to 1e-11 m^2/s
     default_passive = HydrogelSettings().layers()[0]
     assert 1e-12 < collective_diffusivity(323.0, default_passive) < 1e-11
+
+
+def test_stability_report_counts_points_past_the_spinodal():
+    from fea.fem.assembly import discretise
+    from fea.fem.mesh import layered_rectangle
+    from fea.plants.hydrogel import stability_report
+
+    mesh = layered_rectangle(1e-4, [1e-4], nx=1, ny_per_layer=1)
+    disc = discretise(mesh, [PNIPAM])
+    U = np.zeros(disc.n_dof)
+    J = PNIPAM.phi0 / 0.40  # phi = 0.40 everywhere, in plane strain
+    U[disc.dofs.u] = ((np.sqrt(J) - 1.0) * mesh.nodes).ravel()
+    hot = stability_report(disc, U, 338.15)  # chi = 1.04: spinodal at phi = 0.52
+    cold = stability_report(disc, U, 293.15)  # chi = 0.81: spinodal at phi = 0.38
+    assert "pNIPAM: 9 of 9 points past the spinodal phi < 0.52" in hot and "smallest phi 0.4000" in hot
+    assert "pNIPAM: 0 of 9 points past the spinodal phi < 0.377" in cold
+
+
+def test_a_failed_run_reports_its_distance_from_the_spinodal(monkeypatch):
+    def always_fails(disc, U, U_prev, T_K, dt_s, fixed, body_force, **kwargs):
+        raise ConvergenceError("residual history [1.0]")
+
+    monkeypatch.setattr(fea.fem.stepping, "solve_step", always_fails)
+    settings = HydrogelSettings(problem="free_block", nx=1, ny_active=1)
+    with pytest.raises(ConvergenceError, match=r"last accepted state at \d\d\.\d\d C: pNIPAM: 0 of 9 points past "
+                                               r"the spinodal phi < 0\.\d{4} \(smallest phi 0\.\d{4}\)"):
+        simulate_hydrogel(HOLD, settings)
