@@ -286,9 +286,13 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     dV = disc.dV
     Bt = np.swapaxes(disc.B, -1, -2)  # (e, q, 18, 4)
     dNt = disc.dN1  # (e, q, 4, 2)
-    b = np.broadcast_to(np.asarray(body_force, dtype=float), (e, q, 2))
-    R_u = ((Bt @ P[..., :4, None])[..., 0] * dV[..., None]).sum(1) \
-        - np.einsum("eqi,qa,eq->eai", b, disc.N2, dV).reshape(e, 18)
+    R_u = ((Bt @ P[..., :4, None])[..., 0] * dV[..., None]).sum(1)
+    body_force = np.asarray(body_force, dtype=float)
+    if body_force.ndim == 1:  # uniform: b_i int N_a dV
+        if body_force.any():
+            R_u -= ((dV @ disc.N2)[:, :, None] * body_force).reshape(e, 18)
+    else:
+        R_u -= np.einsum("eqi,qa,eq->eai", np.broadcast_to(body_force, (e, q, 2)), disc.N2, dV).reshape(e, 18)
     R_mu = (rate * (C - C_prev) * dV) @ disc.N1 + ((dNt @ flux[..., None])[..., 0] * dV[..., None]).sum(1)
     if solvent_source is not None:
         R_mu -= (np.asarray(solvent_source, dtype=float) * dV) @ disc.N1
@@ -327,7 +331,7 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     if gps:
         JgB = np.concatenate([JgB, J2[..., None]], axis=-1)  # dJ/dstretch = det F
     if projected:
-        W = np.einsum("eq,qa,eqk->eak", dV, disc.N1, JgB)
+        W = np.swapaxes(dV[..., None] * disc.N1[None], 1, 2) @ JgB
         MW = disc.M1_inv @ W
         H = np.einsum("eq,qa,qb->eab", dV * dPi_bar, disc.N1, disc.N1)
         Ke[:, :n_u, :n_u] += np.swapaxes(MW, 1, 2) @ H @ MW
@@ -335,7 +339,8 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     else:
         dJbar = JgB
     # the mobility follows the content C_bar = (J_bar - phi0) / Omega
-    Ke[:, n_u:, :n_u] += np.einsum("eq,eqai,eqi,eqk->eak", dV * dmob_dC / gel.OMEGA, dNt, Bg, dJbar)
+    X = (dNt @ Bg[..., None])[..., 0] * (dV * dmob_dC / gel.OMEGA)[..., None]  # (e, q, 4)
+    Ke[:, n_u:, :n_u] += np.swapaxes(X, 1, 2) @ dJbar
     mid = time.perf_counter()
     data = np.bincount(disc.scatter, weights=Ke.ravel(), minlength=len(disc.indices))
     K = sp.csr_matrix((data, disc.indices, disc.indptr), shape=(dofs.n_dof, dofs.n_dof))
