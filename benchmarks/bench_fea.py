@@ -18,18 +18,19 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from fea.fem.assembly import assemble, discretise
-from fea.plants.hydrogel import HydrogelSettings, _setup
+from fea.fem.assembly import assemble
+from fea.plants.hydrogel import HydrogelSettings, build_problem
 from fea.fem.newton import residual_scales as _scales
 
 
 def measure(nx: int, ny: int, repeats: int) -> dict:
     settings = HydrogelSettings(problem="bilayer", nx=nx, ny_active=ny, ny_passive=ny)
-    mesh, layers, fixed, _ = _setup(settings)
-    disc = discretise(mesh, layers)
+    problem = build_problem(settings)
+    mesh, disc, fixed = problem.mesh, problem.disc, problem.fixed
     rng = np.random.default_rng(0)
-    U = np.zeros(mesh.n_dof)
+    U = np.zeros(disc.n_dof)
     U[: 2 * mesh.n_nodes] = 1e-3 * mesh.nodes.ravel() + 1e-8 * rng.normal(size=2 * mesh.n_nodes)
+    # without the out-of-plane stretch: the Newton solver eliminates it around this block's LU
     free = np.setdiff1d(np.arange(mesh.n_dof), fixed)
     scale, L = _scales(disc, 320.0, 60.0)
     cols = np.where(free < 2 * mesh.n_nodes, L, 8.314 * 320.0)

@@ -204,12 +204,6 @@ def build_problem(s: HydrogelSettings) -> Problem:
     return Problem(mesh, disc, np.unique(np.concatenate(fixed)), loop, interface)
 
 
-def _setup(s: HydrogelSettings):
-    """(mesh, layers, fixed, boundary) of :func:`build_problem`, for the verification suite."""
-    problem = build_problem(s)
-    return problem.mesh, list(problem.disc.layers), problem.fixed, problem.boundary
-
-
 def initial_state(disc: Discretisation, fixed: np.ndarray, T_K: float, steps_per_K: float = 20.0) -> np.ndarray:
     """Equilibrium with the bath at ``T_K``, reached from the as-cured state by continuation in temperature.
 

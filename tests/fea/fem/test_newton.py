@@ -44,10 +44,10 @@ def test_failure_names_temperature_step_and_history(free_block):
 def test_transient_free_block_in_the_bath_converges():
     # Regression: the natural-monotonicity test alone rejected this first step (residual falling 100x),
     # the residual test alone rejects good steps after diffusion steps; either may accept.
-    from fea.plants.hydrogel import HydrogelSettings, _setup
+    from fea.plants.hydrogel import HydrogelSettings, build_problem
 
-    mesh, layers, fixed, _ = _setup(HydrogelSettings(problem="free_block", nx=8, ny_active=2))
-    disc = discretise(mesh, layers)
+    problem = build_problem(HydrogelSettings(problem="free_block", nx=8, ny_active=2, kinematics="plane_strain"))
+    disc, fixed = problem.disc, problem.fixed
     U = np.zeros(disc.n_dof)
     T = 323.0
     for _ in range(8):
