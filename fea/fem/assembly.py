@@ -40,6 +40,7 @@ import scipy.sparse as sp
 from fea.fem import material as gel
 from fea.fem.elements import gauss_2d, geometry, q1_shape, q2_shape
 from fea.fem.mesh import Mesh
+from fea.fem.tensors import inverse_2x2
 
 __all__ = ["KINEMATICS", "MIXING", "DofMap", "Discretisation", "discretise", "assemble", "inverse_2x2", "deformation_gradient"]
 
@@ -186,15 +187,6 @@ def discretise(mesh: Mesh, layers, quadrature_order: int = 3,
     r, c = unique // n, unique % n
     indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=n))])
     return replace(disc, indptr=indptr, indices=c, scatter=scatter)
-
-
-def inverse_2x2(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Inverse and determinant of stacked 2x2 matrices, shapes (..., 2, 2) and (...)."""
-    J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
-    inv = np.empty_like(F)
-    inv[..., 0, 0], inv[..., 1, 1] = F[..., 1, 1], F[..., 0, 0]
-    inv[..., 0, 1], inv[..., 1, 0] = -F[..., 0, 1], -F[..., 1, 0]
-    return inv / J[..., None, None], J
 
 
 def _project(disc: Discretisation, values: np.ndarray, sel: np.ndarray | None = None) -> np.ndarray:

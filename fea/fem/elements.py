@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from fea.fem.tensors import det_2x2, inverse_2x2
+
 __all__ = ["gauss_2d", "q2_shape", "q1_shape", "geometry"]
 
 _Q2_1D_NODES = np.array([-1.0, 1.0, 0.0])  # 1-D index of the element's nodes: 0 (-1), 1 (+1), 2 (0)
@@ -77,15 +79,10 @@ def geometry(coords: np.ndarray, dN_geom: np.ndarray, dN_ref: np.ndarray,
         If an element is inverted or degenerate (non-positive Jacobian).
     """
     jac = np.einsum("ena,qnb->eqab", coords, dN_geom)
-    det = jac[..., 0, 0] * jac[..., 1, 1] - jac[..., 0, 1] * jac[..., 1, 0]
+    det = det_2x2(jac)
     if np.any(det <= 0):
         e = int(np.argwhere(det <= 0)[0, 0])
         raise ValueError(f"element {e} has a non-positive Jacobian {float(det.min())!r}; check the node order")
-    inv = np.empty_like(jac)
-    inv[..., 0, 0] = jac[..., 1, 1]
-    inv[..., 0, 1] = -jac[..., 0, 1]
-    inv[..., 1, 0] = -jac[..., 1, 0]
-    inv[..., 1, 1] = jac[..., 0, 0]
-    inv /= det[..., None, None]
+    inv, _ = inverse_2x2(jac)
     dN = np.einsum("qnb,eqba->eqna", dN_ref, inv)
     return dN, det * weights

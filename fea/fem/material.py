@@ -60,6 +60,8 @@ from functools import cached_property
 import numpy as np
 from scipy.optimize import brentq
 
+from fea.fem.tensors import inverse_transpose_2x2
+
 __all__ = ["R_GAS", "OMEGA", "T_CURE_K", "PAAM_DIFFUSIVITY_M2_S", "GelLayer", "PNIPAM", "PAAM", "mixing_pressure", "free_energy",
            "first_piola", "gel_state", "solvent_content", "stress_tangent", "stress_mu_tangent", "content_tangent",
            "free_swelling_J", "confined_swelling_stretch", "collective_diffusivity"]
@@ -122,16 +124,6 @@ PNIPAM = GelLayer("pNIPAM", 2320.0, 0.8031, 1.0483)
 PAAM = GelLayer("pAAm", 15.36 * 2320.0, 0.6, 0.6, D_cold_m2_s=PAAM_DIFFUSIVITY_M2_S, D_hot_m2_s=PAAM_DIFFUSIVITY_M2_S)
 
 
-def _det_inv_T(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    J = F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
-    inv_T = np.empty_like(F)
-    inv_T[..., 0, 0] = F[..., 1, 1]
-    inv_T[..., 0, 1] = -F[..., 1, 0]
-    inv_T[..., 1, 0] = -F[..., 0, 1]
-    inv_T[..., 1, 1] = F[..., 0, 0]
-    return J, inv_T / J[..., None, None]
-
-
 def mixing_pressure(J: np.ndarray, T_K: float, layer: GelLayer) -> tuple[np.ndarray, np.ndarray]:
     """Mixing pressure ``Pi(J)`` (Pa) and its derivative ``dPi/dJ``."""
     phi = layer.phi0 / J
@@ -151,7 +143,7 @@ def _check_J(J: np.ndarray, layer: GelLayer) -> None:
 def free_energy(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> np.ndarray:
     """``psi(F, mu)`` per reference volume (J/m^3), shape F.shape[:-2]."""
     F = np.asarray(F, dtype=float)
-    J, _ = _det_inv_T(F)
+    J, _ = inverse_transpose_2x2(F)
     _check_J(J, layer)
     phi0 = layer.phi0
     I1 = np.sum(F**2, axis=(-2, -1)) + 1.0
@@ -163,7 +155,7 @@ def free_energy(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> n
 def first_piola(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> np.ndarray:
     """First Piola-Kirchhoff stress ``dpsi/dF`` (Pa), shape (..., 2, 2)."""
     F = np.asarray(F, dtype=float)
-    J, inv_T = _det_inv_T(F)
+    J, inv_T = inverse_transpose_2x2(F)
     _check_J(J, layer)
     Pi, _ = mixing_pressure(J, T_K, layer)
     p = J * (Pi - np.asarray(mu) / OMEGA)
@@ -214,7 +206,7 @@ def gel_state(F: np.ndarray, stretch_z: float, mu: np.ndarray, T_K: float, layer
         Solvent per reference volume, mol/m^3.
     """
     F = np.asarray(F, dtype=float)
-    J2, inv_T = _det_inv_T(F)
+    J2, inv_T = inverse_transpose_2x2(F)
     J = J2 * stretch_z
     if mixing_pressure_Pa is None:
         _check_J(J, layer)
@@ -243,14 +235,14 @@ def gel_state(F: np.ndarray, stretch_z: float, mu: np.ndarray, T_K: float, layer
 
 def solvent_content(F: np.ndarray, layer: GelLayer) -> np.ndarray:
     """Solvent per reference volume ``C = (J - phi0) / Omega`` (mol/m^3) = ``-dpsi/dmu``."""
-    J, _ = _det_inv_T(np.asarray(F, dtype=float))
+    J, _ = inverse_transpose_2x2(np.asarray(F, dtype=float))
     return (J - layer.phi0) / OMEGA
 
 
 def stress_tangent(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> np.ndarray:
     """``dP_iJ / dF_kL``, shape (..., 2, 2, 2, 2)."""
     F = np.asarray(F, dtype=float)
-    J, inv_T = _det_inv_T(F)
+    J, inv_T = inverse_transpose_2x2(F)
     _check_J(J, layer)
     Pi, dPi = mixing_pressure(J, T_K, layer)
     mu = np.asarray(mu)
@@ -267,7 +259,7 @@ def stress_tangent(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -
 
 def stress_mu_tangent(F: np.ndarray, layer: GelLayer) -> np.ndarray:
     """``dP / dmu = -(J / Omega) F^-T`` (Pa mol/J), shape (..., 2, 2)."""
-    J, inv_T = _det_inv_T(np.asarray(F, dtype=float))
+    J, inv_T = inverse_transpose_2x2(np.asarray(F, dtype=float))
     return -(J / OMEGA)[..., None, None] * inv_T
 
 
