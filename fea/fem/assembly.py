@@ -21,7 +21,10 @@ with ``mu`` prescribed (the bath) exchange solvent freely. ``dt = inf`` gives
 the steady problem (no storage term). The tangent is the exact derivative of
 this residual (unsymmetric through the mobility and the coupling).
 
-The sparsity pattern and the scatter from element matrices to it are built
+``assemble`` sums form kernels, each returning element residuals and matrices
+in the layout of ``Discretisation.elem_dofs``: the gel's bulk terms
+(:func:`gel_kernel`), the dead load, a solvent source and any extra kernel
+(contact, later). The sparsity pattern and the scatter from element matrices to it are built
 once per mesh (:class:`Discretisation`); each assembly is then one
 ``np.bincount``. The strain-displacement matrices ``B`` are constant in the total
 Lagrangian setting, so they are built once and every element block is a
@@ -33,6 +36,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
+from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
@@ -42,7 +46,8 @@ from fea.fem.elements import gauss_2d, geometry, q1_shape, q2_shape
 from fea.fem.mesh import Mesh
 from fea.fem.tensors import inverse_2x2
 
-__all__ = ["KINEMATICS", "MIXING", "DofMap", "Discretisation", "discretise", "assemble", "inverse_2x2", "deformation_gradient"]
+__all__ = ["KINEMATICS", "MIXING", "DofMap", "Discretisation", "discretise", "assemble", "gel_kernel", "body_force_kernel",
+           "solvent_source_kernel", "FormKernel", "inverse_2x2", "deformation_gradient"]
 
 KINEMATICS = ("generalised_plane_strain", "plane_strain")
 MIXING = ("pointwise", "projected")
@@ -204,33 +209,13 @@ def deformation_gradient(disc: Discretisation, U: np.ndarray) -> np.ndarray:
     return np.eye(2) + (disc.B @ U[disc.u_dofs][:, None, :, None])[..., 0].reshape(e, q, 2, 2)
 
 
-def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
-             body_force: np.ndarray = np.zeros(2), timings: dict | None = None,
-             solvent_source: np.ndarray | None = None,
-             tangent: bool = True) -> tuple[np.ndarray, sp.csr_matrix | None]:
-    """Residual (n_dof,) and tangent (CSR) at ``U`` after a step ``dt_s`` from ``U_prev``.
+def gel_kernel(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
+               tangent: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """The gel's bulk terms: stress divergence, out-of-plane force, solvent storage and flux.
 
-    Parameters
-    ----------
-    U, U_prev : ndarray, shape (n_dof,)
-    T_K : float
-        Bath (and body) temperature at the end of the step, K.
-    dt_s : float
-        Step length in s; ``np.inf`` for the steady problem.
-    body_force : ndarray, shape (2,) or (e, q, 2)
-        Force per reference volume, N/m^3: uniform, or at every quadrature point
-        (for manufactured solutions). It does not depend on ``U`` (a dead load).
-    timings : dict, optional
-        If given, receives ``element_s`` (material and element matrices) and
-        ``scatter_s`` (residual and matrix scatter) for benchmarks.
-    solvent_source : ndarray, shape (e, q), optional
-        Solvent supplied per reference volume and time at the quadrature points,
-        mol/(m^3 s) (for manufactured solutions); independent of ``U``.
-    tangent : bool
-        If False, only the residual is computed and ``None`` is returned for
-        the tangent (chord Newton iterations need no new matrix).
+    Returns the element residuals (e, n_e) and, with ``tangent``, the element
+    matrices (e, n_e, n_e), in the layout of :attr:`Discretisation.elem_dofs`.
     """
-    start = time.perf_counter()
     dofs = disc.dofs
     e, q = disc.dV.shape
     F = deformation_gradient(disc, U)
@@ -278,25 +263,15 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     dV = disc.dV
     Bt = np.swapaxes(disc.B, -1, -2)  # (e, q, 18, 4)
     dNt = disc.dN1  # (e, q, 4, 2)
-    R_u = ((Bt @ P[..., :4, None])[..., 0] * dV[..., None]).sum(1)
-    body_force = np.asarray(body_force, dtype=float)
-    if body_force.ndim == 1:  # uniform: b_i int N_a dV
-        if body_force.any():
-            R_u -= ((dV @ disc.N2)[:, :, None] * body_force).reshape(e, 18)
-    else:
-        R_u -= np.einsum("eqi,qa,eq->eai", np.broadcast_to(body_force, (e, q, 2)), disc.N2, dV).reshape(e, 18)
-    R_mu = (rate * (C - C_prev) * dV) @ disc.N1 + ((dNt @ flux[..., None])[..., 0] * dV[..., None]).sum(1)
-    if solvent_source is not None:
-        R_mu -= (np.asarray(solvent_source, dtype=float) * dV) @ disc.N1
-    R = np.bincount(disc.u_dofs.ravel(), weights=R_u.ravel(), minlength=dofs.n_dof)
-    R += np.bincount(disc.mu_dofs.ravel(), weights=R_mu.ravel(), minlength=dofs.n_dof)
     gps = dofs.stretch is not None
+    n_u = 18 + gps
+    R_e = np.empty((e, n_u + 4))
+    R_e[:, :18] = ((Bt @ P[..., :4, None])[..., 0] * dV[..., None]).sum(1)
     if gps:
-        R[dofs.stretch] = float((P[..., 4] * dV).sum())
+        R_e[:, 18] = (P[..., 4] * dV).sum(1)  # each element's share of the net out-of-plane force
+    R_e[:, n_u:] = (rate * (C - C_prev) * dV) @ disc.N1 + ((dNt @ flux[..., None])[..., 0] * dV[..., None]).sum(1)
     if not tangent:
-        if timings is not None:
-            timings["element_s"], timings["scatter_s"] = time.perf_counter() - start, 0.0
-        return R, None
+        return R_e, None
     # tangent blocks as batched B^T D B products, summed over quadrature points
     w = dV[..., None, None]
     dC_df = -dP_dmu  # (J / Omega) g, (e, q, 5)
@@ -306,7 +281,6 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     Fg = (np.swapaxes(Finv, -1, -2) @ grad_mu[..., None])[..., 0]
     dflux_F = -(mob[..., None, None, None] * (Finv[..., :, :, None] * Bg[..., None, None, :]
                                               + B_cg[..., :, None, :] * Fg[..., None, :, None])).reshape(e, q, 2, 4)
-    n_u = 18 + gps
     Ke = np.empty((e, n_u + 4, n_u + 4))
     Ke[:, :18, :18] = (Bt @ (A[..., :4, :4] @ disc.B) * w).sum(1)
     Ke[:, :18, n_u:] = (Bt @ (dP_dmu[..., :4, None] * disc.N1[None, :, None, :]) * w).sum(1)
@@ -333,9 +307,83 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     # the mobility follows the content C_bar = (J_bar - phi0) / Omega
     X = (dNt @ Bg[..., None])[..., 0] * (dV * dmob_dC / gel.OMEGA)[..., None]  # (e, q, 4)
     Ke[:, n_u:, :n_u] += np.swapaxes(X, 1, 2) @ dJbar
+    return R_e, Ke
+
+
+def body_force_kernel(disc: Discretisation, body_force: np.ndarray) -> np.ndarray:
+    """Element residuals (e, n_e) of a dead load, N/m^3 per reference volume: uniform (2,) or per point (e, q, 2)."""
+    e, q = disc.dV.shape
+    R_e = np.zeros((e, disc.elem_dofs.shape[1]))
+    body_force = np.asarray(body_force, dtype=float)
+    if body_force.ndim == 1:  # uniform: b_i int N_a dV
+        R_e[:, :18] = -((disc.dV @ disc.N2)[:, :, None] * body_force).reshape(e, 18)
+    else:
+        R_e[:, :18] = -np.einsum("eqi,qa,eq->eai", np.broadcast_to(body_force, (e, q, 2)), disc.N2,
+                                 disc.dV).reshape(e, 18)
+    return R_e
+
+
+def solvent_source_kernel(disc: Discretisation, solvent_source: np.ndarray) -> np.ndarray:
+    """Element residuals (e, n_e) of a prescribed solvent supply, mol/(m^3 s) at the quadrature points (e, q)."""
+    R_e = np.zeros((len(disc.dV), disc.elem_dofs.shape[1]))
+    R_e[:, -4:] = -(np.asarray(solvent_source, dtype=float) * disc.dV) @ disc.N1
+    return R_e
+
+
+#: A form kernel: ``kernel(disc, U, U_prev, T_K, dt_s, tangent) -> (R_e, K_e or None)`` in the element layout.
+FormKernel = Callable[[Discretisation, np.ndarray, np.ndarray, float, float, bool], tuple]
+
+
+def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
+             body_force: np.ndarray = np.zeros(2), timings: dict | None = None,
+             solvent_source: np.ndarray | None = None, tangent: bool = True,
+             kernels: tuple = ()) -> tuple[np.ndarray, sp.csr_matrix | None]:
+    """Residual (n_dof,) and tangent (CSR) at ``U`` after a step ``dt_s`` from ``U_prev``.
+
+    The sum of form kernels over the fixed scatter: the gel's bulk terms
+    (:func:`gel_kernel`), the dead load, a solvent source, and any ``kernels``
+    given (e.g. contact); a new term is a new kernel.
+
+    Parameters
+    ----------
+    U, U_prev : ndarray, shape (n_dof,)
+    T_K : float
+        Bath (and body) temperature at the end of the step, K.
+    dt_s : float
+        Step length in s; ``np.inf`` for the steady problem.
+    body_force : ndarray, shape (2,) or (e, q, 2)
+        Force per reference volume, N/m^3: uniform, or at every quadrature point
+        (for manufactured solutions). It does not depend on ``U`` (a dead load).
+    timings : dict, optional
+        If given, receives ``element_s`` (material and element matrices) and
+        ``scatter_s`` (residual and matrix scatter) for benchmarks.
+    solvent_source : ndarray, shape (e, q), optional
+        Solvent supplied per reference volume and time at the quadrature points,
+        mol/(m^3 s) (for manufactured solutions); independent of ``U``.
+    tangent : bool
+        If False, only the residual is computed and ``None`` is returned for
+        the tangent (chord Newton iterations need no new matrix).
+    kernels : tuple of FormKernel
+        Further terms, each returning element residuals and matrices.
+    """
+    start = time.perf_counter()
+    R_e, K_e = gel_kernel(disc, U, U_prev, T_K, dt_s, tangent)
+    if np.asarray(body_force).any():
+        R_e += body_force_kernel(disc, body_force)
+    if solvent_source is not None:
+        R_e += solvent_source_kernel(disc, solvent_source)
+    for kernel in kernels:
+        R_k, K_k = kernel(disc, U, U_prev, T_K, dt_s, tangent)
+        R_e += R_k
+        if tangent and K_k is not None:
+            K_e += K_k
     mid = time.perf_counter()
-    data = np.bincount(disc.scatter, weights=Ke.ravel(), minlength=len(disc.indices))
-    K = sp.csr_matrix((data, disc.indices, disc.indptr), shape=(dofs.n_dof, dofs.n_dof))
+    n = disc.n_dof
+    R = np.bincount(disc.elem_dofs.ravel(), weights=R_e.ravel(), minlength=n)
+    K = None
+    if tangent:
+        data = np.bincount(disc.scatter, weights=K_e.ravel(), minlength=len(disc.indices))
+        K = sp.csr_matrix((data, disc.indices, disc.indptr), shape=(n, n))
     if timings is not None:
         timings["element_s"] = mid - start
         timings["scatter_s"] = time.perf_counter() - mid

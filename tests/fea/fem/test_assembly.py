@@ -131,3 +131,29 @@ def test_projected_mixing_filters_sub_element_volume_modes():
     np.testing.assert_allclose((residual * disc.dV) @ disc.N1, 0.0, atol=1e-14 * disc.dV.sum())
     assert np.abs(residual).max() > 1e-3
     np.testing.assert_allclose(_project(disc, _project(disc, field)), _project(disc, field), rtol=1e-12)
+
+
+def test_an_extra_form_kernel_adds_its_terms_through_the_scatter(bilayer, rng):
+    """A term is a kernel: here a spring of stiffness k on node 0's x displacement (element 0, local dof 0)."""
+    k = 5.0
+
+    def spring(disc, U, U_prev, T_K, dt_s, tangent):
+        n_e = disc.elem_dofs.shape[1]
+        R_e = np.zeros((len(disc.dV), n_e))
+        R_e[0, 0] = k * U[disc.elem_dofs[0, 0]]
+        K_e = np.zeros((len(disc.dV), n_e, n_e)) if tangent else None
+        if tangent:
+            K_e[0, 0, 0] = k
+        return R_e, K_e
+
+    U = random_state(bilayer, rng)
+    R0, K0 = assemble(bilayer, U, U, 300.0, 600.0)
+    R1, K1 = assemble(bilayer, U, U, 300.0, 600.0, kernels=(spring,))
+    j = bilayer.elem_dofs[0, 0]
+    expected = np.zeros_like(R0)
+    expected[j] = k * U[j]
+    np.testing.assert_allclose(R1 - R0, expected, atol=1e-12 * np.abs(R0).max())
+    diff = (K1 - K0).toarray()
+    assert diff[j, j] == pytest.approx(k) and np.count_nonzero(np.abs(diff) > 1e-9 * k) == 1
+    R_only, none = assemble(bilayer, U, U, 300.0, 600.0, kernels=(spring,), tangent=False)
+    assert none is None and np.allclose(R_only, R1)
