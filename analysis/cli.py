@@ -7,13 +7,13 @@ import json
 import logging
 from pathlib import Path
 
-import yaml
-
-from analysis.config import ConfigError, deep_merge, resolve_runs
+from analysis.config import ConfigError, load_config_files, resolve_runs
 from analysis.pipeline import write_record_features, write_sim_schedule
-from analysis.waveforms import build_schedule, parameter_names
+from analysis.waveforms import build_schedule, cycle_time_h, parameter_names
 from fea.core.clitools import base_parser, configure_logging
 from fea.core.atomic import atomic_path
+from fea.core.paths import check_input_file, check_output_file, describe_os_error
+from fea.core.schedule import MAX_DURATION_S
 
 log = logging.getLogger("analysis")
 
@@ -46,6 +46,11 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if getattr(args, "out", None) is not None:
+        check_output_file(args.out, "--out")
+    for option in ("samples", "record"):
+        if getattr(args, option, None) is not None:
+            check_input_file(getattr(args, option), f"--{option}")
     if args.command == "schedule" and args.samples is not None:
         if not args.sim:
             raise ValueError("--samples needs --sim, the simulation id to extract")
@@ -54,6 +59,14 @@ def _run(args: argparse.Namespace) -> int:
         names = parameter_names(args.parameterisation)
         if len(args.cycle) != len(names):
             raise ValueError(f"--cycle needs {len(names)} values {list(names)}, got {len(args.cycle)}")
+        hours = float(cycle_time_h([args.cycle], args.parameterisation)[0])
+        max_cycles = int(MAX_DURATION_S // (hours * 3600.0))
+        if max_cycles < 1:
+            raise ValueError(f"--cycle: one cycle lasts {hours:g} h; a schedule lasts at most {MAX_DURATION_S:g} s "
+                             f"({MAX_DURATION_S / 3600:g} h)")
+        if not 1 <= args.cycles <= max_cycles:
+            raise ValueError(f"--cycles = {args.cycles}: {hours:g} h cycles allow a value in [1, {max_cycles}] "
+                             f"(schedules last at most {MAX_DURATION_S:g} s)")
         schedule = build_schedule([args.cycle] * args.cycles, args.parameterisation, args.initial_temperature)
         with atomic_path(args.out) as tmp:
             tmp.write_text(json.dumps(schedule.to_json_dict()) + "\n")
@@ -65,11 +78,8 @@ def _run(args: argparse.Namespace) -> int:
         log.info("%s: displacement per cycle (%% body length): %s", args.record,
                  " ".join(f"{v:.4f}" for v in features.dx_percent))
     elif args.command == "check-config":
-        merged: dict = {}
-        for path in args.configfiles:
-            merged = deep_merge(merged, yaml.safe_load(path.read_text()) or {})
-        runs = resolve_runs(merged)
-        print(json.dumps(runs, indent=2, sort_keys=True))
+        runs = resolve_runs(load_config_files(args.configfiles))
+        print(json.dumps(runs, indent=2, sort_keys=True, allow_nan=False))
     return 0
 
 
@@ -78,6 +88,9 @@ def main(argv: list[str] | None = None) -> int:
     configure_logging(args.verbose)
     try:
         return _run(args)
-    except (ConfigError, ValueError, KeyError, OSError) as exc:
+    except (ConfigError, ValueError, KeyError) as exc:
         log.error("bad input: %s", exc)
+        return 2
+    except OSError as exc:
+        log.error("file error: %s", describe_os_error(exc))
         return 2

@@ -10,11 +10,22 @@ full ranges, plant settings in range). ``active_runs`` selects runs by name;
 empty means all. Because ``snakemake --configfile sweep.yaml`` deep-merges the
 sweep into ``config/config.yaml``, a sweep file adds runs to ``runs:`` and
 lists them in ``active_runs`` when the base run should not execute.
+
+Semantic checks (:func:`check_run`), each naming the key, the value and the
+allowed range: every number finite; every box of the parameterisation wider
+than zero; ``T_low``'s full range below ``T_high``'s (both inside the liquid
+bath, 0-100 C, as the schema says); an output grid with at least
+``2 K + 1`` samples in the shortest cycle for every Fourier order ``K`` fitted
+per cycle (``model.limit_cycle_order``, and ``features.phaser_order`` with
+``phase: phaser``); and simulations inside the schedule bounds of
+:mod:`fea.core.schedule` (duration, output points). A string that reads as a
+number is explained: YAML 1.1 reads ``1.0e6`` as a string.
 """
 
 from __future__ import annotations
 
 import copy
+import math
 from pathlib import Path
 from typing import Any
 
@@ -25,10 +36,15 @@ from analysis.box import Box
 from analysis.models import ActuatorModel
 from analysis.waveforms import WaveformError, parameter_names
 from fea.core.errors import SettingsError
+from fea.core.schedule import MAX_DURATION_S, MAX_OUTPUT_POINTS
+from fea.core.settings import numeric_string_hint, read_yaml_file
 from fea.plants.registry import get_plant
 
-__all__ = ["ConfigError", "GLOBAL_KEYS", "load_schema", "validate_config", "deep_merge", "resolve_runs",
-           "full_box", "initial_box"]
+__all__ = ["ConfigError", "GLOBAL_KEYS", "BATH_RANGE_C", "load_schema", "load_config_files", "validate_config",
+           "deep_merge", "resolve_runs", "check_run", "full_box", "initial_box"]
+
+BATH_RANGE_C = (0.0, 100.0)
+"""The liquid water bath, degC: every temperature of a cycle lies inside it (also in the schema)."""
 
 GLOBAL_KEYS = ("cache_dir", "active_runs", "runs")
 DEFAULT_SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
@@ -51,6 +67,75 @@ def _resolve(schema: dict, root: dict) -> dict:
             target = target[part]
         return {**target, **{k: v for k, v in schema.items() if k != "$ref"}}
     return schema
+
+
+def load_config_files(paths) -> dict:
+    """Read and deep-merge YAML config files left to right, like ``snakemake --configfile``.
+
+    Raises
+    ------
+    ConfigError
+        On one line naming the file: missing, a folder, binary, invalid YAML,
+        empty, or not a mapping.
+    """
+    merged: dict = {}
+    for path in paths:
+        data = read_yaml_file(path, "config file", ConfigError)
+        if data is None:
+            raise ConfigError(f"config file {path} is empty; write at least one key, e.g. 'runs: {{main: {{}}}}'")
+        if not isinstance(data, dict):
+            raise ConfigError(f"config file {path} must hold a mapping of config keys, got {type(data).__name__}")
+        merged = deep_merge(merged, data)
+    return merged
+
+
+def _schema_at(schema: dict, root: dict, path) -> dict:
+    """The sub-schema describing the value at ``path`` ({} when unknown)."""
+    sub = _resolve(schema, root)
+    for part in path:
+        if isinstance(part, int) or (isinstance(part, str) and part.isdigit() and "items" in sub):
+            sub = _resolve(sub.get("items", {}), root)
+        elif part in sub.get("properties", {}):
+            sub = _resolve(sub["properties"][part], root)
+        elif isinstance(sub.get("additionalProperties"), dict):
+            sub = _resolve(sub["additionalProperties"], root)
+        else:
+            return {}
+    return sub
+
+
+def _allowed(sub: dict) -> str:
+    """The allowed values of a schema node, e.g. ``"a number in [0, 100]"`` ("" when nothing is said)."""
+    kind = sub.get("type")
+    if "enum" in sub:
+        return f"one of {sub['enum']}"
+    if kind not in ("number", "integer"):
+        return "" if kind is None else f"a value of type {kind}"
+    noun = "an integer" if kind == "integer" else "a finite number"
+    low, high = sub.get("exclusiveMinimum", sub.get("minimum")), sub.get("exclusiveMaximum", sub.get("maximum"))
+    if low is None and high is None:
+        return noun
+    left = "(" if low is None or "exclusiveMinimum" in sub else "["
+    right = ")" if high is None or "exclusiveMaximum" in sub else "]"
+    text = f"{noun} in {left}{'-inf' if low is None else low}, {'inf' if high is None else high}{right}"
+    if "multipleOf" in sub:
+        text += f", a multiple of {sub['multipleOf']}"
+    return text
+
+
+def _check_finite(data: Any, schema: dict, where: str, path: tuple = ()) -> None:
+    """Reject NaN and infinities anywhere in ``data``, naming the key and its allowed range."""
+    if isinstance(data, dict):
+        for key, value in data.items():
+            _check_finite(value, schema, where, path + (key,))
+    elif isinstance(data, (list, tuple)):
+        for i, value in enumerate(data):
+            _check_finite(value, schema, where, path + (i,))
+    elif isinstance(data, float) and not math.isfinite(data):
+        # a run's overrides (runs.<name>.<key>...) follow the schema of the base keys
+        lookup = path[2:] if len(path) > 2 and path[0] == "runs" else path
+        allowed = _allowed(_schema_at(schema, schema, lookup)) or "a finite number"
+        raise ConfigError(f"config key {_dotted(where, path)!r} = {data!r} is not finite; expected {allowed}")
 
 
 def _fill_defaults(data: Any, schema: dict, root: dict) -> None:
@@ -81,6 +166,7 @@ def validate_config(config: dict, schema: dict, where: str = "") -> dict:
     if not isinstance(config, dict):
         raise ConfigError(f"config {where or ''} must be a mapping, got {type(config).__name__}")
     data = copy.deepcopy(config)
+    _check_finite(data, schema, where)
     _fill_defaults(data, schema, schema)
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(data), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path))))
@@ -88,10 +174,17 @@ def validate_config(config: dict, schema: dict, where: str = "") -> dict:
         err = errors[0]
         if err.validator == "additionalProperties":
             allowed = set(err.schema.get("properties", {}))
-            unknown = sorted(set(err.instance) - allowed)
+            unknown = sorted(map(str, set(err.instance) - allowed))
             keys = ", ".join(repr(_dotted(where, list(err.absolute_path) + [k])) for k in unknown)
             raise ConfigError(f"unknown config key {keys}; allowed here: {sorted(allowed)}")
-        raise ConfigError(f"config key {_dotted(where, err.absolute_path)!r}: {err.message}")
+        message = err.message
+        if err.validator == "type":
+            message += numeric_string_hint(err.instance)
+        allowed = _allowed(_schema_at(schema, schema, list(err.absolute_path)))
+        if allowed and err.validator in ("type", "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum",
+                                         "multipleOf"):
+            message += f"; expected {allowed}"
+        raise ConfigError(f"config key {_dotted(where, err.absolute_path)!r}: {message}")
     return data
 
 
@@ -119,7 +212,96 @@ def initial_box(waveform: dict) -> Box:
     return Box.from_mapping(ranges, wf["parameterisation"])
 
 
-def _check_run(name: str, run: dict) -> None:
+def _check_boxes(where: str, full: Box, box: Box) -> None:
+    """Non-degenerate boxes and ``T_low`` below ``T_high``."""
+    for label, b in (("waveform.full_ranges", full), ("waveform.initial_box", box)):
+        for name, lo, hi in zip(b.names, b.low, b.high):
+            if not hi > lo:
+                raise ConfigError(
+                    f"{where}: config key '{label}.{name}' = [{float(lo)!r}, {float(hi)!r}] has zero width; "
+                    f"expected [low, high] with low < high (every parameter of the parameterisation is searched)"
+                )
+    ranges = dict(zip(full.names, zip(full.low, full.high)))
+    if "T_low" in ranges and "T_high" in ranges:
+        (lo_low, lo_high), (hi_low, hi_high) = ranges["T_low"], ranges["T_high"]
+        if not lo_high < hi_low:
+            raise ConfigError(
+                f"{where}: config key 'waveform.full_ranges.T_low' = [{float(lo_low)!r}, {float(lo_high)!r}] "
+                f"overlaps 'waveform.full_ranges.T_high' = [{float(hi_low)!r}, {float(hi_high)!r}]; T_low's range "
+                f"must lie below T_high's (T_low high < T_high low, both inside {list(BATH_RANGE_C)} C)"
+            )
+
+
+def _shortest_cycle_h(full: Box) -> tuple[float, str]:
+    """Shortest cycle of the full ranges, h, and the keys that set it."""
+    low = dict(zip(full.names, full.low))
+    if "t_cycle" in low:
+        return float(low["t_cycle"]), f"waveform.full_ranges.t_cycle low = {float(low['t_cycle']):g} h"
+    return (float(low["t_cool"] + low["t_heat"]),
+            f"waveform.full_ranges.t_cool low + t_heat low = {float(low['t_cool']):g} + {float(low['t_heat']):g} h")
+
+
+def _longest_cycle_h(full: Box) -> float:
+    high = dict(zip(full.names, full.high))
+    return float(high["t_cycle"]) if "t_cycle" in high else float(high["t_cool"] + high["t_heat"])
+
+
+def _check_grid(where: str, run: dict, full: Box, settings: dict) -> None:
+    """Output grid fine enough for the Fourier fits and small enough for the schedule bounds."""
+    plant = run["plant"]
+    if "output_dt_s" not in settings:
+        return
+    dt = float(settings["output_dt_s"])
+    shortest_h, source = _shortest_cycle_h(full)
+    orders = [("model.limit_cycle_order", run["model"]["limit_cycle_order"])]
+    if run["features"]["phase"] == "phaser":
+        orders.append(("features.phaser_order", run["features"]["phaser_order"]))
+    key, order = max(orders, key=lambda item: item[1])
+    needed = 2 * order + 1
+    samples = shortest_h * 3600.0 / dt
+    if samples < needed:
+        raise ConfigError(
+            f"{where}: config key '{plant}.output_dt_s' = {dt:g} s gives {samples:.3g} samples in the shortest cycle "
+            f"({source}), but {key} = {order} needs at least 2 * {order} + 1 = {needed} samples per cycle; "
+            f"expected {plant}.output_dt_s <= {shortest_h * 3600.0 / needed:.4g} s, or a lower {key}, "
+            f"or a longer shortest cycle"
+        )
+    sampling, optimisation = run["sampling"], run["optimisation"]
+    cycles = sampling["warmup_cycles"] + max(sampling["cycles_per_simulation"], optimisation["verify_cycles"])
+    duration_s = cycles * _longest_cycle_h(full) * 3600.0
+    if duration_s > MAX_DURATION_S:
+        raise ConfigError(
+            f"{where}: the longest simulation, (sampling.warmup_cycles + max(sampling.cycles_per_simulation, "
+            f"optimisation.verify_cycles)) = {cycles} cycles of up to {_longest_cycle_h(full):g} h "
+            f"(waveform.full_ranges), lasts {duration_s:.4g} s; the allowed duration is (0, {MAX_DURATION_S:g}] s"
+        )
+    points = duration_s / dt + 2
+    if points > MAX_OUTPUT_POINTS:
+        raise ConfigError(
+            f"{where}: config key '{plant}.output_dt_s' = {dt:g} s gives about {points:.3g} output points in the "
+            f"longest simulation ({duration_s:.4g} s); at most {MAX_OUTPUT_POINTS} are allowed, so "
+            f"{plant}.output_dt_s must be >= {duration_s / (MAX_OUTPUT_POINTS - 2):.4g} s"
+        )
+    if plant == "swimmer":
+        from fea.plants.swimmer import MAX_POSE_STEPS
+
+        steps = (points - 1) * settings["substeps"]
+        if steps > MAX_POSE_STEPS:
+            raise ConfigError(
+                f"{where}: config keys 'swimmer.output_dt_s' = {dt:g} s and 'swimmer.substeps' = "
+                f"{settings['substeps']} give about {steps:.3g} pose steps in the longest simulation; at most "
+                f"{MAX_POSE_STEPS} are allowed"
+            )
+
+
+def check_run(name: str, run: dict) -> None:
+    """Semantic checks of one validated run config (see the module docstring).
+
+    Raises
+    ------
+    ConfigError
+        Naming the run, the key, the value and the allowed range.
+    """
     where = f"runs.{name}"
     wf = run["waveform"]
     try:
@@ -141,6 +323,7 @@ def _check_run(name: str, run: dict) -> None:
         box.check_inside(full, what="waveform.initial_box")
     except WaveformError as exc:
         raise ConfigError(f"{where}: {exc}") from None
+    _check_boxes(where, full, box)
     model, sampling = run["model"], run["sampling"]
     try:
         ActuatorModel(**{k: v for k, v in model.items()
@@ -154,9 +337,10 @@ def _check_run(name: str, run: dict) -> None:
             f"gives {sampling['train_simulations']} x {sampling['cycles_per_simulation']} = {cycles}"
         )
     try:
-        get_plant(run["plant"]).canonical_settings(run[run["plant"]])
+        settings = get_plant(run["plant"]).canonical_settings(run[run["plant"]])
     except SettingsError as exc:
         raise ConfigError(f"{where}: {run['plant']}: {exc}") from None
+    _check_grid(where, run, full, settings)
 
 
 def resolve_runs(config: dict, schema: dict | None = None) -> dict[str, dict]:
@@ -175,7 +359,7 @@ def resolve_runs(config: dict, schema: dict | None = None) -> dict[str, dict]:
         if bad:
             raise ConfigError(f"runs.{name} may not override the global key(s) {bad}")
         merged = validate_config(deep_merge(base, override), schema, where=f"runs.{name}")
-        _check_run(name, merged)
+        check_run(name, merged)
         merged["cache_dir"] = full["cache_dir"]
         merged["run"] = name
         runs[name] = merged

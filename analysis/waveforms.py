@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fea.core.schedule import Schedule
+from fea.core.schedule import MAX_DURATION_S, Schedule
 
 __all__ = [
     "SIX",
@@ -162,6 +162,12 @@ def build_schedule(params, parameterisation: str, initial_temperature_C: float,
     """
     arr = validate_params(params, parameterisation)
     six = to_six(arr, parameterisation)
+    duration_s = float(np.sum(six[:, 1] + six[:, 4])) * _HOUR
+    if duration_s > MAX_DURATION_S:
+        raise WaveformError(
+            f"{len(six)} cycles last {duration_s:.6g} s in total (sum of t_cool + t_heat); "
+            f"the allowed schedule duration is (0, {MAX_DURATION_S:g}] s"
+        )
     times, temps, starts = [start_s], [float(initial_temperature_C)], []
     t = start_s
     for T_low, t_cool, eta_cool, T_high, t_heat, eta_heat in six:

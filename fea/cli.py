@@ -1,7 +1,9 @@
 """Command line: ``python -m fea simulate ...``.
 
-Exit status: 0 on success, 2 for bad input (settings, schedule, record),
-1 for a solver failure. Errors are logged on one line that names the value.
+Exit status: 0 on success, 2 for bad input (settings, schedule, record, or a
+file or folder that cannot be read or written), 1 for a solver failure. Errors
+are logged on one line that names the value or the path. ``simulate`` checks
+its output paths (``--out``, ``--cache``, ``--provenance``) before simulating.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from fea.core.errors import ConvergenceError
 from fea.plants.registry import PLANTS
 from fea.core.clitools import base_parser, configure_logging
 from fea.core.atomic import atomic_path
+from fea.core.paths import PathError, check_output_file, check_output_folder, describe_os_error
 from fea.core.schedule import load_schedule
 from fea.core.settings import load_settings_file
 
@@ -75,8 +78,10 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _check_cache(args: argparse.Namespace) -> int:
+    if args.cache.exists() and not args.cache.is_dir():
+        raise PathError(f"--cache {args.cache} is a file, not a cache folder")
     if not args.cache.is_dir():
-        raise ValueError(f"cache folder not found: {args.cache}")
+        raise PathError(f"--cache {args.cache}: cache folder not found")
     report = SimulationCache(args.cache).verify(remove_stale=args.remove_stale)
     print(json.dumps(report, indent=2))
     return 1 if report["invalid"] else 0
@@ -86,6 +91,11 @@ def _simulate(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     settings = load_settings_file(args.settings)
     schedule = load_schedule(args.schedule)
+    check_output_file(args.out, "--out")
+    if args.provenance is not None:
+        check_output_file(args.provenance, "--provenance")
+    if args.cache is not None:
+        check_output_folder(args.cache, "--cache")
     cache = SimulationCache(args.cache) if args.cache is not None else None
     record, hit = simulate_cached(args.plant, settings, schedule, cache)
     publish(record, args.out, cache)
@@ -111,4 +121,7 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     except ValueError as exc:
         log.error("bad input: %s", exc)
+        return 2
+    except OSError as exc:
+        log.error("file error: %s", describe_os_error(exc))
         return 2

@@ -13,6 +13,12 @@ A schedule file (``W.json``) is a JSON object::
 Between breakpoints the temperature is linear; the simulation runs from the
 first to the last breakpoint. The cycle metadata is passed through to the
 record untouched; simulators never interpret it.
+
+Every value must be a JSON number (a string such as ``"30"`` is rejected, not
+converted). Schedules are bounded so that a typo fails with a named error
+before anything large is allocated: at most :data:`MAX_BREAKPOINTS`
+breakpoints, a duration of at most :data:`MAX_DURATION_S` and an output grid
+of at most :data:`MAX_OUTPUT_POINTS` points (:meth:`Schedule.output_grid`).
 """
 
 from __future__ import annotations
@@ -26,10 +32,39 @@ import numpy as np
 
 from fea.core.errors import ScheduleError
 
-__all__ = ["Schedule", "load_schedule"]
+__all__ = ["Schedule", "load_schedule", "MAX_BREAKPOINTS", "MAX_DURATION_S", "MAX_OUTPUT_POINTS"]
+
+MAX_BREAKPOINTS = 1_000_000
+"""Most breakpoints a schedule may have."""
+MAX_DURATION_S = 1.0e7
+"""Longest schedule, s (about 116 days; a main-job simulation is under 100 h)."""
+MAX_OUTPUT_POINTS = 200_000
+"""Most points of an output grid (a 100 h simulation at the default 120 s has 3,001)."""
+
+
+def _first_non_number(values, name: str, index: tuple[int, ...] = ()) -> str | None:
+    """A message naming the first string, bool or other non-number in nested lists, else None."""
+    if isinstance(values, np.ndarray):
+        if values.dtype.kind in "biuf":
+            return None if values.dtype.kind != "b" else f"schedule field {name!r} must hold numbers, got booleans"
+        values = values.tolist()
+    if isinstance(values, (list, tuple)):
+        for i, v in enumerate(values):
+            msg = _first_non_number(v, name, index + (i,))
+            if msg is not None:
+                return msg
+        return None
+    if isinstance(values, bool) or not isinstance(values, (int, float, np.integer, np.floating)):
+        where = name + "".join(f"[{i}]" for i in index)
+        kind = "a string" if isinstance(values, str) else f"a {type(values).__name__}"
+        return f"schedule field {where!r} = {values!r:.40} is {kind}; expected a number (write 30.0, not \"30.0\")"
+    return None
 
 
 def _as_float_array(values, name: str, ndim: int) -> np.ndarray:
+    msg = _first_non_number(values, name)
+    if msg is not None:
+        raise ScheduleError(msg)
     try:
         arr = np.asarray(values, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -79,6 +114,16 @@ class Schedule:
             )
         if t.size < 2:
             raise ScheduleError(f"schedule needs at least 2 breakpoints, got {t.size}")
+        if t.size > MAX_BREAKPOINTS:
+            raise ScheduleError(
+                f"schedule 'time_s' has {t.size} breakpoints; at most {MAX_BREAKPOINTS} are allowed"
+            )
+        span = float(t[-1]) - float(t[0])  # Python floats: inf on overflow, no warning
+        if span > MAX_DURATION_S:
+            raise ScheduleError(
+                f"schedule 'time_s' spans {span:.6g} s (from {float(t[0])!r} to {float(t[-1])!r}); "
+                f"the allowed duration is (0, {MAX_DURATION_S:g}] s"
+            )
         steps = np.diff(t)
         if np.any(steps <= 0):
             i = int(np.flatnonzero(steps <= 0)[0])
@@ -131,18 +176,43 @@ class Schedule:
             raise ScheduleError(f"query times must lie in [{lo}, {hi}] s, got [{t.min()}, {t.max()}]")
         return np.interp(t, self.time_s, self.temperature_C)
 
-    def output_grid(self, dt_s: float) -> np.ndarray:
+    def output_grid(self, dt_s: float, key: str = "output_dt_s") -> np.ndarray:
         """Uniform output times from the first breakpoint, spacing ``dt_s``, ending at the last.
 
         The last point is the schedule end even when the duration is not a
-        multiple of ``dt_s`` (it is then closer than ``dt_s`` to its neighbour).
+        multiple of ``dt_s`` (it is then closer than ``dt_s`` to its neighbour),
+        and the grid always has at least the two end points.
+
+        Parameters
+        ----------
+        dt_s : float
+            Output spacing, s.
+        key : str
+            Name of the setting ``dt_s`` came from, for the error message.
+
+        Raises
+        ------
+        ScheduleError
+            If ``dt_s`` is not positive and finite, or the grid would have more
+            than :data:`MAX_OUTPUT_POINTS` points (checked before allocating).
         """
+        if isinstance(dt_s, bool) or not isinstance(dt_s, (int, float, np.integer, np.floating)):
+            raise ScheduleError(f"{key} must be a number of seconds, got {dt_s!r}")
         if not (dt_s > 0 and math.isfinite(dt_s)):
-            raise ScheduleError(f"output step must be positive and finite, got {dt_s!r} s")
+            raise ScheduleError(f"{key} = {dt_s!r} s; expected a finite value in (0, inf) s")
+        points = self.duration_s / dt_s + 2
+        if points > MAX_OUTPUT_POINTS:
+            raise ScheduleError(
+                f"{key} = {dt_s!r} s over a schedule of {self.duration_s:.6g} s gives about {points:.3g} output "
+                f"points; at most {MAX_OUTPUT_POINTS} are allowed, so {key} must be >= "
+                f"{self.duration_s / (MAX_OUTPUT_POINTS - 2):.4g} s for this schedule"
+            )
         n = int(math.floor(self.duration_s / dt_s + 1e-9))
         grid = self.time_s[0] + dt_s * np.arange(n + 1)
-        if self.time_s[-1] - grid[-1] > 1e-9 * dt_s:
+        if n == 0 or self.time_s[-1] - grid[-1] > 1e-9 * dt_s:
             grid = np.append(grid, self.time_s[-1])
+        else:
+            grid[-1] = self.time_s[-1]  # within rounding of the end: end exactly there
         return grid
 
     def to_json_dict(self) -> dict:
@@ -183,9 +253,15 @@ def load_schedule(path: str | Path) -> Schedule:
     """Read a ``W.json`` schedule file, with errors that name the file."""
     path = Path(path)
     try:
-        data = json.loads(path.read_text())
+        data = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ScheduleError(f"schedule file not found: {path}") from None
+    except IsADirectoryError:
+        raise ScheduleError(f"schedule file {path} is a folder, not a W.json file") from None
+    except UnicodeDecodeError:
+        raise ScheduleError(f"schedule file {path} is binary, not a JSON text file") from None
+    except OSError as exc:
+        raise ScheduleError(f"schedule file {path} cannot be read: {exc.strerror or exc}") from None
     except json.JSONDecodeError as exc:
         raise ScheduleError(f"schedule file {path} is not valid JSON: {exc}") from None
     return Schedule.from_json_dict(data, source=str(path))

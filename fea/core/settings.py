@@ -22,7 +22,78 @@ import yaml
 
 from fea.core.errors import SettingsError
 
-__all__ = ["bounded", "settings_from_mapping", "settings_to_mapping", "load_settings_file"]
+__all__ = ["bounded", "settings_from_mapping", "settings_to_mapping", "load_settings_file", "numeric_string_hint",
+           "read_yaml_file"]
+
+
+def numeric_string_hint(value: Any) -> str:
+    """An explanation when ``value`` is a string that reads as a number, else ``""``.
+
+    YAML 1.1 (PyYAML, Snakemake) reads ``1.0e6`` as a string: a float needs a
+    dot and a signed exponent (``1.0e+6``).
+
+    Examples
+    --------
+    >>> numeric_string_hint("1.0e6")
+    "; '1.0e6' is a string in YAML 1.1; write 1.0e+6"
+    """
+    if not isinstance(value, str):
+        return ""
+    try:
+        number = float(value)
+    except ValueError:
+        return ""
+    text = value.strip()
+    mantissa, _, exponent = text.lower().partition("e")
+    if exponent and exponent[0] not in "+-":
+        if "." not in mantissa:
+            mantissa += ".0"
+        suggestion = f"{mantissa}e+{exponent}"
+    elif math.isfinite(number):
+        suggestion = repr(number)
+    else:
+        return f"; {value!r} is a string, and numbers must be finite here"
+    return f"; {value!r} is a string in YAML 1.1; write {suggestion}"
+
+
+def read_yaml_file(path: str | Path, what: str, error: type[ValueError]) -> Any:
+    """Read one YAML file; every file problem becomes one ``error`` line naming the path.
+
+    Parameters
+    ----------
+    path : str or Path
+    what : str
+        What the file is, for the message ("settings file", "config file").
+    error : type
+        The ValueError subclass to raise.
+
+    Returns
+    -------
+    object
+        The parsed document (``None`` for an empty file).
+    """
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise error(f"{what} not found: {path}") from None
+    except IsADirectoryError:
+        raise error(f"{what} {path} is a folder, not a YAML file") from None
+    except OSError as exc:
+        raise error(f"{what} {path} cannot be read: {exc.strerror or exc}") from None
+    try:
+        if b"\0" in raw:
+            raise UnicodeDecodeError("utf-8", raw, raw.index(b"\0"), raw.index(b"\0") + 1, "NUL byte")
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{what} {path} is binary, not a YAML text file (byte {exc.start})") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise error(f"{what} {path} is not valid YAML{where}: {problem}") from None
 
 
 def bounded(default: Any, *, low: float | None = None, high: float | None = None,
@@ -41,6 +112,7 @@ def _check_number(plant: str, key: str, value: Any, kind: type, meta: dict) -> f
     if not ok:
         raise SettingsError(
             f"{plant} setting {key!r} must be {'an integer' if kind is int else 'a number'}, got {value!r}"
+            f"{numeric_string_hint(value)}"
         )
     value = kind(value)
     if not math.isfinite(value):
@@ -107,12 +179,7 @@ def settings_to_mapping(settings: Any) -> dict:
 def load_settings_file(path: str | Path) -> dict:
     """Read a YAML settings file into a mapping; an empty file is an empty mapping."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise SettingsError(f"settings file not found: {path}") from None
-    except yaml.YAMLError as exc:
-        raise SettingsError(f"settings file {path} is not valid YAML: {exc}") from None
+    data = read_yaml_file(path, "settings file", SettingsError)
     if data is None:
         return {}
     if not isinstance(data, dict):

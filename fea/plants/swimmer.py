@@ -54,6 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fea.core import se2
+from fea.core.errors import SettingsError
 from fea.core.record import Record
 from fea.core.schedule import Schedule
 from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
@@ -69,20 +70,23 @@ __all__ = [
 
 LINK = 1.0 / 3.0
 SHAPE_NAMES = ("alpha1", "alpha2")
+MAX_POSE_STEPS = 500_000
+"""Most RK4 pose steps per simulation (output intervals times ``substeps``; about 0.7 GB and 10 s)."""
 
 
 @dataclass(frozen=True)
 class SwimmerSettings:
     """Settings of the three-link swimmer (all keys optional in ``S.yaml``)."""
 
-    drag_ratio: float = bounded(2.0, low=1.0, doc="lateral / longitudinal drag per unit length")
-    joint_rate_per_h: tuple[float, ...] = bounded((4.0, 1.0), low=0.0, low_open=True, length=2,
-                                                  doc="joint relaxation rates c_i, 1/h")
-    gain_rad_per_C: tuple[float, ...] = bounded((0.02, -0.02), length=2,
+    drag_ratio: float = bounded(2.0, low=1.0, high=1000.0, doc="lateral / longitudinal drag per unit length")
+    joint_rate_per_h: tuple[float, ...] = bounded((4.0, 1.0), low=1e-3, high=3600.0, length=2,
+                                                  doc="joint relaxation rates c_i, 1/h (time constants 1 s to 1000 h)")
+    gain_rad_per_C: tuple[float, ...] = bounded((0.02, -0.02), low=-1.0, high=1.0, length=2,
                                                 doc="steady-state joint angle per degree C, rad/C")
-    reference_C: float = bounded(50.0, doc="input at which both steady-state angles are zero, C")
-    output_dt_s: float = bounded(120.0, low=0.0, low_open=True, doc="output grid spacing, s")
-    substeps: int = bounded(4, low=1, doc="RK4 pose steps per output interval")
+    reference_C: float = bounded(50.0, low=-100.0, high=200.0,
+                                 doc="input at which both steady-state angles are zero, C")
+    output_dt_s: float = bounded(120.0, low=0.0, low_open=True, high=1e6, doc="output grid spacing, s")
+    substeps: int = bounded(4, low=1, high=64, doc="RK4 pose steps per output interval")
 
     @classmethod
     def from_mapping(cls, mapping: dict | None) -> "SwimmerSettings":
@@ -237,9 +241,16 @@ def simulate_swimmer(schedule: Schedule, settings: SwimmerSettings) -> Record:
         origin aligned with the x axis.
     """
     start = time.perf_counter()
-    grid = schedule.output_grid(settings.output_dt_s)
+    grid = schedule.output_grid(settings.output_dt_s, key="swimmer setting 'output_dt_s'")
     nodes = np.union1d(grid, schedule.time_s)
     sub = settings.substeps
+    if (len(nodes) - 1) * sub > MAX_POSE_STEPS:
+        raise SettingsError(
+            f"swimmer settings 'output_dt_s' = {settings.output_dt_s!r} s and 'substeps' = {sub} give "
+            f"{len(nodes) - 1} intervals x {sub} = {(len(nodes) - 1) * sub} pose steps over this schedule "
+            f"({schedule.duration_s:.6g} s, {len(schedule.time_s)} breakpoints); at most {MAX_POSE_STEPS} "
+            "are allowed: raise output_dt_s or lower substeps"
+        )
     frac = np.arange(sub) / sub
     step_start = (nodes[:-1, None] + np.diff(nodes)[:, None] * frac).ravel()
     step_end = np.append(step_start[1:], nodes[-1])

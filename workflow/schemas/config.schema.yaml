@@ -3,6 +3,13 @@ description: >
   gelcrawl workflow configuration. Every key has a default; unknown keys are
   rejected. Each entry of `runs` deep-merges its overrides onto the base keys
   (everything except cache_dir, active_runs and runs) and is validated again.
+  Beyond this schema, analysis/config.py checks (before any job): every number
+  finite (no .nan or .inf); every range [low, high] with low < high; T_low's
+  full range below T_high's; an output grid with at least 2 K + 1 samples in
+  the shortest cycle for the Fourier orders K (model.limit_cycle_order,
+  features.phaser_order with phase: phaser); and simulations inside the
+  schedule bounds of fea/core/schedule.py (duration, output points). Note that
+  YAML 1.1 reads 1.0e6 as a string: write 1.0e+6.
 type: object
 additionalProperties: false
 properties:
@@ -45,8 +52,10 @@ properties:
         enum: [six, symmetric]
         default: symmetric
       initial_temperature_C:
-        description: Bath temperature at time 0, degC (the as-cured state is at T_cure = 50 C).
+        description: Bath temperature at time 0, degC (the as-cured state is at T_cure = 50 C); inside the liquid bath, 0-100 C.
         type: number
+        minimum: 0
+        maximum: 100
         default: 50.0
       full_ranges:
         description: "Full range [low, high] of every parameter, in degC, h or ramp fraction; boxes never leave it."
@@ -54,10 +63,10 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          T_low: {description: "cooling target, degC", $ref: "#/$defs/range", default: [20.0, 41.0]}
+          T_low: {description: "cooling target, degC, inside the bath (0-100 C) and below T_high's range", $ref: "#/$defs/temperature_range", default: [20.0, 41.0]}
           t_cool: {description: "cooling half-cycle, h", $ref: "#/$defs/range", default: [2.0, 8.0]}
           eta_cool: {description: "cooling ramp fraction, in [1/32, 1]", $ref: "#/$defs/range", default: [0.03125, 1.0]}
-          T_high: {description: "heating target, degC", $ref: "#/$defs/range", default: [45.0, 65.0]}
+          T_high: {description: "heating target, degC, inside the bath (0-100 C)", $ref: "#/$defs/temperature_range", default: [45.0, 65.0]}
           t_heat: {description: "heating half-cycle, h", $ref: "#/$defs/range", default: [0.5, 3.0]}
           eta_heat: {description: "heating ramp fraction, in [1/32, 1]", $ref: "#/$defs/range", default: [0.03125, 1.0]}
           t_cycle: {description: "symmetric case: cycle time, h", $ref: "#/$defs/range", default: [2.0, 8.0]}
@@ -68,10 +77,10 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          T_low: {$ref: "#/$defs/range"}
+          T_low: {$ref: "#/$defs/temperature_range"}
           t_cool: {$ref: "#/$defs/range"}
           eta_cool: {$ref: "#/$defs/range"}
-          T_high: {$ref: "#/$defs/range"}
+          T_high: {$ref: "#/$defs/temperature_range"}
           t_heat: {$ref: "#/$defs/range"}
           eta_heat: {$ref: "#/$defs/range"}
           t_cycle: {$ref: "#/$defs/range"}
@@ -86,21 +95,25 @@ properties:
         description: Simulations used for fitting.
         type: integer
         minimum: 1
+        maximum: 1000
         default: 10
       test_simulations:
         description: Held-out simulations, never fitted, used for the metrics.
         type: integer
         minimum: 1
+        maximum: 1000
         default: 2
       cycles_per_simulation:
         description: Perturbed cycles per simulation after the warm-up, each drawn uniformly from the box.
         type: integer
         minimum: 1
+        maximum: 1000
         default: 10
       warmup_cycles:
         description: Leading cycles at the box centre, excluded from fitting (the body starts as cured).
         type: integer
         minimum: 0
+        maximum: 100
         default: 1
   features:
     description: Feature extraction from each record (analysis/features.py, analysis/smoothing.py).
@@ -128,6 +141,7 @@ properties:
         description: Fourier order of the Phaser protophase correction.
         type: integer
         minimum: 1
+        maximum: 1000
         default: 10
   model:
     description: Chained data-driven model (analysis/models.py, analysis/chained.py).
@@ -139,6 +153,7 @@ properties:
         description: Number of equally spaced phase windows.
         type: integer
         minimum: 3
+        maximum: 10000
         default: 48
       window_width:
         description: Full width of each window in window spacings (> 1 overlaps neighbours).
@@ -154,6 +169,7 @@ properties:
         description: Fourier order of the phase-averaged shape and input.
         type: integer
         minimum: 1
+        maximum: 1000
         default: 10
       alphas:
         description: Ridge penalties tried by grouped cross-validation (on standardised regressors).
@@ -165,6 +181,7 @@ properties:
         description: Cross-validation folds; a cycle is never split across folds.
         type: integer
         minimum: 2
+        maximum: 1000
         default: 10
       locomotion_form:
         description: "kinematic (C and B derived from the connection, as in the dissertation) or free (all terms fitted)."
@@ -175,12 +192,14 @@ properties:
         description: RK4 steps per cycle of the chained prediction (even).
         type: integer
         minimum: 4
+        maximum: 100000
         multipleOf: 2
         default: 120
       phase_bins:
         description: Phase bins of the per-phase error report.
         type: integer
         minimum: 1
+        maximum: 10000
         default: 24
   optimisation:
     description: The shrinking-box optimisation loop (analysis/optimise.py, analysis/loop.py).
@@ -197,6 +216,7 @@ properties:
         description: Iterations of sample-simulate-fit-optimise; the first uses the initial box, each later one a shrunk box.
         type: integer
         minimum: 1
+        maximum: 100
         default: 4
       shrink_factor:
         description: New box width over old box width, per parameter, in (0, 1); 0.65 shrinks by 35 %.
@@ -208,6 +228,7 @@ properties:
         description: Quasi-random (scrambled Halton) SLSQP starts, besides the box centre and the best sampled cycle.
         type: integer
         minimum: 0
+        maximum: 1000
         default: 4
       fd_step:
         description: Finite-difference step of the gradient, as a fraction of the box width.
@@ -219,16 +240,19 @@ properties:
         description: Cycles the model predicts per candidate (the first is a transient, excluded).
         type: integer
         minimum: 2
+        maximum: 1000
         default: 4
       verify_cycles:
         description: Cycles simulated after the warm-up to verify each optimum (and the iteration-0 box centre).
         type: integer
         minimum: 1
+        maximum: 1000
         default: 3
       maxiter:
         description: SLSQP iteration limit per start.
         type: integer
         minimum: 1
+        maximum: 100000
         default: 100
       ftol:
         description: SLSQP tolerance on the objective.
@@ -242,41 +266,53 @@ properties:
     default: {}
     properties:
       drag_ratio:
-        description: Lateral over longitudinal drag per unit length, >= 1.
+        description: Lateral over longitudinal drag per unit length, in [1, 1000].
         type: number
         minimum: 1
+        maximum: 1000
         default: 2.0
       joint_rate_per_h:
-        description: Relaxation rates c_1, c_2 of the two joints, 1/h (> 0).
+        description: Relaxation rates c_1, c_2 of the two joints, 1/h, in [0.001, 3600] (time constants 1000 h to 1 s).
         type: array
-        items: {type: number, exclusiveMinimum: 0}
+        items: {type: number, minimum: 0.001, maximum: 3600}
         minItems: 2
         maxItems: 2
         default: [4.0, 1.0]
       gain_rad_per_C:
-        description: Steady-state joint angle per degC of input, rad/C.
+        description: Steady-state joint angle per degC of input, rad/C, in [-1, 1].
         type: array
-        items: {type: number}
+        items: {type: number, minimum: -1, maximum: 1}
         minItems: 2
         maxItems: 2
         default: [0.02, -0.02]
       reference_C:
-        description: Input at which both steady-state angles are zero, degC.
+        description: Input at which both steady-state angles are zero, degC, in [-100, 200].
         type: number
+        minimum: -100
+        maximum: 200
         default: 50.0
       output_dt_s:
-        description: Spacing of the output grid, s.
+        description: "Spacing of the output grid, s, in (0, 1e6]; fine enough for 2 K + 1 samples per shortest cycle (K: model.limit_cycle_order, features.phaser_order with phase: phaser) and at most 200,000 output points per simulation."
         type: number
         exclusiveMinimum: 0
+        maximum: 1000000
         default: 120.0
       substeps:
-        description: RK4 pose steps per output interval.
+        description: RK4 pose steps per output interval, in [1, 64].
         type: integer
         minimum: 1
+        maximum: 64
         default: 4
 $defs:
   range:
+    description: "[low, high] with low < high (checked in analysis/config.py)"
     type: array
     items: {type: number}
+    minItems: 2
+    maxItems: 2
+  temperature_range:
+    description: "[low, high] in degC inside the liquid bath, 0-100 C, with low < high"
+    type: array
+    items: {type: number, minimum: 0, maximum: 100}
     minItems: 2
     maxItems: 2

@@ -85,7 +85,7 @@ def test_nominal_cycle_moves_forward_every_cycle(swimmer_settings, nominal_sched
 @pytest.mark.parametrize(
     "mapping, message",
     [
-        ({"drag_ratio": 0.5}, r"'drag_ratio' = 0.5 is out of range; expected a value in \[1.0, inf\]"),
+        ({"drag_ratio": 0.5}, r"'drag_ratio' = 0.5 is out of range; expected a value in \[1.0, 1000.0\]"),
         ({"joint_rate_per_h": [1.0, 0.0]}, r"'joint_rate_per_h\[1\]' = 0.0 is out of range"),
         ({"joint_rate_per_h": [1.0]}, "must be a list of 2 numbers"),
         ({"substeps": 1.5}, "'substeps' must be an integer, got 1.5"),
