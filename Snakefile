@@ -5,6 +5,7 @@
 #
 # The config is validated against workflow/schemas/config.schema.yaml (and
 # checked semantically) here, before any rule is defined or any job runs.
+import os
 import sys
 
 from analysis.config import resolve_runs
@@ -27,13 +28,21 @@ include: "workflow/rules/plots.smk"
 include: "workflow/rules/summary.smk"
 
 
-report: "workflow/report/workflow.rst"
+# The report's first page: each run's final optimum (results/report.rst, made by
+# rule report_front) once the main job has run, else the workflow description.
+REPORT_FRONT = "results/report.rst"
+
+
+report: os.path.abspath(REPORT_FRONT) if os.path.exists(REPORT_FRONT) else "workflow/report/workflow.rst"
 
 
 rule all:
     input:
         expand("results/{run}/summary.json", run=RUNS),
         expand("results/{run}/summary.md", run=RUNS),
+        expand("results/{run}/summary.html", run=RUNS),
         expand("results/{run}/plots/{plot}.png", run=RUNS, plot=PLOTS),
         "results/sweep_summary.json",
+        "results/sweep_summary.html",
+        REPORT_FRONT,
     default_target: True

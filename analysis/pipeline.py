@@ -20,13 +20,14 @@ from analysis.model_io import save_model
 from analysis.samples import PhaseSamples
 from analysis.features import extract_features, read_features, write_features
 from analysis.plan import plan_iteration, schedule_from_samples, write_plan
-from analysis.summary import (final_summary, iteration_summary, render_markdown, render_sweep, write_json_atomic,
-                              write_text_atomic)
+from analysis.summary import (final_summary, iteration_summary, render_front_page, render_html, render_markdown,
+                              render_sweep, render_sweep_html, write_json_atomic, write_text_atomic)
 from fea.core.atomic import atomic_path
 from fea.core.record import read_record
 
 __all__ = ["log_to", "write_samples", "write_sim_schedule", "write_plant_settings",
-           "write_record_features", "fit_iteration", "write_run_summary", "write_sweep_summary"]
+           "write_record_features", "fit_iteration", "write_run_summary", "write_sweep_summary", "write_report_front",
+           "write_plots"]
 
 log = logging.getLogger(__name__)
 
@@ -116,8 +117,9 @@ def _json(path: str) -> dict:
 
 
 def write_run_summary(run: dict, features: list[str], notes: list[str], metrics: list[str], boxes: list[str],
-                      optima: list[str], verifications: list[str], out_json: str | Path, out_md: str | Path) -> dict:
-    """Summarise every iteration of a run into ``summary.json`` and ``summary.md``.
+                      optima: list[str], verifications: list[str], out_json: str | Path, out_md: str | Path,
+                      out_html: str | Path | None = None) -> dict:
+    """Summarise every iteration of a run into ``summary.json``, ``summary.md`` and (if given) ``summary.html``.
 
     Every argument list holds paths inside ``iter<k>/`` folders; ``features`` are
     the sampled simulations, ``notes`` the provenance of all simulations.
@@ -134,39 +136,63 @@ def write_run_summary(run: dict, features: list[str], notes: list[str], metrics:
                "iterations": iterations, "final": final_summary(iterations)}
     write_json_atomic(out_json, summary)
     write_text_atomic(out_md, render_markdown(summary))
+    if out_html is not None:
+        write_text_atomic(out_html, render_html(summary))
     fin = summary["final"]
     log.info("run %s: final verified F %.4f, dx %.4f %%BL (predicted %.4f)", run["run"], fin["F_verified"],
              fin["dx_verified_percent"], fin["dx_pred_percent"])
     return summary
 
 
-def write_sweep_summary(summaries: list[str], out_json: str | Path, out_md: str | Path) -> None:
-    """Compare the runs of a sweep."""
-    doc, text = render_sweep([_json(p) for p in summaries])
+def write_sweep_summary(summaries: list[str], out_json: str | Path, out_md: str | Path,
+                        out_html: str | Path | None = None) -> None:
+    """Compare the runs of a sweep (JSON, Markdown and, if given, HTML)."""
+    docs = [_json(p) for p in summaries]
+    doc, text = render_sweep(docs)
     write_json_atomic(out_json, doc)
     write_text_atomic(out_md, text)
+    if out_html is not None:
+        write_text_atomic(out_html, render_sweep_html(docs))
+
+
+def write_report_front(summaries: list[str], description: str | Path, out: str | Path) -> None:
+    """Write the report's first page (reStructuredText): each run's final optimum, then the workflow description.
+
+    Parameters
+    ----------
+    summaries : list of str
+        Paths of the runs' ``summary.json``.
+    description : str or Path
+        The workflow description (``workflow/report/workflow.rst``).
+    out : str or Path
+        The page to write (``results/report.rst``; the Snakefile's ``report:`` uses it once it exists).
+    """
+    write_text_atomic(out, render_front_page([_json(p) for p in summaries], Path(description).read_text()))
 
 
 def write_plots(summary_path: str, metrics: list[str], models: list[str], features: list[str],
                 schedules: dict[str, str], full_ranges: dict, out: dict[str, str]) -> None:
-    """All figures of a run: ``out`` maps cycles, tube, phase_error, displacement, trajectory to PNG paths."""
+    """All figures of a run: ``out`` maps the names of :data:`analysis.plots.PLOT_NAMES` to PNG paths."""
     from analysis import plots
     from analysis.model_io import load_model
     from fea.core.schedule import load_schedule
     import numpy as np
 
+    missing = set(plots.PLOT_NAMES) - set(out)
+    if missing:
+        raise ValueError(f"write_plots needs an output path for every figure; missing {sorted(missing)}")
     summary = _json(summary_path)
     plots.plot_cycles({label: load_schedule(p) for label, p in schedules.items()}, out["cycles"])
     feats = _by_iteration(features)
     phase = np.linspace(0, 2 * np.pi, 200, endpoint=False)
-    tubes, names = [], None
+    tubes, names, units = [], None, "rad"
     for k, model_path in sorted(_by_iteration(models).items()):
         f = [read_features(p) for p in feats[k]]
-        names = f[0].shape_names
+        names, units = f[0].shape_names, f[0].shape_units
         r = np.vstack([x.r[(x.cycle >= x.warmup_cycles) & (x.cycle < x.cycle_params.shape[0])] for x in f])
         tubes.append((k, r, load_model(model_path[0]).limit_cycle_.predict(phase)[0]))
-    plots.plot_tube(tubes, names, out["tube"])
+    plots.plot_tube(tubes, names, out["tube"], shape_units=units)
     plots.plot_phase_error([(k, _json(p[0])["per_phase"]) for k, p in sorted(_by_iteration(metrics).items())],
-                           out["phase_error"])
+                           out["phase_error"], shape_units=units)
     plots.plot_displacement(summary, out["displacement"])
-    plots.plot_trajectory(summary, full_ranges, out["trajectory"])
+    plots.plot_box_and_optimum(summary, full_ranges, out["box_and_optimum"])

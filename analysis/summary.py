@@ -5,20 +5,27 @@ sampled displacement, predicted and verified optimum) that depends only on
 the config and seed, and an ``execution`` part (cache hits, wall time) that
 depends on how the run went; ``final`` compares the last verified optimum
 with the iteration-0 box centre and the best iteration-0 sampled cycle.
-``summary.md`` shows the same as tables.
+``summary.md`` and ``summary.html`` show the same as tables, the final optimum
+first; :func:`render_front_page` puts each run's final optimum on the
+report's first page.
 """
 
 from __future__ import annotations
 
 import json
+import re
+from dataclasses import dataclass
+from html import escape
 from pathlib import Path
 
 import numpy as np
 
 from analysis.features import Features
+from analysis.waveforms import PARAMETERISATIONS
 from fea.core.atomic import atomic_path
 
-__all__ = ["iteration_summary", "final_summary", "render_markdown", "render_sweep", "write_text_atomic"]
+__all__ = ["Table", "iteration_summary", "final_summary", "final_table", "run_tables", "render_markdown", "render_html",
+           "render_sweep", "render_sweep_html", "render_front_page", "write_text_atomic"]
 
 
 def iteration_summary(features: list[Features], notes: list[dict], metrics: dict, box: dict, optimum: dict,
@@ -82,66 +89,218 @@ def final_summary(iterations: dict) -> dict:
     return out
 
 
-def _fmt_params(params: dict) -> str:
-    return ", ".join(f"{k}={v:.4g}" for k, v in params.items())
+def _param_order(summary: dict) -> tuple[str, ...]:
+    """The run's parameter names in their parameterisation's order (JSON files hold them sorted)."""
+    return PARAMETERISATIONS.get(summary.get("parameterisation"), ())
+
+
+def _ordered(mapping: dict, order: tuple[str, ...]) -> list[tuple[str, object]]:
+    """The items of ``mapping``: the names in ``order`` first, in that order, then the others sorted."""
+    return [(k, mapping[k]) for k in order if k in mapping] + sorted(
+        (k, v) for k, v in mapping.items() if k not in order)
+
+
+def _fmt_params(params: dict, order: tuple[str, ...] = ()) -> str:
+    return ", ".join(f"{k}={v:.4g}" for k, v in _ordered(params, order))
+
+
+def _iterations(summary: dict) -> list[tuple[str, dict]]:
+    """The iterations of a summary in numeric order (JSON sorts "10" before "2")."""
+    return sorted(summary["iterations"].items(), key=lambda item: int(item[0]))
+
+
+@dataclass(frozen=True)
+class Table:
+    """A titled table of preformatted cells, rendered as Markdown, HTML or reStructuredText.
+
+    Parameters
+    ----------
+    title : str
+        The table's heading.
+    header : tuple of str
+        Column names.
+    rows : tuple of tuple of str
+        One tuple of cells per row, as long as ``header``.
+    """
+
+    title: str
+    header: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+
+
+def _intro(summary: dict) -> str:
+    return (f"Objective F = dx - lambda t_cycle with lambda = {summary['lambda_percent_per_h']} %BL/h; dx is the "
+            "forward displacement per cycle in the body frame at each cycle's start, in per cent of body length. "
+            "Gamma: one-step improvement over the phase average on held-out simulations (1 is perfect). "
+            "Verified values come from simulating the optimum periodically after a warm-up.")
+
+
+def final_table(summary: dict) -> Table:
+    """The run's final verified optimum and its margins over the iteration-0 baselines.
+
+    Parameters
+    ----------
+    summary : dict
+        A run summary as written to ``summary.json``.
+
+    Returns
+    -------
+    Table
+        Rows of (quantity, value), titled ``Final optimum of run <run>``.
+    """
+    f, order = summary["final"], _param_order(summary)
+    rows = [
+        ("iteration", str(f["iteration"])),
+        ("cycle parameters", _fmt_params(f["params"], order)),
+        ("F verified (predicted)", f"{f['F_verified']:.4f} ({f['F_pred']:.4f})"),
+        ("dx verified (predicted), %BL per cycle",
+         f"{f['dx_verified_percent']:.4f} ({f['dx_pred_percent']:.4f}, {100 * f['dx_rel_error']:.1f} % apart)"),
+        ("margin in F over the best iteration-0 sampled cycle", f"{f['margin_over_best_sampled_F']:+.4f}"),
+    ]
+    if "margin_over_centre_F" in f:
+        rows.append(("margin in F over the verified iteration-0 box centre", f"{f['margin_over_centre_F']:+.4f}"))
+    b = f["best_verified"]
+    rows.append(("best verified optimum of any iteration",
+                 f"iteration {b['iteration']}: F = {b['F_verified']:.4f}, dx = {b['dx_verified_percent']:.4f} %BL "
+                 f"({_fmt_params(b['params'], order)})"))
+    return Table(f"Final optimum of run {summary['run']}", ("quantity", "value"), tuple(rows))
+
+
+def run_tables(summary: dict) -> list[Table]:
+    """Every table of a run summary, the final optimum first.
+
+    Parameters
+    ----------
+    summary : dict
+        A run summary as written to ``summary.json``.
+
+    Returns
+    -------
+    list of Table
+        The final optimum, then per iteration: model and optimum, box and optimum, execution.
+    """
+    its, order = _iterations(summary), _param_order(summary)
+    scores = []
+    for k, it in its:
+        r = it["results"]
+        m, s, o = r["model"], r["sampled"], r["optimum"]
+        scores.append((k, f"{m['gamma_r_dot']:.3f}", f"{m['gamma_xi']:.3f}",
+                       f"{100 * m['free_run_dx_rel_error']:.1f} %", f"{s['dx_percent_per_cycle']['mean']:.4f}",
+                       f"{s['best_F']:.4f}", f"{o['dx_pred_percent']:.4f}", f"{o['dx_verified_percent']:.4f}",
+                       f"{o['F_pred']:.4f}", f"{o['F_verified']:.4f}"))
+    boxes = [(k, ", ".join(f"{n} [{lo:.4g}, {hi:.4g}]" for n, (lo, hi) in _ordered(it["results"]["box"], order)),
+              _fmt_params(it["results"]["optimum"]["params"], order)) for k, it in its]
+    execution = [(k, str(e["simulations"]), str(e["cache"]["hits"]), str(e["cache"]["misses"]),
+                  f"{e['wall_time_s']:.1f}") for k, e in ((k, it["execution"]) for k, it in its)]
+    return [
+        final_table(summary),
+        Table("Model and optimum per iteration",
+              ("iteration", "Gamma r_dot", "Gamma xi", "free-run dx error", "sampled dx mean", "best sampled F",
+               "optimum dx pred", "optimum dx verified", "F pred", "F verified"), tuple(scores)),
+        Table("Search box and optimum per iteration", ("iteration", "box", "optimum"), tuple(boxes)),
+        Table("Execution per iteration", ("iteration", "simulations", "cache hits", "cache misses", "wall time (s)"),
+              tuple(execution)),
+    ]
+
+
+def _title(summary: dict) -> str:
+    return f"gelcrawl run {summary['run']} ({summary['plant']}, seed {summary['seed']})"
+
+
+def _markdown_table(table: Table) -> list[str]:
+    return [f"## {table.title}", "", "| " + " | ".join(table.header) + " |",
+            "|" + "---|" * len(table.header), *("| " + " | ".join(row) + " |" for row in table.rows), ""]
 
 
 def render_markdown(summary: dict) -> str:
-    """A Markdown page of a run summary."""
-    its = summary["iterations"]
-    lines = [
-        f"# gelcrawl run `{summary['run']}` ({summary['plant']}, seed {summary['seed']})",
-        "",
-        f"Objective F = dx - lambda t_cycle with lambda = {summary['lambda_percent_per_h']} %BL/h; dx is the "
-        "forward displacement per cycle in the body frame at each cycle's start, in per cent of body length. "
-        "Gamma: one-step improvement over the phase average on held-out simulations (1 is perfect). "
-        "Verified values come from simulating the optimum periodically after a warm-up.",
-        "",
-        "| iteration | Gamma r_dot | Gamma xi | free-run dx error | sampled dx mean | best sampled F "
-        "| optimum dx pred | optimum dx verified | F pred | F verified |",
-        "|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    for k, it in its.items():
-        r = it["results"]
-        m, s, o = r["model"], r["sampled"], r["optimum"]
-        lines.append(
-            f"| {k} | {m['gamma_r_dot']:.3f} | {m['gamma_xi']:.3f} | {100 * m['free_run_dx_rel_error']:.1f} % | "
-            f"{s['dx_percent_per_cycle']['mean']:.4f} | {s['best_F']:.4f} | {o['dx_pred_percent']:.4f} | "
-            f"{o['dx_verified_percent']:.4f} | {o['F_pred']:.4f} | {o['F_verified']:.4f} |")
-    lines += ["", "| iteration | box | optimum |", "|---|---|---|"]
-    for k, it in its.items():
-        box = ", ".join(f"{n} [{lo:.4g}, {hi:.4g}]" for n, (lo, hi) in it["results"]["box"].items())
-        lines.append(f"| {k} | {box} | {_fmt_params(it['results']['optimum']['params'])} |")
-    lines += ["", "| iteration | simulations | cache hits | cache misses | wall time (s) |", "|---|---|---|---|---|"]
-    for k, it in its.items():
-        e = it["execution"]
-        lines.append(f"| {k} | {e['simulations']} | {e['cache']['hits']} | {e['cache']['misses']} | "
-                     f"{e['wall_time_s']:.1f} |")
-    f = summary["final"]
-    lines += ["", "## Final optimum", "",
-              f"- iteration {f['iteration']}: {_fmt_params(f['params'])}",
-              f"- verified F = {f['F_verified']:.4f} (predicted {f['F_pred']:.4f}); verified dx = "
-              f"{f['dx_verified_percent']:.4f} %BL per cycle (predicted {f['dx_pred_percent']:.4f}, "
-              f"{100 * f['dx_rel_error']:.1f} % apart)",
-              f"- margin over the best iteration-0 sampled cycle: {f['margin_over_best_sampled_F']:+.4f}"]
-    if "margin_over_centre_F" in f:
-        lines.append(f"- margin over the verified iteration-0 box centre: {f['margin_over_centre_F']:+.4f}")
-    b = f["best_verified"]
-    lines.append(f"- best verified optimum of any iteration: iteration {b['iteration']}, F = {b['F_verified']:.4f}, "
-                 f"dx = {b['dx_verified_percent']:.4f} %BL ({_fmt_params(b['params'])})")
-    return "\n".join(lines) + "\n"
+    """A Markdown page of a run summary (the tables of :func:`run_tables`)."""
+    lines = [f"# {_title(summary)}", "", _intro(summary), ""]
+    for table in run_tables(summary):
+        lines += _markdown_table(table)
+    return "\n".join(lines)
+
+
+_CSS = ("body{font-family:sans-serif;margin:1.5em;color:#222}table{border-collapse:collapse;margin:0.5em 0 1.5em}"
+        "th,td{border:1px solid #bbb;padding:0.25em 0.6em;text-align:left;font-size:0.9em}"
+        "th{background:#eee}p{max-width:60em}")
+
+
+def _html_table(table: Table) -> str:
+    head = "".join(f"<th>{escape(c)}</th>" for c in table.header)
+    body = "".join("<tr>" + "".join(f"<td>{escape(c)}</td>" for c in row) + "</tr>\n" for row in table.rows)
+    return f"<h2>{escape(table.title)}</h2>\n<table>\n<thead><tr>{head}</tr></thead>\n<tbody>\n{body}</tbody>\n</table>\n"
+
+
+def _html_page(title: str, intro: str, tables: list[Table]) -> str:
+    return ("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+            f"<title>{escape(title)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n<h1>{escape(title)}</h1>\n"
+            f"<p>{escape(intro)}</p>\n" + "".join(_html_table(t) for t in tables) + "</body>\n</html>\n")
+
+
+def render_html(summary: dict) -> str:
+    """A standalone HTML page of a run summary (the tables of :func:`run_tables`), shown inside the report."""
+    return _html_page(_title(summary), _intro(summary), run_tables(summary))
+
+
+def sweep_table(summaries: list[dict]) -> Table:
+    """The final optimum of each run, one row per run."""
+    rows = tuple((s["run"], str(s["lambda_percent_per_h"]), f"{s['final']['F_verified']:.4f}",
+                  f"{s['final']['dx_verified_percent']:.4f}", f"{s['final']['dx_pred_percent']:.4f}",
+                  _fmt_params(s["final"]["params"], _param_order(s))) for s in summaries)
+    return Table("Final optimum per run", ("run", "lambda", "final F verified", "dx verified (%BL)", "dx predicted",
+                                           "optimum"), rows)
 
 
 def render_sweep(summaries: list[dict]) -> tuple[dict, str]:
     """Compare the final optimum of several runs: JSON mapping and Markdown table."""
     doc = {s["run"]: s["final"] for s in summaries}
-    lines = ["# gelcrawl sweep", "", "| run | lambda | final F verified | dx verified (%BL) | dx predicted | optimum |",
-             "|---|---|---|---|---|---|"]
-    for s in summaries:
-        f = s["final"]
-        lines.append(f"| {s['run']} | {s['lambda_percent_per_h']} | {f['F_verified']:.4f} | "
-                     f"{f['dx_verified_percent']:.4f} | {f['dx_pred_percent']:.4f} | {_fmt_params(f['params'])} |")
-    return doc, "\n".join(lines) + "\n"
+    return doc, "\n".join(["# gelcrawl sweep", "", *_markdown_table(sweep_table(summaries))])
+
+
+def render_sweep_html(summaries: list[dict]) -> str:
+    """The sweep comparison as a standalone HTML page."""
+    return _html_page("gelcrawl sweep", "The final verified optimum of every run (F and dx in %BL per cycle).",
+                      [sweep_table(summaries)])
+
+
+def _rst_text(text: str) -> str:
+    """``text`` with reStructuredText (and Jinja) markup characters escaped."""
+    out = re.sub(r"([\\`*_|])", r"\\\1", text)
+    return out.replace("{", "\\{").replace("}", "\\}")
+
+
+def _rst_table(table: Table) -> list[str]:
+    lines = [".. list-table:: " + _rst_text(table.title), "   :header-rows: 1", ""]
+    for row in (table.header, *table.rows):
+        lines.append("   * - " + _rst_text(row[0]))
+        lines += [f"     - {_rst_text(cell)}" for cell in row[1:]]
+    return lines + [""]
+
+
+def render_front_page(summaries: list[dict], description: str) -> str:
+    """The report's first page (reStructuredText): each run's final optimum with its margins, then ``description``.
+
+    Parameters
+    ----------
+    summaries : list of dict
+        The run summaries (``summary.json``) of the runs in the report.
+    description : str
+        The workflow's description (reStructuredText), placed after the results.
+
+    Returns
+    -------
+    str
+        reStructuredText for Snakemake's global report description. The links ``Summary_`` and ``Plots_``
+        open the report's categories.
+    """
+    lines = ["Results", "=======", "",
+             "The final verified optimum of each run and its margins in the objective F = dx - lambda t_cycle "
+             "over the iteration-0 baselines (dx in % body length per cycle). Per-iteration tables: Summary_; "
+             "figures with what to look for in each: Plots_.", ""]
+    for summary in summaries:
+        lines += _rst_table(final_table(summary))
+    lines += ["Workflow", "========", "", description.strip(), ""]
+    return "\n".join(lines)
 
 
 def write_text_atomic(path: str | Path, text: str) -> None:

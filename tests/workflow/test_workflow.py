@@ -59,7 +59,7 @@ def test_tiny_run_loops_resumes_and_reuses_the_cache(workdir):
         assert hi - lo == pytest.approx(0.65 * (box0[name][1] - box0[name][0]))
         assert box0[name][0] - 1e-9 <= lo and hi <= box0[name][1] + 1e-9
     assert "margin_over_centre_F" in summary["final"]
-    for plot in ("cycles", "tube", "phase_error", "displacement", "trajectory"):
+    for plot in ("cycles", "tube", "phase_error", "displacement", "box_and_optimum"):
         assert (workdir / f"results/main/plots/{plot}.png").stat().st_size > 1000
 
     again = snakemake(workdir)

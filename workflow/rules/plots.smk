@@ -1,10 +1,7 @@
 # Figures of each run, also shown in `snakemake --report report.html`.
 
-PLOTS = ["cycles", "tube", "phase_error", "displacement", "trajectory"]
-
-
-def _last(w):
-    return iterations(w.run)[-1]
+# The same names, in the same order, as analysis.plots.PLOT_NAMES (tests/workflow checks it).
+PLOTS = ["cycles", "tube", "phase_error", "displacement", "box_and_optimum"]
 
 
 rule plots:
@@ -19,7 +16,7 @@ rule plots:
             if sim.startswith("train")
         ],
         first=lambda w: f"results/{w.run}/iter0/schedules/{sims(w.run)[0]}.json",
-        optimum=lambda w: f"results/{w.run}/iter{_last(w)}/schedules/optimum.json",
+        optimum=lambda w: f"results/{w.run}/iter{iterations(w.run)[-1]}/schedules/optimum.json",
     output:
         cycles=report("results/{run}/plots/cycles.png", caption="../report/cycles.rst", category="Plots",
                       subcategory="{run}"),
@@ -29,8 +26,8 @@ rule plots:
                            category="Plots", subcategory="{run}"),
         displacement=report("results/{run}/plots/displacement.png", caption="../report/displacement.rst",
                             category="Plots", subcategory="{run}"),
-        trajectory=report("results/{run}/plots/trajectory.png", caption="../report/trajectory.rst",
-                          category="Plots", subcategory="{run}"),
+        box_and_optimum=report("results/{run}/plots/box_and_optimum.png", caption="../report/box_and_optimum.rst",
+                               category="Plots", subcategory="{run}"),
     params:
         full_ranges=lambda w: run_cfg(w)["waveform"]["full_ranges"],
     log:

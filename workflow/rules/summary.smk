@@ -1,4 +1,6 @@
-# The run summary over all iterations, and the sweep summary over all runs.
+# The run summary over all iterations, the sweep summary over all runs, and the
+# report's first page (results/report.rst: each run's final optimum), which the
+# Snakefile's `report:` directive uses once it exists.
 
 
 rule summary:
@@ -11,8 +13,9 @@ rule summary:
         verifications=per_iteration("results/{run}/iter{iter}/verify.json"),
     output:
         json="results/{run}/summary.json",
-        md=report("results/{run}/summary.md", caption="../report/summary.rst", category="Summary",
-                  subcategory="{run}"),
+        md="results/{run}/summary.md",
+        html=report("results/{run}/summary.html", caption="../report/summary.rst", category="Summary",
+                    subcategory="{run}"),
     params:
         run=lambda w: {k: run_cfg(w)[k] for k in ("run", "plant", "seed", "waveform", "optimisation")},
     log:
@@ -26,8 +29,21 @@ rule sweep_summary:
         expand("results/{run}/summary.json", run=RUNS),
     output:
         json="results/sweep_summary.json",
-        md=report("results/sweep_summary.md", caption="../report/sweep.rst", category="Summary"),
+        md="results/sweep_summary.md",
+        html=report("results/sweep_summary.html", caption="../report/sweep.rst", category="Summary"),
     log:
         "logs/sweep_summary.log",
     script:
         "../scripts/sweep_summary.py"
+
+
+rule report_front:
+    input:
+        summaries=expand("results/{run}/summary.json", run=RUNS),
+        description="workflow/report/workflow.rst",
+    output:
+        "results/report.rst",
+    log:
+        "logs/report_front.log",
+    script:
+        "../scripts/report_front.py"

@@ -3,4 +3,5 @@ from analysis.pipeline import log_to, write_run_summary
 log_to(snakemake.log[0])
 i = snakemake.input
 write_run_summary(snakemake.params.run, list(i.features), list(i.notes), list(i.metrics), list(i.boxes),
-                  list(i.optima), list(i.verifications), snakemake.output.json, snakemake.output.md)
+                  list(i.optima), list(i.verifications), snakemake.output.json, snakemake.output.md,
+                  snakemake.output.html)
