@@ -7,6 +7,13 @@ Entries live at ``<root>/<key[:2]>/<key>.h5`` and are written atomically
 (:func:`fea.core.record.write_record`). A missing, unreadable or incomplete entry,
 or one whose stored key disagrees with its name, is a miss: it is logged and
 recomputed, never served.
+
+One computation per key: :func:`simulate_cached` computes and stores a missing
+entry while holding a per-key lock (``<root>/<key[:2]>/<key>.lock``, a
+``filelock`` lock: ``flock`` on POSIX). A second process that asks for the same
+key meanwhile waits and then loads the stored entry. The operating system
+releases the lock when its holder dies, so a killed writer leaves no stale
+lock behind; ``lock_timeout_s`` bounds the wait for a live but stuck holder.
 """
 
 from __future__ import annotations
@@ -17,13 +24,15 @@ import logging
 import os
 from pathlib import Path
 
+from filelock import FileLock, Timeout
+
 from fea.core.errors import RecordError
 from fea.plants.registry import get_plant
 from fea.core.atomic import atomic_path
 from fea.core.record import FORMAT, Record, read_record, write_record
 from fea.core.schedule import Schedule
 
-__all__ = ["cache_key", "SimulationCache", "simulate_cached", "publish"]
+__all__ = ["cache_key", "CacheLockTimeout", "SimulationCache", "simulate_cached", "publish"]
 
 log = logging.getLogger(__name__)
 
@@ -44,6 +53,10 @@ def cache_key(plant: str, settings: dict, schedule: Schedule) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+class CacheLockTimeout(TimeoutError):
+    """Another process held a cache key's lock for longer than the allowed wait."""
+
+
 class SimulationCache:
     """A folder of records keyed by :func:`cache_key`."""
 
@@ -53,6 +66,41 @@ class SimulationCache:
     def path(self, key: str) -> Path:
         """Where the entry for ``key`` lives (it may not exist)."""
         return self.root / key[:2] / f"{key}.h5"
+
+    def lock_path(self, key: str) -> Path:
+        """The lock file guarding the computation of ``key`` (it stays in place after use)."""
+        return self.root / key[:2] / f"{key}.lock"
+
+    def lock(self, key: str, timeout_s: float | None = None) -> FileLock:
+        """Acquire the per-key lock and return it (release it with ``.release()`` or a ``with`` block).
+
+        Parameters
+        ----------
+        key : str
+            The cache key.
+        timeout_s : float or None
+            Longest wait for another holder, in seconds; ``None`` waits as long
+            as the holder lives (the lock is released when it exits or dies).
+
+        Raises
+        ------
+        CacheLockTimeout
+            If the lock is still held after ``timeout_s``.
+        """
+        path = self.lock_path(key)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        lock = FileLock(path)
+        try:
+            lock.acquire(timeout=0)
+            return lock
+        except Timeout:
+            log.info("cache key %s is being computed by another process; waiting for %s", key[:12], path)
+        try:
+            lock.acquire(timeout=-1 if timeout_s is None else timeout_s)
+        except Timeout:
+            raise CacheLockTimeout(f"cache lock {path} still held by another process after {timeout_s} s; "
+                                   f"if no simulation of key {key[:12]} is running, delete the lock file") from None
+        return lock
 
     def load(self, key: str) -> Record | None:
         """The cached record for ``key``, or ``None`` (logged with the reason) on a miss."""
@@ -110,8 +158,22 @@ class SimulationCache:
 
 
 def simulate_cached(plant_name: str, settings: dict | None, schedule: Schedule,
-                    cache: SimulationCache | None) -> tuple[Record, bool]:
+                    cache: SimulationCache | None, lock_timeout_s: float | None = None) -> tuple[Record, bool]:
     """Return the record for this simulation, from the cache when possible.
+
+    On a miss the key's lock is taken, the cache is looked up again (another
+    process may have stored the entry meanwhile), and only then is the
+    simulation run and stored, so concurrent callers compute a key once.
+
+    Parameters
+    ----------
+    plant_name, settings, schedule
+        What to simulate.
+    cache : SimulationCache or None
+        ``None`` always simulates and stores nothing.
+    lock_timeout_s : float or None
+        Longest wait for another process computing the same key (see
+        :meth:`SimulationCache.lock`); ``None`` waits while it lives.
 
     Returns
     -------
@@ -123,12 +185,17 @@ def simulate_cached(plant_name: str, settings: dict | None, schedule: Schedule,
     plant = get_plant(plant_name)
     canonical = plant.canonical_settings(settings)
     key = cache_key(plant_name, canonical, schedule)
-    if cache is not None:
+    if cache is None:
+        return plant.run(canonical, schedule).with_key(key), False
+    cached = cache.load(key)
+    if cached is not None:
+        return cached, True
+    with cache.lock(key, lock_timeout_s):
         cached = cache.load(key)
         if cached is not None:
             return cached, True
-    record = plant.run(canonical, schedule).with_key(key)
-    if cache is not None:
+        log.info("computing %s", key[:12])
+        record = plant.run(canonical, schedule).with_key(key)
         cache.store(record)
     return record, False
 
