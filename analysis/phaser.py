@@ -24,7 +24,6 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from scipy.signal import hilbert
 
 from analysis.smoothing import lowpass
 
@@ -41,6 +40,8 @@ def protophase(x: np.ndarray) -> np.ndarray:
     std = x.std()
     if not np.isfinite(std) or std == 0:
         raise ValueError("a channel is constant or not finite; it has no phase")
+    from scipy.signal import hilbert  # imported here: scipy.signal alone takes about 1 s to import
+
     z = hilbert((x - x.mean()) / std)
     return np.unwrap(np.angle(z))
 

@@ -14,10 +14,6 @@ from pathlib import Path
 import yaml
 
 from analysis.box import Box
-from analysis.chained import ChainedModel
-from analysis.metrics import evaluate_model
-from analysis.model_io import save_model
-from analysis.samples import PhaseSamples
 from analysis.features import extract_features, read_features, write_features
 from analysis.plan import plan_iteration, schedule_from_samples, write_plan
 from analysis.summary import (final_summary, iteration_summary, render_front_page, render_html, render_markdown,
@@ -78,6 +74,13 @@ def write_record_features(record_path: str | Path, out: str | Path, sim_id: str,
 def fit_iteration(train: list[str], test: list[str], model_config: dict, out_model: str | Path,
                   out_metrics: str | Path) -> dict:
     """Fit the chained model on the training features, score it on the test features, write both."""
+    # imported here, not at the top: scikit-learn takes about 1 s to import, and the
+    # CLI's schedule and features commands need none of it
+    from analysis.chained import ChainedModel
+    from analysis.metrics import evaluate_model
+    from analysis.model_io import save_model
+    from analysis.samples import PhaseSamples
+
     params = {k: v for k, v in model_config.items() if k != "phase_bins"}
     params["alphas"] = tuple(params["alphas"])
     train_f = [read_features(p) for p in train]

@@ -16,7 +16,6 @@ between them survive. Derivatives are then second-order central differences.
 from __future__ import annotations
 
 import numpy as np
-from scipy import signal
 
 __all__ = ["cutoff_for_cycles", "lowpass", "smooth_derivative"]
 
@@ -55,6 +54,8 @@ def lowpass(y: np.ndarray, dt_s: float, cutoff_hz: float, order: int = 4) -> np.
     wn = cutoff_hz / nyquist
     if wn >= 1.0:
         return y.copy()
+    from scipy import signal  # imported here: scipy.signal alone takes about 1 s to import
+
     sos = signal.butter(order, wn, output="sos")
     padlen = min(3 * (2 * len(sos) + 1), len(y) - 1)
     return signal.sosfiltfilt(sos, y, axis=0, padtype="odd", padlen=padlen)
