@@ -66,10 +66,10 @@ class HydrogelSettings:
     length_m: float = bounded(2e-3, low=0.0, low_open=True, doc="body length")
     active_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pNIPAM thickness")
     passive_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pAAm thickness (bilayer)")
-    nx: int = bounded(16, low=1, doc="elements along the length")
-    ny_active: int = bounded(4, low=1, doc="elements through the pNIPAM layer")
-    ny_passive: int = bounded(4, low=1, doc="elements through the pAAm layer (bilayer)")
-    output_dt_s: float = bounded(120.0, low=0.0, low_open=True, doc="output grid spacing")
+    nx: int = bounded(16, low=1, high=4096, doc="elements along the length")
+    ny_active: int = bounded(4, low=1, high=1024, doc="elements through the pNIPAM layer")
+    ny_passive: int = bounded(4, low=1, high=1024, doc="elements through the pAAm layer (bilayer)")
+    output_dt_s: float = bounded(120.0, low=0.0, low_open=True, high=1e6, doc="output grid spacing")
     min_dt_fraction: float = bounded(0.25, low=0.0, low_open=True,
                                      doc="first time step, in units of h^2 / D_c (h: thinnest element)")
     time_rtol: float = bounded(1e-2, low=0.0, high=0.1, low_open=True,

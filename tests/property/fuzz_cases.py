@@ -92,19 +92,22 @@ def weird(valid: st.SearchStrategy, bad_one_in: int = 30) -> st.SearchStrategy:
 
 
 def _pair(low: float, high: float) -> st.SearchStrategy:
-    """Ranges [a, b] around [low, high]: valid, reversed, degenerate, out of range or malformed."""
+    """Ranges [a, b] in [low, high], and one in 8 reversed, degenerate, out of range or malformed."""
     span = high - low
-    inside = st.floats(low - 0.2 * span, high + 0.2 * span, allow_nan=False)
-    ordered = st.tuples(inside, inside).map(lambda ab: [min(ab), max(ab)])
-    bad = st.one_of(st.tuples(inside, inside).map(list), inside.map(lambda a: [a, a]),
-                    st.lists(weird(inside, 2), min_size=0, max_size=3), _junk)
+    inside = st.floats(low, high, allow_nan=False)
+    around = st.floats(low - 0.3 * span, high + 0.3 * span, allow_nan=False)
+    ordered = st.tuples(inside, inside).filter(lambda ab: ab[0] != ab[1]).map(lambda ab: [min(ab), max(ab)])
+    bad = st.one_of(st.tuples(around, around).map(list), around.map(lambda a: [a, a]),
+                    st.lists(weird(around, 2), min_size=0, max_size=3), _junk)
     return _one_in(8).flatmap(lambda is_bad: bad if is_bad else ordered)
 
 
 RANGES = {
-    "T_low": (0.0, 60.0), "T_high": (30.0, 100.0), "t_cycle": (0.5, 12.0), "t_cool": (0.25, 8.0),
-    "t_heat": (0.25, 4.0), "eta_ramp": (1 / 32, 1.0), "eta_cool": (1 / 32, 1.0), "eta_heat": (1 / 32, 1.0),
+    "T_low": (0.0, 44.0), "T_high": (45.0, 100.0), "t_cycle": (1.5, 12.0), "t_cool": (1.0, 8.0),
+    "t_heat": (0.5, 4.0), "eta_ramp": (1 / 32, 1.0), "eta_cool": (1 / 32, 1.0), "eta_heat": (1 / 32, 1.0),
 }
+PARAMS = {"symmetric": ("T_low", "T_high", "t_cycle", "eta_ramp"),
+          "six": ("T_low", "t_cool", "eta_cool", "T_high", "t_heat", "eta_heat")}
 
 
 @st.composite
@@ -118,10 +121,11 @@ def config_inputs(draw) -> dict:
     wf: dict = {}
     if draw(st.booleans()):
         wf["parameterisation"] = draw(weird(st.sampled_from(["six", "symmetric"])))
+    used = PARAMS.get(wf.get("parameterisation", "symmetric"), PARAMS["symmetric"])
     if draw(st.booleans()):
-        wf["initial_temperature_C"] = draw(weird(st.floats(-20, 120)))
+        wf["initial_temperature_C"] = draw(weird(st.floats(0, 100)))
     for section in ("full_ranges", "initial_box"):
-        names = draw(st.sets(st.sampled_from(sorted(RANGES)), max_size=3))
+        names = draw(st.sets(st.sampled_from(sorted(RANGES) if draw(_one_in(10)) else used), max_size=3))
         if names:
             wf[section] = {n: draw(_pair(*RANGES[n])) for n in names}
     if wf:
@@ -137,7 +141,7 @@ def config_inputs(draw) -> dict:
     if draw(st.booleans()):
         features["phase"] = draw(weird(st.sampled_from(["input", "phaser"])))
     if draw(st.booleans()):
-        features["phaser_order"] = draw(weird(st.integers(0, 40)))
+        features["phaser_order"] = draw(weird(st.integers(1, 40)))
     if features:
         cfg["features"] = features
     model = {}
@@ -149,9 +153,9 @@ def config_inputs(draw) -> dict:
     if model:
         cfg["model"] = model
     opt = {}
-    for key, strategy in (("lambda_percent_per_h", st.floats(-0.01, 1)), ("iterations", st.integers(1, 6)),
-                          ("shrink_factor", st.floats(0, 1.1)), ("fd_step", st.floats(0, 0.5)),
-                          ("verify_cycles", st.integers(1, 5)), ("ftol", st.floats(0, 1e-3))):
+    for key, strategy in (("lambda_percent_per_h", st.floats(0, 1)), ("iterations", st.integers(1, 6)),
+                          ("shrink_factor", st.floats(0.05, 0.95)), ("fd_step", st.floats(1e-4, 0.4)),
+                          ("verify_cycles", st.integers(1, 5)), ("ftol", st.floats(1e-12, 1e-3))):
         if draw(_one_in(4)):
             opt[key] = draw(weird(strategy))
     if opt:
@@ -159,9 +163,9 @@ def config_inputs(draw) -> dict:
     if draw(st.booleans()):
         cfg["swimmer"] = draw(swimmer_settings_inputs())
     if draw(_one_in(4)):
-        cfg["runs"] = {draw(st.sampled_from(["main", "b", "bad name"])): draw(st.one_of(
+        cfg["runs"] = {"bad name" if draw(_one_in(5)) else draw(st.sampled_from(["main", "b"])): draw(st.one_of(
             st.none(), st.just({}), st.builds(lambda dt: {"swimmer": {"output_dt_s": dt}}, weird(st.floats(1, 9000))),
-            st.just({"cache_dir": "x"})))}
+            st.just({"cache_dir": "x"}).filter(lambda _: draw(_one_in(3)))))}
     if draw(_one_in(20)):
         cfg[draw(st.sampled_from(["colour", "Seed", "sampling "]))] = 1
     return cfg

@@ -64,4 +64,6 @@ def test_known_bad_inputs_are_rejected_by_the_checks():
     assert check_schedule(({"time_s": [0, 3600], "temperature_C": [30, 40]}, 60.0)) == "accepted"
     assert check_swimmer_settings({"drag_ratio": "1.0e6"}) == "rejected"
     assert check_hydrogel_settings({"problem": "nope"}) == "rejected"
+    assert check_hydrogel_settings({"nx": 10**6}) == "rejected"
+    assert check_hydrogel_settings({"nx": 32, "problem": "bilayer"}) == "accepted"
     assert check_schedule_file(b"\x00\x01binary") == "rejected"
