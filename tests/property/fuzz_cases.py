@@ -121,7 +121,8 @@ def config_inputs(draw) -> dict:
     wf: dict = {}
     if draw(st.booleans()):
         wf["parameterisation"] = draw(weird(st.sampled_from(["six", "symmetric"])))
-    used = PARAMS.get(wf.get("parameterisation", "symmetric"), PARAMS["symmetric"])
+    chosen = wf.get("parameterisation", "symmetric")
+    used = PARAMS[chosen] if isinstance(chosen, str) and chosen in PARAMS else PARAMS["symmetric"]
     if draw(st.booleans()):
         wf["initial_temperature_C"] = draw(weird(st.floats(0, 100)))
     for section in ("full_ranges", "initial_box"):
