@@ -167,3 +167,29 @@ def test_a_failed_run_reports_its_distance_from_the_spinodal(monkeypatch):
     with pytest.raises(ConvergenceError, match=r"last accepted state at \d\d\.\d\d C: pNIPAM: 0 of 9 points past "
                                                r"the spinodal phi < 0\.\d{4} \(smallest phi 0\.\d{4}\)"):
         simulate_hydrogel(HOLD, settings)
+
+
+# the six-parameter box's sharpest corner (T_low 20, t_cool 2 h, T_high 65, t_heat 0.5 h, both eta 1/32):
+# 50 -> 20 C in 225 s, hold to 2 h, 20 -> 65 C in 56.25 s, hold to 2.5 h
+FASTEST = Schedule([0.0, 225.0, 7200.0, 7256.25, 9000.0], [50.0, 20.0, 20.0, 65.0, 65.0])
+
+
+def _fastest_cycle_block(mixing: str):
+    schedule = FASTEST
+    settings = HydrogelSettings(problem="free_block", length_m=4e-4, active_thickness_m=1e-4, nx=4, ny_active=4,
+                                mixing=mixing)
+    return simulate_hydrogel(schedule, settings)
+
+
+def test_projected_mixing_survives_the_fastest_heating_and_ends_at_free_swelling():
+    rec = _fastest_cycle_block("projected")
+    ratio = rec.shape[:, 0] / 4e-8
+    # after the 30 min hold at 65 C: free 3-D swelling -1.4149 % (docs/fea.md), so the area is (1 - 0.014149)^2
+    assert ratio[-1] == pytest.approx((1 - 0.014149) ** 2, rel=1e-4)
+    assert rec.solver_stats["stretch_z"][-1] == pytest.approx(1 - 0.014149, rel=1e-4)
+
+
+@pytest.mark.xfail(raises=ConvergenceError, strict=True,
+                   reason="issue 8: fast heating drives pNIPAM to its spinodal; the pointwise form stalls")
+def test_pointwise_mixing_on_the_fastest_heating():
+    _fastest_cycle_block("pointwise")
