@@ -60,6 +60,8 @@ def _verify(args: argparse.Namespace) -> int:
             raise ValueError(f"--only: unknown check group(s) {unknown}; choose from {list(CHECKS)}")
     if not args.tolerance_scale >= 0:
         raise ValueError(f"--tolerance-scale must be >= 0, got {args.tolerance_scale!r}")
+    if args.json is not None:
+        check_output_file(args.json, "--json")
     start = time.perf_counter()
     results = run(args.only, quick=args.quick, tolerance_scale=args.tolerance_scale)
     wall = time.perf_counter() - start

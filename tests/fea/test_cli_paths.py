@@ -127,3 +127,9 @@ def test_real_process_prints_one_line_and_no_traceback(inputs):
     assert out.returncode == 2
     assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
     assert "--out afile/R.h5: afile is a file, not a folder" in out.stderr
+
+
+def test_verify_json_path_is_checked_before_running(inputs, caplog):
+    with caplog.at_level(logging.ERROR, logger="fea"):
+        assert fea_main(["verify", "--only", "mms", "--json", "afile/V.json"]) == 2
+    assert "--json afile/V.json: afile is a file, not a folder" in _errors(caplog, "fea")[0]
