@@ -8,13 +8,16 @@
 import os
 import sys
 
-from analysis.config import resolve_runs
+from analysis.config import ConfigError, resolve_runs
 
 
 configfile: "config/config.yaml"
 
 
-RUNS = resolve_runs(config)
+try:
+    RUNS = resolve_runs(config)
+except ConfigError as exc:  # one line naming the key, not a traceback
+    sys.exit(f"config error: {exc}")
 PYTHON = sys.executable
 
 
