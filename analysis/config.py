@@ -27,7 +27,7 @@ from __future__ import annotations
 import copy
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable, Sequence
 
 import jsonschema
 import yaml
@@ -69,7 +69,7 @@ def _resolve(schema: dict, root: dict) -> dict:
     return schema
 
 
-def load_config_files(paths) -> dict:
+def load_config_files(paths: Iterable[str | Path]) -> dict:
     """Read and deep-merge YAML config files left to right, like ``snakemake --configfile``.
 
     Raises
@@ -89,7 +89,7 @@ def load_config_files(paths) -> dict:
     return merged
 
 
-def _schema_at(schema: dict, root: dict, path) -> dict:
+def _schema_at(schema: dict, root: dict, path: Sequence[str | int]) -> dict:
     """The sub-schema describing the value at ``path`` ({} when unknown)."""
     sub = _resolve(schema, root)
     for part in path:
