@@ -24,7 +24,6 @@ PYTHON = sys.executable
 include: "workflow/rules/common.smk"
 include: "workflow/rules/sample.smk"
 include: "workflow/rules/simulate.smk"
-include: "workflow/rules/features.smk"
 include: "workflow/rules/fit.smk"
 include: "workflow/rules/optimise.smk"
 include: "workflow/rules/plots.smk"

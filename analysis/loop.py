@@ -22,7 +22,7 @@ from analysis.waveforms import build_schedule, cycle_time_h
 from fea.core.atomic import atomic_path
 
 __all__ = ["sampled_objective", "write_iteration_box", "write_optimum", "write_periodic_schedule",
-           "write_verification"]
+           "write_verification", "progress_line"]
 
 log = logging.getLogger(__name__)
 
@@ -144,3 +144,37 @@ def write_verification(optimum_path: str, optimum_features: str, optimisation: d
     log.info("verified optimum: dx %.4f %%BL (predicted %.4f), F %.4f (predicted %.4f)", o["dx_verified_percent"],
              o["dx_pred_percent"], o["F_verified"], o["F_pred"])
     return doc
+
+
+def progress_line(run: str, iteration: int, iterations: int, notes: list[str], verifications: list[str],
+                  total_simulations: int) -> str:
+    """One console line on the loop's progress after iteration ``iteration`` is verified.
+
+    Parameters
+    ----------
+    run : str
+        The run's name.
+    iteration, iterations : int
+        The iteration just verified (0-based) and how many the run has.
+    notes : list of str
+        Provenance notes (``records/{sim}.json``) of every simulation of iterations ``0..iteration``.
+    verifications : list of str
+        ``verify.json`` of iterations ``0..iteration``.
+    total_simulations : int
+        Simulations the whole run plans (sampled and verification, every iteration).
+
+    Returns
+    -------
+    str
+        E.g. ``run main iteration 2/4: 41/53 simulations done (41 cache hits), best verified F 0.4667
+        (iteration 2)``.
+    """
+    hits = sum(bool(_read_json(p)["cache_hit"]) for p in notes)
+    best_F, best_k = -np.inf, None
+    for path in verifications:
+        doc = _read_json(path)
+        if doc["optimum"]["F_verified"] > best_F:
+            best_F, best_k = doc["optimum"]["F_verified"], int(Path(path).parent.name.removeprefix("iter"))
+    best = f"best verified F {best_F:.4f} (iteration {best_k})" if best_k is not None else "no verified optimum yet"
+    return (f"run {run} iteration {iteration + 1}/{iterations}: {len(notes)}/{total_simulations} simulations done "
+            f"({hits} cache hits), {best}")

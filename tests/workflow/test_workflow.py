@@ -1,12 +1,9 @@
 """The Snakemake workflow, run in a subprocess on the tiny test config."""
 
 import json
-import os
 import shutil
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -39,16 +36,31 @@ def simulate_log_lines(workdir):
 
 
 def test_dry_run_plans_every_simulation(workdir):
-    out = snakemake(workdir, "-n")
+    out = snakemake(workdir, "-n", "--quiet", "host")  # the profile's quiet list hides the job table
     assert out.returncode == 0, out.stderr
-    table = [line.split() for line in (out.stdout + out.stderr).splitlines() if line.strip().startswith("simulate ")]
-    # 2 iterations x (2 train + 1 test + optimum) + the iteration-0 box centre
-    assert table and table[0][1] == "9", table
+    counts = dict(line.split() for line in (out.stdout + out.stderr).splitlines()
+                  if line.split()[:1] in (["simulate"], ["simulate_check"]) and len(line.split()) == 2)
+    # 2 iterations x (2 train + 1 test) sampled, and 2 optima + the iteration-0 box centre checked
+    assert counts == {"simulate": "6", "simulate_check": "3"}, counts
+
+
+def assert_quiet_console(out):
+    """The default profile's console: no per-job blocks or reason lists, one progress line per iteration."""
+    lines = (out.stdout + out.stderr).splitlines()
+    progress = [line for line in lines if line.startswith("run main iteration ")]
+    assert [line.split(", best")[0] for line in progress] == [
+        "run main iteration 1/2: 5/9 simulations done (0 cache hits)",
+        "run main iteration 2/2: 9/9 simulations done (0 cache hits)",
+    ], progress
+    assert all(" best verified F " in line for line in progress), progress
+    assert not any("reason:" in line or line.startswith(("rule ", "localrule ")) for line in lines)
+    assert len(lines) < 100, len(lines)
 
 
 def test_tiny_run_loops_resumes_and_reuses_the_cache(workdir):
     first = snakemake(workdir)
     assert first.returncode == 0, first.stderr
+    assert_quiet_console(first)
     summary = json.loads((workdir / "results/main/summary.json").read_text())
     assert list(summary["iterations"]) == ["0", "1"]
     it0, it1 = summary["iterations"]["0"], summary["iterations"]["1"]
@@ -95,29 +107,19 @@ def test_tiny_run_loops_resumes_and_reuses_the_cache(workdir):
     assert check.returncode == 0, check.stdout
 
 
-def test_sigkill_then_resume_gives_identical_results(workdir):
-    reference = snakemake(workdir)
-    assert reference.returncode == 0, reference.stderr
-    expected = results_part(json.loads((workdir / "results/main/summary.json").read_text()))
-    shutil.rmtree(workdir / "results")
-    shutil.rmtree(workdir / ".test-cache")
-    cmd = SNAKEMAKE + ["--workflow-profile", "workflow/profiles/default", "--configfile", "config/test.yaml"]
-    proc = subprocess.Popen(cmd, cwd=workdir, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
-    deadline = time.time() + 120
-    while time.time() < deadline and len(list((workdir / "results/main").glob("iter0/records/*.h5"))) < 2:
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert not (workdir / "results/main/summary.json").exists(), "the kill came too late to test anything"
-    unlock = snakemake(workdir, "--unlock")
-    assert unlock.returncode == 0, unlock.stderr
-    resumed = snakemake(workdir)
-    assert resumed.returncode == 0, resumed.stderr
-    assert results_part(json.loads((workdir / "results/main/summary.json").read_text())) == expected
-    check = subprocess.run([sys.executable, "-m", "fea", "check-cache", "--cache", ".test-cache"],
-                           cwd=workdir, capture_output=True, text=True)
-    assert check.returncode == 0 and json.loads(check.stdout)["invalid"] == []
+def test_kill_harness_two_trials_identical(tmp_path):
+    """benchmarks/kill_test.py: 2 random SIGKILLs of the tiny main job, each resumed as the README says."""
+    out = subprocess.run([sys.executable, str(REPO / "benchmarks/kill_test.py"), "--trials", "2",
+                          "--configfile", "config/test.yaml", "--workdir", str(tmp_path / "w"),
+                          "--max-fraction", "0.7", "--json", str(tmp_path / "kill.json")],
+                         capture_output=True, text=True, timeout=900)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "trials 2, identical 2, corrupt 0, failed 0", out.stdout
+    doc = json.loads((tmp_path / "kill.json").read_text())
+    assert [r["verdict"] for r in doc["rows"]] == ["identical", "identical"]
+    assert all(r["resume_returncode"] == 0 and r["cache_invalid"] == [] for r in doc["rows"])
+    # the kills interrupted the run: each resume had jobs left to run
+    assert all(r["resume_had_work"] for r in doc["rows"]), doc["rows"]
 
 
 @pytest.mark.parametrize(
@@ -140,7 +142,7 @@ def test_bad_config_fails_before_any_job(workdir, extra, message):
 
 
 def test_sweep_example_plans_three_runs(workdir):
-    out = snakemake(workdir, "-n", configs=("config/test.yaml", "config/sweep.example.yaml"))
+    out = snakemake(workdir, "-n", "--quiet", "host", configs=("config/test.yaml", "config/sweep.example.yaml"))
     assert out.returncode == 0, out.stderr
     text = out.stdout + out.stderr
     for run in ("lambda_low", "lambda_high", "windows_24"):

@@ -1,7 +1,8 @@
-# Iteration box, sampling plan and one schedule per simulation.
+# Iteration box and sampling plan (each simulation's schedule is written by its simulate job).
 
 
 rule plant_settings:
+    localrule: True  # cheap: on a cluster, run it in the main Snakemake process
     output:
         "results/{run}/plant_settings.yaml",
     params:
@@ -14,6 +15,7 @@ rule plant_settings:
 
 
 rule box:
+    localrule: True  # cheap: on a cluster, run it in the main Snakemake process
     input:
         unpack(previous_iteration),
     output:
@@ -28,6 +30,7 @@ rule box:
 
 
 rule sample:
+    localrule: True  # cheap: on a cluster, run it in the main Snakemake process
     input:
         box="results/{run}/iter{iter}/box.json",
     output:
@@ -41,15 +44,3 @@ rule sample:
     script:
         "../scripts/sample.py"
 
-
-rule schedule:
-    input:
-        "results/{run}/iter{iter}/samples.json",
-    output:
-        "results/{run}/iter{iter}/schedules/{sample}.json",
-    params:
-        python=PYTHON,
-    log:
-        "logs/{run}/iter{iter}/schedule_{sample}.log",
-    shell:
-        "{params.python:q} -m analysis schedule --samples {input:q} --sim {wildcards.sample} --out {output:q} 2> {log:q}"

@@ -1,23 +1,75 @@
-# One simulation per sample, through the package CLI and the shared cache.
+# One job per simulation: (sampled simulations: write the schedule,) simulate through the
+# package CLI and the shared cache, extract the features. Three cheap steps in one job
+# keep a fully cached rerun fast (one Snakemake job instead of three) and the console short.
+
+
+def _features_cmd(wildcards):
+    f = run_cfg(wildcards)["features"]
+    return (f"--warmup-cycles {run_cfg(wildcards)['sampling']['warmup_cycles']}"
+            f" --cutoff-harmonics {f['cutoff_harmonics']} --filter-order {f['filter_order']}"
+            f" --phase {f['phase']} --phaser-order {f['phaser_order']}")
+
+
+def _simulate_cmd(schedule):
+    """Shell command: simulate ``schedule`` (a placeholder such as ``{input.schedule:q}``), then extract features."""
+    return (
+        "{params.python:q} -m fea simulate --plant {params.plant} --settings {input.settings:q}"
+        f" --schedule {schedule} --out {{output.record:q}} --cache {{params.cache:q}}"
+        " --provenance {output.note:q} 2> {log.simulate:q}"
+        " && {params.python:q} -m analysis features --record {output.record:q} --out {output.features:q}"
+        " --sim-id {wildcards.sim} {params.features} 2> {log.features:q}"
+    )
 
 
 rule simulate:
+    input:
+        samples="results/{run}/iter{iter}/samples.json",
+        settings="results/{run}/plant_settings.yaml",
+    output:
+        schedule="results/{run}/iter{iter}/schedules/{sim}.json",
+        record="results/{run}/iter{iter}/records/{sim}.h5",
+        note="results/{run}/iter{iter}/records/{sim}.json",
+        features="results/{run}/iter{iter}/features/{sim}.h5",
+    wildcard_constraints:
+        sim="(train|test)[0-9]+",
+    params:
+        python=PYTHON,
+        plant=lambda w: run_cfg(w)["plant"],
+        cache=lambda w: run_cfg(w)["cache_dir"],
+        features=_features_cmd,
+    log:
+        schedule="logs/{run}/iter{iter}/schedule_{sim}.log",
+        simulate="logs/{run}/iter{iter}/simulate_{sim}.log",
+        features="logs/{run}/iter{iter}/features_{sim}.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+    shell:
+        "{params.python:q} -m analysis schedule --samples {input.samples:q} --sim {wildcards.sim}"
+        " --out {output.schedule:q} 2> {log.schedule:q} && "
+        + _simulate_cmd("{output.schedule:q}")
+
+
+rule simulate_check:
     input:
         schedule="results/{run}/iter{iter}/schedules/{sim}.json",
         settings="results/{run}/plant_settings.yaml",
     output:
         record="results/{run}/iter{iter}/records/{sim}.h5",
         note="results/{run}/iter{iter}/records/{sim}.json",
+        features="results/{run}/iter{iter}/features/{sim}.h5",
+    wildcard_constraints:
+        sim="optimum|centre",
     params:
         python=PYTHON,
         plant=lambda w: run_cfg(w)["plant"],
         cache=lambda w: run_cfg(w)["cache_dir"],
+        features=_features_cmd,
     log:
-        "logs/{run}/iter{iter}/simulate_{sim}.log",
+        simulate="logs/{run}/iter{iter}/simulate_{sim}.log",
+        features="logs/{run}/iter{iter}/features_{sim}.log",
     threads: 1
     resources:
         mem_mb=500,
     shell:
-        "{params.python:q} -m fea simulate --plant {params.plant} --settings {input.settings:q}"
-        " --schedule {input.schedule:q} --out {output.record:q} --cache {params.cache:q}"
-        " --provenance {output.note:q} 2> {log:q}"
+        _simulate_cmd("{input.schedule:q}")

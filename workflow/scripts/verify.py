@@ -1,7 +1,14 @@
-from analysis.loop import write_verification
+import sys
+
+from analysis.loop import progress_line, write_verification
 from analysis.pipeline import log_to
 
 log_to(snakemake.log[0])
 features = list(snakemake.input.features)
 write_verification(snakemake.input.optimum, features[0], snakemake.params.optimisation, snakemake.params.waveform,
                    snakemake.output[0], centre_features=features[1] if len(features) > 1 else None)
+# The one console line per iteration (the profile keeps Snakemake's per-job output quiet).
+line = progress_line(snakemake.wildcards.run, int(snakemake.wildcards.iter), snakemake.params.iterations,
+                     list(snakemake.input.notes), list(snakemake.input.earlier) + [snakemake.output[0]],
+                     snakemake.params.total_simulations)
+print(line, file=sys.stderr, flush=True)
