@@ -46,7 +46,8 @@ def workflow_overhead(repeats: int) -> dict:
                 (shutil.copytree if src.is_dir() else shutil.copy)(src, Path(tmp) / name)
             start = time.perf_counter()
             out = subprocess.run([sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default",
-                                  "--configfile", "config/test.yaml", "--cores", "1"],
+                                  "--configfile", "config/test.yaml", "--cores", "1",
+                                  "--quiet", "host"],  # the profile hides the "Finished jobid" lines counted here
                                  cwd=tmp, capture_output=True, text=True, check=True)
             walls.append(time.perf_counter() - start)
             jobs = sum(1 for line in (out.stdout + out.stderr).splitlines() if line.startswith("Finished jobid"))
