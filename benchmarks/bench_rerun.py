@@ -31,6 +31,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from workdir import copy_workflow
+
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default"]
 
@@ -68,12 +70,7 @@ def startup_medians(repeats: int, scratch: Path) -> dict[str, float]:
 
 def cached_rerun(workdir: Path, configfiles: list[str]) -> dict:
     """Fill the cache with one run (unless ``workdir`` holds one), then time the rerun after ``rm -rf results``."""
-    for name in ("Snakefile", "workflow", "config"):
-        src, dst = REPO / name, workdir / name
-        if src.is_dir():
-            shutil.copytree(src, dst, dirs_exist_ok=True)
-        else:
-            shutil.copy(src, dst)
+    copy_workflow(workdir)
     extra = ["--configfile", *configfiles] if configfiles else []
     fill_s = None
     if not list((workdir / "results").glob("*/summary.json")):

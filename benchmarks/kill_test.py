@@ -43,6 +43,7 @@ import time
 from pathlib import Path
 
 import yaml
+from workdir import copy_workflow
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default"]
@@ -166,12 +167,7 @@ def main(argv: list[str] | None = None) -> int:
 
     workdir = args.workdir or Path(tempfile.mkdtemp(prefix="gelcrawl-kill-"))
     workdir.mkdir(parents=True, exist_ok=True)
-    for name in ("Snakefile", "workflow", "config"):
-        src, dst = REPO / name, workdir / name
-        if src.is_dir():
-            shutil.copytree(src, dst, dirs_exist_ok=True)
-        else:
-            shutil.copy(src, dst)
+    copy_workflow(workdir)
     for name in args.configfile:  # a config given by path outside the repo
         if not (workdir / name).exists():
             shutil.copy(name, workdir / Path(name).name)

@@ -108,3 +108,33 @@ def describe_os_error(exc: OSError) -> str:
     reason = exc.strerror or str(exc)
     names = [str(n) for n in (exc.filename, exc.filename2) if n is not None]
     return f"{' -> '.join(names)}: {reason}" if names else reason
+
+
+def read_text_input(path: str | Path, what: str, kind: str, error: type) -> str:
+    """The text of an input file; every file problem becomes one ``error`` line naming the path.
+
+    Parameters
+    ----------
+    path : str or Path
+    what : str
+        What the file is, for the message ("schedule file", "config file").
+    kind : str
+        Its format, for the message ("YAML", "JSON").
+    error : type
+        The ValueError subclass to raise.
+    """
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise error(f"{what} not found: {path}") from None
+    except IsADirectoryError:
+        raise error(f"{what} {path} is a folder, not a {kind} file") from None
+    except OSError as exc:
+        raise error(f"{what} {path} cannot be read: {exc.strerror or exc}") from None
+    try:
+        if b"\0" in raw:
+            raise UnicodeDecodeError("utf-8", raw, raw.index(b"\0"), raw.index(b"\0") + 1, "NUL byte")
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{what} {path} is binary, not a {kind} text file (byte {exc.start})") from None

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from fea.core.errors import ScheduleError
+from fea.core.paths import read_text_input
 
 __all__ = ["Schedule", "load_schedule", "MAX_BREAKPOINTS", "MAX_DURATION_S", "MAX_OUTPUT_POINTS"]
 
@@ -252,16 +253,9 @@ class Schedule:
 def load_schedule(path: str | Path) -> Schedule:
     """Read a ``W.json`` schedule file, with errors that name the file."""
     path = Path(path)
+    text = read_text_input(path, "schedule file", "JSON", ScheduleError)
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ScheduleError(f"schedule file not found: {path}") from None
-    except IsADirectoryError:
-        raise ScheduleError(f"schedule file {path} is a folder, not a W.json file") from None
-    except UnicodeDecodeError:
-        raise ScheduleError(f"schedule file {path} is binary, not a JSON text file") from None
-    except OSError as exc:
-        raise ScheduleError(f"schedule file {path} cannot be read: {exc.strerror or exc}") from None
+        data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise ScheduleError(f"schedule file {path} is not valid JSON: {exc}") from None
     return Schedule.from_json_dict(data, source=str(path))

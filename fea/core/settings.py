@@ -21,6 +21,7 @@ from typing import Any
 import yaml
 
 from fea.core.errors import SettingsError
+from fea.core.paths import read_text_input
 
 __all__ = ["bounded", "settings_from_mapping", "settings_to_mapping", "load_settings_file", "numeric_string_hint",
            "read_yaml_file"]
@@ -73,20 +74,7 @@ def read_yaml_file(path: str | Path, what: str, error: type[ValueError]) -> Any:
         The parsed document (``None`` for an empty file).
     """
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise error(f"{what} not found: {path}") from None
-    except IsADirectoryError:
-        raise error(f"{what} {path} is a folder, not a YAML file") from None
-    except OSError as exc:
-        raise error(f"{what} {path} cannot be read: {exc.strerror or exc}") from None
-    try:
-        if b"\0" in raw:
-            raise UnicodeDecodeError("utf-8", raw, raw.index(b"\0"), raw.index(b"\0") + 1, "NUL byte")
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise error(f"{what} {path} is binary, not a YAML text file (byte {exc.start})") from None
+    text = read_text_input(path, what, "YAML", error)
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:

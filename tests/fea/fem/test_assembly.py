@@ -19,6 +19,18 @@ def _random_mesh_state(m, rng, scale=0.02):
     return U
 
 
+def finite_difference_tangent(disc, U, U_prev, T_K, dt_s, body):
+    """Central differences of the residual: 1e-10 m for displacements, 1e-4 J/mol for mu, 1e-7 for the stretch."""
+    h = np.choose(disc.dofs.kind(), [1e-10, 1e-4, 1e-7])
+    fd = np.empty((disc.n_dof, disc.n_dof))
+    for j in range(disc.n_dof):
+        dU = np.zeros_like(U)
+        dU[j] = h[j]
+        fd[:, j] = (assemble(disc, U + dU, U_prev, T_K, dt_s, body)[0]
+                    - assemble(disc, U - dU, U_prev, T_K, dt_s, body)[0]) / (2 * h[j])
+    return fd
+
+
 def random_state(disc, rng, scale=0.02):
     return _random_mesh_state(disc.mesh, rng, scale)
 
@@ -27,15 +39,8 @@ def test_tangent_matches_finite_differences(bilayer, rng):
     U = random_state(bilayer, rng)
     U_prev = random_state(bilayer, rng)
     body = np.array([0.0, -981.0])
-    R, K = assemble(bilayer, U, U_prev, 300.0, 600.0, body)
-    K = K.toarray()
-    scale = np.where(np.arange(bilayer.n_dof) < 2 * bilayer.mesh.n_nodes, 1e-10, 1e-4)
-    fd = np.empty_like(K)
-    for j in range(bilayer.n_dof):
-        dU = np.zeros_like(U)
-        dU[j] = scale[j]
-        fd[:, j] = (assemble(bilayer, U + dU, U_prev, 300.0, 600.0, body)[0]
-                    - assemble(bilayer, U - dU, U_prev, 300.0, 600.0, body)[0]) / (2 * scale[j])
+    K = assemble(bilayer, U, U_prev, 300.0, 600.0, body)[1].toarray()
+    fd = finite_difference_tangent(bilayer, U, U_prev, 300.0, 600.0, body)
     err = np.abs(fd - K).max() / np.abs(K).max()
     assert err < 1e-6, err
     assert not np.allclose(K, K.T)  # the coupled tangent is unsymmetric
@@ -85,14 +90,7 @@ def test_generalised_plane_strain_tangent_matches_finite_differences(rng, mixing
     U_prev = U + 1e-6 * rng.normal(size=disc.n_dof)
     body = np.array([0.0, -981.0])
     K = assemble(disc, U, U_prev, 310.0, 600.0, body)[1].toarray()
-    kind = disc.dofs.kind()
-    h = np.choose(kind, [1e-10, 1e-4, 1e-7])
-    fd = np.empty_like(K)
-    for j in range(disc.n_dof):
-        dU = np.zeros_like(U)
-        dU[j] = h[j]
-        fd[:, j] = (assemble(disc, U + dU, U_prev, 310.0, 600.0, body)[0]
-                    - assemble(disc, U - dU, U_prev, 310.0, 600.0, body)[0]) / (2 * h[j])
+    fd = finite_difference_tangent(disc, U, U_prev, 310.0, 600.0, body)
     z = disc.dofs.stretch
     assert np.abs(fd - K).max() / np.abs(K).max() < 1e-6
     # the stretch row and column on their own scale (they couple to every dof)
