@@ -153,13 +153,10 @@ def free_energy(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> n
 
 
 def first_piola(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> np.ndarray:
-    """First Piola-Kirchhoff stress ``dpsi/dF`` (Pa), shape (..., 2, 2)."""
+    """First Piola-Kirchhoff stress ``dpsi/dF`` (Pa) in plane strain, shape (..., 2, 2); see :func:`gel_state`."""
     F = np.asarray(F, dtype=float)
-    J, inv_T = inverse_transpose_2x2(F)
-    _check_J(J, layer)
-    Pi, _ = mixing_pressure(J, T_K, layer)
-    p = J * (Pi - np.asarray(mu) / OMEGA)
-    return layer.shear_modulus_Pa * (F - inv_T) + p[..., None, None] * inv_T
+    P, _, _, _ = gel_state(F, 1.0, mu, T_K, layer, tangent=False)
+    return P[..., :4].reshape(F.shape)
 
 
 def gel_state(F: np.ndarray, stretch_z: float, mu: np.ndarray, T_K: float, layer: GelLayer,
@@ -240,21 +237,10 @@ def solvent_content(F: np.ndarray, layer: GelLayer) -> np.ndarray:
 
 
 def stress_tangent(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> np.ndarray:
-    """``dP_iJ / dF_kL``, shape (..., 2, 2, 2, 2)."""
+    """``dP_iJ / dF_kL`` in plane strain, shape (..., 2, 2, 2, 2); see :func:`gel_state`."""
     F = np.asarray(F, dtype=float)
-    J, inv_T = inverse_transpose_2x2(F)
-    _check_J(J, layer)
-    Pi, dPi = mixing_pressure(J, T_K, layer)
-    mu = np.asarray(mu)
-    p = J * (Pi - mu / OMEGA)  # the pressure-like factor multiplying F^-T
-    dp_dJ = Pi - mu / OMEGA + J * dPi
-    eye = np.eye(2)
-    # d(F^-T)_iJ / dF_kL = -(F^-T)_iL (F^-T)_kJ
-    swap = np.einsum("...iL,...kJ->...iJkL", inv_T, inv_T)
-    outer = np.einsum("...iJ,...kL->...iJkL", inv_T, inv_T)
-    G = layer.shear_modulus_Pa
-    return (G * np.einsum("ik,JL->iJkL", eye, eye) + (G - p)[..., None, None, None, None] * swap
-            + (dp_dJ * J)[..., None, None, None, None] * outer)
+    _, A, _, _ = gel_state(F, 1.0, mu, T_K, layer)
+    return A[..., :4, :4].reshape(F.shape[:-2] + (2, 2, 2, 2))
 
 
 def stress_mu_tangent(F: np.ndarray, layer: GelLayer) -> np.ndarray:
