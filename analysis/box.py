@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from fea.core.atomic import read_json, write_json_atomic
 from analysis.waveforms import ETA_MIN, ETA_NAMES, DURATION_NAMES, WaveformError, parameter_names
 
 __all__ = ["Box", "sample_cycles"]
@@ -99,12 +99,14 @@ class Box:
         return np.all((points >= self.low) & (points <= self.high), axis=1)
 
     def to_json(self, path: str | Path) -> None:
-        Path(path).write_text(json.dumps({"names": list(self.names), "low": self.low.tolist(),
-                                          "high": self.high.tolist()}, indent=2) + "\n")
+        """Write ``{names, low, high}`` to ``path`` atomically."""
+        write_json_atomic(path, {"names": list(self.names), "low": self.low.tolist(), "high": self.high.tolist()},
+                          sort_keys=False)
 
     @classmethod
     def from_json(cls, path: str | Path) -> "Box":
-        data = json.loads(Path(path).read_text())
+        """Read a box written by :meth:`to_json`."""
+        data = read_json(path)
         return cls(tuple(data["names"]), np.array(data["low"]), np.array(data["high"]))
 
 

@@ -11,7 +11,7 @@ from analysis.config import ConfigError, load_config_files, resolve_runs
 from analysis.pipeline import write_record_features, write_sim_schedule
 from analysis.waveforms import build_schedule, cycle_time_h, parameter_names
 from fea.core.clitools import base_parser, configure_logging
-from fea.core.atomic import atomic_path
+from fea.core.atomic import write_json_atomic
 from fea.core.paths import check_input_file, check_output_file, describe_os_error
 from fea.core.schedule import MAX_DURATION_S
 
@@ -68,8 +68,7 @@ def _run(args: argparse.Namespace) -> int:
             raise ValueError(f"--cycles = {args.cycles}: {hours:g} h cycles allow a value in [1, {max_cycles}] "
                              f"(schedules last at most {MAX_DURATION_S:g} s)")
         schedule = build_schedule([args.cycle] * args.cycles, args.parameterisation, args.initial_temperature)
-        with atomic_path(args.out) as tmp:
-            tmp.write_text(json.dumps(schedule.to_json_dict()) + "\n")
+        write_json_atomic(args.out, schedule.to_json_dict(), indent=None, sort_keys=False)
         log.info("wrote %s: %d cycles, %.2f h", args.out, args.cycles, schedule.duration_s / 3600)
     elif args.command == "features":
         features = write_record_features(args.record, args.out, args.sim_id, args.warmup_cycles,

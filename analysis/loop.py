@@ -6,7 +6,6 @@ live in :mod:`analysis.optimise` and :mod:`analysis.chained`.
 
 from __future__ import annotations
 
-import json
 import logging
 import time
 from pathlib import Path
@@ -19,21 +18,12 @@ from analysis.features import Features, read_features
 from analysis.model_io import load_model
 from analysis.optimise import CycleObjective, optimise_cycle, shrink_box
 from analysis.waveforms import build_schedule, cycle_time_h
-from fea.core.atomic import atomic_path
+from fea.core.atomic import read_json, write_json_atomic
 
 __all__ = ["sampled_objective", "write_iteration_box", "write_optimum", "write_periodic_schedule",
            "write_verification", "progress_line"]
 
 log = logging.getLogger(__name__)
-
-
-def _write_json(path: str | Path, doc: dict) -> None:
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n")
-
-
-def _read_json(path: str | Path) -> dict:
-    return json.loads(Path(path).read_text())
 
 
 def sampled_objective(features: list[Features], lam: float, parameterisation: str) -> dict:
@@ -60,10 +50,9 @@ def write_iteration_box(waveform: dict, iteration: int, out: str | Path, previou
         if previous_box is None or previous_optimum is None or shrink_factor is None:
             raise ValueError(f"iteration {iteration} needs the previous box, optimum and the shrink factor")
         old = Box.from_json(previous_box)
-        x = np.array(_read_json(previous_optimum)["x"])
+        x = np.array(read_json(previous_optimum)["x"])
         box = shrink_box(old, x, shrink_factor, full_box(waveform))
-    with atomic_path(out) as tmp:
-        box.to_json(tmp)
+    box.to_json(out)
     log.info("iteration %d box %s", iteration, box.to_mapping())
 
 
@@ -96,7 +85,7 @@ def write_optimum(model_path: str, box_path: str, train: list[str], test: list[s
         "model_evaluations": result.evaluations,
         "wall_time_s": time.perf_counter() - start,
     }
-    _write_json(out, doc)
+    write_json_atomic(out, doc, indent=1)
     log.info("iteration %d optimum %s: F %.4f, dx %.4f %%BL (%d model evaluations)", iteration,
              {k: round(v, 4) for k, v in doc["params"].items()}, result.F, result.dx_percent, result.evaluations)
     return doc
@@ -110,15 +99,14 @@ def write_periodic_schedule(which: str, source: str, waveform: dict, warmup_cycl
     (``source`` is ``box.json``; the box centre is run).
     """
     if which == "optimum":
-        params = np.array(_read_json(source)["x"])
+        params = np.array(read_json(source)["x"])
     elif which == "centre":
         params = Box.from_json(source).centre
     else:
         raise ValueError(f"verification run must be 'optimum' or 'centre', got {which!r}")
     schedule = build_schedule(np.tile(params, (warmup_cycles + cycles, 1)),
                               waveform["parameterisation"], waveform["initial_temperature_C"])
-    with atomic_path(out) as tmp:
-        tmp.write_text(json.dumps(schedule.to_json_dict()) + "\n")
+    write_json_atomic(out, schedule.to_json_dict(), indent=None, sort_keys=False)
 
 
 def _verified(features: Features, lam: float, parameterisation: str) -> dict:
@@ -131,7 +119,7 @@ def _verified(features: Features, lam: float, parameterisation: str) -> dict:
 def write_verification(optimum_path: str, optimum_features: str, optimisation: dict, waveform: dict,
                        out: str | Path, centre_features: str | None = None) -> dict:
     """Put the simulated (verified) displacement beside the predicted one; write ``verify.json``."""
-    opt = _read_json(optimum_path)
+    opt = read_json(optimum_path)
     lam = opt["lambda_percent_per_h"]
     par = waveform["parameterisation"]
     doc = {"optimum": {"params": opt["params"], "dx_pred_percent": opt["dx_pred_percent"], "F_pred": opt["F_pred"],
@@ -140,7 +128,7 @@ def write_verification(optimum_path: str, optimum_features: str, optimisation: d
     o["dx_rel_error"] = abs(o["dx_pred_percent"] / o["dx_verified_percent"] - 1) if o["dx_verified_percent"] else None
     if centre_features is not None:
         doc["centre"] = {"F_pred": opt["centre_F_pred"], **_verified(read_features(centre_features), lam, par)}
-    _write_json(out, doc)
+    write_json_atomic(out, doc, indent=1)
     log.info("verified optimum: dx %.4f %%BL (predicted %.4f), F %.4f (predicted %.4f)", o["dx_verified_percent"],
              o["dx_pred_percent"], o["F_verified"], o["F_pred"])
     return doc
@@ -169,10 +157,10 @@ def progress_line(run: str, iteration: int, iterations: int, notes: list[str], v
         E.g. ``run main iteration 2/4: 41/53 simulations done (41 cache hits), best verified F 0.4667
         (iteration 2)``.
     """
-    hits = sum(bool(_read_json(p)["cache_hit"]) for p in notes)
+    hits = sum(bool(read_json(p)["cache_hit"]) for p in notes)
     best_F, best_k = -np.inf, None
     for path in verifications:
-        doc = _read_json(path)
+        doc = read_json(path)
         if doc["optimum"]["F_verified"] > best_F:
             best_F, best_k = doc["optimum"]["F_verified"], int(Path(path).parent.name.removeprefix("iter"))
     best = f"best verified F {best_F:.4f} (iteration {best_k})" if best_k is not None else "no verified optimum yet"

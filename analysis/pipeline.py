@@ -5,7 +5,6 @@ These functions read and write files; the numerics they call are pure.
 
 from __future__ import annotations
 
-import json
 import logging
 import re
 import time
@@ -17,8 +16,8 @@ from analysis.box import Box
 from analysis.features import extract_features, read_features, write_features
 from analysis.plan import plan_iteration, schedule_from_samples, write_plan
 from analysis.summary import (final_summary, iteration_summary, render_front_page, render_html, render_markdown,
-                              render_sweep, render_sweep_html, write_json_atomic, write_text_atomic)
-from fea.core.atomic import atomic_path
+                              render_sweep, render_sweep_html)
+from fea.core.atomic import read_json, write_json_atomic, write_text_atomic
 from fea.core.record import read_record
 
 __all__ = ["log_to", "write_samples", "write_sim_schedule", "write_plant_settings",
@@ -37,7 +36,7 @@ def log_to(path: str | Path) -> None:
 def write_samples(box_path: str | Path, out: str | Path, *, seed: int, sampling: dict, waveform: dict,
                   iteration: int, run: str) -> None:
     """Plan the iteration's simulations and write ``samples.json``."""
-    box = Box.from_json(box_path)
+    box = Box.fromread_json(box_path)
     plans = plan_iteration(
         box, parameterisation=waveform["parameterisation"], seed=seed, iteration=iteration,
         n_train=sampling["train_simulations"], n_test=sampling["test_simulations"],
@@ -52,15 +51,13 @@ def write_samples(box_path: str | Path, out: str | Path, *, seed: int, sampling:
 
 def write_sim_schedule(samples_path: str | Path, sim_id: str, out: str | Path) -> None:
     """Write the ``W.json`` schedule of one planned simulation."""
-    schedule = schedule_from_samples(json.loads(Path(samples_path).read_text()), sim_id)
-    with atomic_path(out) as tmp:
-        tmp.write_text(json.dumps(schedule.to_json_dict()) + "\n")
+    schedule = schedule_from_samples(readread_json(samples_path), sim_id)
+    write_json_atomic(out, schedule.to_json_dict(), indent=None, sort_keys=False)
 
 
 def write_plant_settings(settings: dict, out: str | Path) -> None:
     """Write a run's plant settings as the YAML file the simulator CLI reads."""
-    with atomic_path(out) as tmp:
-        tmp.write_text(yaml.safe_dump(dict(settings), sort_keys=True))
+    write_text_atomic(out, yaml.safe_dump(dict(settings), sort_keys=True))
 
 
 def write_record_features(record_path: str | Path, out: str | Path, sim_id: str, warmup_cycles: int,
@@ -98,8 +95,7 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
         "model_params": {k: (list(v) if isinstance(v, tuple) else v) for k, v in params.items()},
     })
     save_model(model, out_model)
-    with atomic_path(out_metrics) as tmp:
-        tmp.write_text(json.dumps(metrics, indent=1, sort_keys=True) + "\n")
+    write_json_atomic(out_metrics, metrics, indent=1)
     log.info("fitted in %.2f s: Gamma r_dot %.3f, Gamma xi %.3f, free-run dx error %.1f %%", fit_s,
              metrics["gamma_r_dot"], metrics["gamma_xi"], 100 * metrics["free_run"]["rel_error"])
     return metrics
@@ -115,10 +111,6 @@ def _by_iteration(paths: list[str]) -> dict[int, list[str]]:
     return grouped
 
 
-def _json(path: str) -> dict:
-    return json.loads(Path(path).read_text())
-
-
 def write_run_summary(run: dict, features: list[str], notes: list[str], metrics: list[str], boxes: list[str],
                       optima: list[str], verifications: list[str], out_json: str | Path, out_md: str | Path,
                       out_html: str | Path | None = None) -> dict:
@@ -131,8 +123,8 @@ def write_run_summary(run: dict, features: list[str], notes: list[str], metrics:
     iterations = {}
     for k in sorted(groups[0]):
         f = [read_features(p) for p in groups[0][k]]
-        n = [_json(p) for p in groups[1][k]]
-        iterations[str(k)] = iteration_summary(f, n, *(_json(g[k][0]) for g in groups[2:]))
+        n = [read_json(p) for p in groups[1][k]]
+        iterations[str(k)] = iteration_summary(f, n, *(read_json(g[k][0]) for g in groups[2:]))
     summary = {"run": run["run"], "plant": run["plant"], "seed": run["seed"],
                "parameterisation": run["waveform"]["parameterisation"],
                "lambda_percent_per_h": run["optimisation"]["lambda_percent_per_h"],
@@ -150,7 +142,7 @@ def write_run_summary(run: dict, features: list[str], notes: list[str], metrics:
 def write_sweep_summary(summaries: list[str], out_json: str | Path, out_md: str | Path,
                         out_html: str | Path | None = None) -> None:
     """Compare the runs of a sweep (JSON, Markdown and, if given, HTML)."""
-    docs = [_json(p) for p in summaries]
+    docs = [read_json(p) for p in summaries]
     doc, text = render_sweep(docs)
     write_json_atomic(out_json, doc)
     write_text_atomic(out_md, text)
@@ -170,7 +162,7 @@ def write_report_front(summaries: list[str], description: str | Path, out: str |
     out : str or Path
         The page to write (``results/report.rst``; the Snakefile's ``report:`` uses it once it exists).
     """
-    write_text_atomic(out, render_front_page([_json(p) for p in summaries], Path(description).read_text()))
+    write_text_atomic(out, render_front_page([read_json(p) for p in summaries], Path(description).read_text()))
 
 
 def write_plots(summary_path: str, metrics: list[str], models: list[str], features: list[str],
@@ -184,7 +176,7 @@ def write_plots(summary_path: str, metrics: list[str], models: list[str], featur
     missing = set(plots.PLOT_NAMES) - set(out)
     if missing:
         raise ValueError(f"write_plots needs an output path for every figure; missing {sorted(missing)}")
-    summary = _json(summary_path)
+    summary = read_json(summary_path)
     plots.plot_cycles({label: load_schedule(p) for label, p in schedules.items()}, out["cycles"])
     feats = _by_iteration(features)
     phase = np.linspace(0, 2 * np.pi, 200, endpoint=False)
@@ -195,7 +187,7 @@ def write_plots(summary_path: str, metrics: list[str], models: list[str], featur
         r = np.vstack([x.r[(x.cycle >= x.warmup_cycles) & (x.cycle < x.cycle_params.shape[0])] for x in f])
         tubes.append((k, r, load_model(model_path[0]).limit_cycle_.predict(phase)[0]))
     plots.plot_tube(tubes, names, out["tube"], shape_units=units)
-    plots.plot_phase_error([(k, _json(p[0])["per_phase"]) for k, p in sorted(_by_iteration(metrics).items())],
+    plots.plot_phase_error([(k, read_json(p[0])["per_phase"]) for k, p in sorted(_by_iteration(metrics).items())],
                            out["phase_error"], shape_units=units)
     plots.plot_displacement(summary, out["displacement"])
     plots.plot_box_and_optimum(summary, full_ranges, out["box_and_optimum"])

@@ -10,7 +10,6 @@ the training cycles, and the same config always gives the same plan.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,7 +17,7 @@ import numpy as np
 
 from analysis.box import Box, sample_cycles
 from analysis.waveforms import build_schedule
-from fea.core.atomic import atomic_path
+from fea.core.atomic import write_json_atomic
 from fea.core.schedule import Schedule
 
 __all__ = ["SimulationPlan", "simulation_ids", "plan_iteration", "write_plan", "schedule_from_samples"]
@@ -73,8 +72,7 @@ def write_plan(plans: list[SimulationPlan], box: Box, samples_path: str | Path, 
             for p in plans
         ],
     }
-    with atomic_path(samples_path) as tmp:
-        tmp.write_text(json.dumps(doc, indent=1) + "\n")
+    write_json_atomic(samples_path, doc, indent=1, sort_keys=False)
 
 
 def schedule_from_samples(samples: dict, sim_id: str) -> Schedule:

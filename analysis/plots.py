@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from analysis.waveforms import UNITS  # noqa: E402
+from fea.core.atomic import atomic_path  # noqa: E402
 from fea.core.schedule import Schedule  # noqa: E402
 
 __all__ = ["PLOT_NAMES", "axis_unit", "plot_cycles", "plot_tube", "plot_phase_error", "plot_displacement",
@@ -45,8 +46,9 @@ def axis_unit(unit: str) -> str:
 
 
 def _save(fig: Figure, path: str | Path) -> Figure:
-    """Write ``fig`` to ``path``, release it from pyplot and return it (tests inspect its axes)."""
-    fig.savefig(path, dpi=100)
+    """Write ``fig`` to ``path`` atomically, release it from pyplot and return it (tests inspect its axes)."""
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=100, format=Path(path).suffix.lstrip(".") or "png")
     plt.close(fig)
     return fig
 

@@ -12,20 +12,17 @@ report's first page.
 
 from __future__ import annotations
 
-import json
 import re
 from dataclasses import dataclass
 from html import escape
-from pathlib import Path
 
 import numpy as np
 
 from analysis.features import Features
 from analysis.waveforms import PARAMETERISATIONS
-from fea.core.atomic import atomic_path
 
 __all__ = ["Table", "iteration_summary", "final_summary", "final_table", "run_tables", "render_markdown", "render_html",
-           "render_sweep", "render_sweep_html", "render_front_page", "write_text_atomic"]
+           "render_sweep", "render_sweep_html", "render_front_page"]
 
 
 def iteration_summary(features: list[Features], notes: list[dict], metrics: dict, box: dict, optimum: dict,
@@ -302,11 +299,3 @@ def render_front_page(summaries: list[dict], description: str) -> str:
     lines += ["Workflow", "========", "", description.strip(), ""]
     return "\n".join(lines)
 
-
-def write_text_atomic(path: str | Path, text: str) -> None:
-    with atomic_path(path) as tmp:
-        tmp.write_text(text)
-
-
-def write_json_atomic(path: str | Path, doc: dict) -> None:
-    write_text_atomic(path, json.dumps(doc, indent=2, sort_keys=True) + "\n")

@@ -18,7 +18,7 @@ from fea.cache import SimulationCache, publish, simulate_cached
 from fea.core.errors import ConvergenceError
 from fea.plants.registry import PLANTS
 from fea.core.clitools import base_parser, configure_logging
-from fea.core.atomic import atomic_path
+from fea.core.atomic import write_json_atomic
 from fea.core.paths import PathError, check_output_file, check_output_folder, describe_os_error
 from fea.core.schedule import load_schedule
 from fea.core.settings import load_settings_file
@@ -74,8 +74,7 @@ def _verify(args: argparse.Namespace) -> int:
     for name in s["failed_checks"]:
         print(f"FAILED: {name}")
     if args.json is not None:
-        with atomic_path(args.json) as tmp:
-            tmp.write_text(json.dumps(results, indent=2) + "\n")
+        write_json_atomic(args.json, results, sort_keys=False)
     return 0 if s["all_passed"] else 1
 
 
@@ -107,8 +106,7 @@ def _simulate(args: argparse.Namespace) -> int:
     if args.provenance is not None:
         note = {"key": record.key, "cache_hit": hit, "plant": args.plant,
                 "wall_time_s": wall, "solver_stats": record.solver_stats}
-        with atomic_path(args.provenance) as tmp:
-            tmp.write_text(json.dumps(note, indent=2, sort_keys=True) + "\n")
+        write_json_atomic(args.provenance, note)
     return 0
 
 

@@ -1,21 +1,29 @@
-"""Atomic file writes: a temporary file beside the target, fsynced, then renamed over it.
+"""The project's file IO: atomic writes and JSON reads.
 
-A reader never sees a half-written file under the target's name: either the old
-file (or none) or the complete new one.
+Every result file (JSON, YAML, text, HDF5) is written through
+:func:`atomic_path`: a temporary file beside the target, fsynced, then renamed
+over it. A reader never sees a half-written file under the target's name:
+either the old file (or none) or the complete new one. :func:`write_text_atomic`
+and :func:`write_json_atomic` are the text and JSON forms; HDF5 writers open
+the temporary path that :func:`atomic_path` yields. ``tests/fea/core/test_atomic.py``
+fails if a module of the packages or the workflow scripts writes a file any
+other way.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any, Iterator
 
-__all__ = ["atomic_path"]
+__all__ = ["atomic_path", "write_text_atomic", "write_json_atomic", "read_json"]
 
 
 @contextmanager
-def atomic_path(target: str | Path):
+def atomic_path(target: str | Path) -> Iterator[Path]:
     """Yield a temporary path beside ``target``; on success fsync and rename it over ``target``.
 
     On any exception the temporary file is removed and ``target`` is left untouched.
@@ -37,3 +45,29 @@ def atomic_path(target: str | Path):
             os.close(dir_fd)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (see :func:`atomic_path`)."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+
+
+def write_json_atomic(path: str | Path, doc: Any, *, indent: int | None = 2, sort_keys: bool = True) -> None:
+    """Write ``doc`` as JSON (one trailing newline) to ``path`` atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+    doc : JSON-serialisable object
+    indent : int or None
+        ``json.dumps``'s indent; ``None`` writes one line.
+    sort_keys : bool
+        Sort mapping keys (the default: files that differ only in key order are equal).
+    """
+    write_text_atomic(path, json.dumps(doc, indent=indent, sort_keys=sort_keys) + "\n")
+
+
+def read_json(path: str | Path) -> Any:
+    """The JSON document in ``path``."""
+    return json.loads(Path(path).read_text())
