@@ -36,7 +36,7 @@ def log_to(path: str | Path) -> None:
 def write_samples(box_path: str | Path, out: str | Path, *, seed: int, sampling: dict, waveform: dict,
                   iteration: int, run: str) -> None:
     """Plan the iteration's simulations and write ``samples.json``."""
-    box = Box.fromread_json(box_path)
+    box = Box.from_json(box_path)
     plans = plan_iteration(
         box, parameterisation=waveform["parameterisation"], seed=seed, iteration=iteration,
         n_train=sampling["train_simulations"], n_test=sampling["test_simulations"],
@@ -51,7 +51,7 @@ def write_samples(box_path: str | Path, out: str | Path, *, seed: int, sampling:
 
 def write_sim_schedule(samples_path: str | Path, sim_id: str, out: str | Path) -> None:
     """Write the ``W.json`` schedule of one planned simulation."""
-    schedule = schedule_from_samples(readread_json(samples_path), sim_id)
+    schedule = schedule_from_samples(read_json(samples_path), sim_id)
     write_json_atomic(out, schedule.to_json_dict(), indent=None, sort_keys=False)
 
 
