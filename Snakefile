@@ -3,8 +3,9 @@
 #   snakemake --workflow-profile workflow/profiles/default            # main job
 #   snakemake ... --configfile config/sweep.example.yaml              # a sweep
 #
-# The config is validated against workflow/schemas/config.schema.yaml (and
-# checked semantically) here, before any rule is defined or any job runs.
+# The config is validated against workflow/schemas/config.schema.yaml, whose plant
+# keys come from the plant registry (analysis.config.load_schema), and checked
+# semantically here, before any rule is defined or any job runs.
 import os
 import sys
 

@@ -1,4 +1,4 @@
-"""Command line: ``python -m analysis {schedule,features,check-config}``."""
+"""Command line: ``python -m analysis {schedule,features,check-config,schema}``."""
 
 from __future__ import annotations
 
@@ -7,7 +7,9 @@ import json
 import logging
 from pathlib import Path
 
-from analysis.config import ConfigError, load_config_files, resolve_runs
+import yaml
+
+from analysis.config import ConfigError, load_config_files, load_schema, resolve_runs
 from analysis.pipeline import write_record_features, write_sim_schedule
 from analysis.waveforms import build_schedule, cycle_time_h, parameter_names
 from fea.core.clitools import base_parser, configure_logging
@@ -42,6 +44,7 @@ def _parser() -> argparse.ArgumentParser:
     feat.add_argument("--phaser-order", type=int, default=10)
     chk = sub.add_parser("check-config", help="validate config files and print the resolved runs")
     chk.add_argument("configfiles", type=Path, nargs="+", help="merged left to right, like snakemake")
+    sub.add_parser("schema", help="print the config schema, with the plant sections generated from the plants")
     return parser
 
 
@@ -79,6 +82,8 @@ def _run(args: argparse.Namespace) -> int:
     elif args.command == "check-config":
         runs = resolve_runs(load_config_files(args.configfiles))
         print(json.dumps(runs, indent=2, sort_keys=True, allow_nan=False))
+    elif args.command == "schema":
+        print(yaml.safe_dump(load_schema(), sort_keys=False, width=110), end="")
     return 0
 
 

@@ -27,7 +27,7 @@ from __future__ import annotations
 import copy
 import math
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any, Iterable, Mapping, Sequence
 
 import jsonschema
 import yaml
@@ -38,7 +38,7 @@ from analysis.waveforms import WaveformError, parameter_names
 from fea.core.errors import SettingsError
 from fea.core.schedule import MAX_DURATION_S, MAX_OUTPUT_POINTS
 from fea.core.settings import numeric_string_hint, read_yaml_file
-from fea.plants.registry import get_plant
+from fea.plants.registry import PLANTS, Plant, get_plant
 
 __all__ = ["ConfigError", "GLOBAL_KEYS", "BATH_RANGE_C", "load_schema", "load_config_files", "validate_config",
            "deep_merge", "resolve_runs", "check_run", "full_box", "initial_box"]
@@ -54,9 +54,37 @@ class ConfigError(ValueError):
     """The workflow configuration is invalid; the message names the key."""
 
 
-def load_schema(path: str | Path = DEFAULT_SCHEMA) -> dict:
-    """Read the YAML (or JSON) schema file."""
-    return yaml.safe_load(Path(path).read_text())
+def load_schema(path: str | Path = DEFAULT_SCHEMA, plants: Mapping[str, Plant] | None = None) -> dict:
+    """The config schema: the YAML (or JSON) file plus the plant keys from the plant registry.
+
+    The file describes every key except the plants': this adds the ``plant``
+    enum (the registry's names) and one section per plant, generated from its
+    settings dataclass (:meth:`fea.plants.registry.Plant.config_section`), so
+    the config always agrees with the plants.
+
+    Parameters
+    ----------
+    path : str or Path
+        The schema file (default ``workflow/schemas/config.schema.yaml``).
+    plants : mapping of str to Plant, optional
+        The plant registry (default :data:`fea.plants.registry.PLANTS`).
+
+    Raises
+    ------
+    ConfigError
+        If the file itself defines a plant's section or a ``plant`` enum (a second list of plants).
+    """
+    schema = yaml.safe_load(Path(path).read_text())
+    plants = PLANTS if plants is None else plants
+    properties = schema["properties"]
+    written = sorted(set(properties) & set(plants))
+    if written or "enum" in properties["plant"]:
+        raise ConfigError(f"schema file {path} defines {written or ['plant.enum']}; the plant enum and the plant "
+                          f"sections come from the plant registry (fea/plants/registry.py), not from the file")
+    properties["plant"]["enum"] = sorted(plants)
+    for name, plant in plants.items():
+        properties[name] = plant.config_section()
+    return schema
 
 
 def _resolve(schema: dict, root: dict) -> dict:
@@ -294,8 +322,10 @@ def _check_grid(where: str, run: dict, full: Box, settings: dict) -> None:
             )
 
 
-def check_run(name: str, run: dict) -> None:
+def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -> None:
     """Semantic checks of one validated run config (see the module docstring).
+
+    ``plants`` is the plant registry (default :data:`fea.plants.registry.PLANTS`).
 
     Raises
     ------
@@ -337,19 +367,23 @@ def check_run(name: str, run: dict) -> None:
             f"gives {sampling['train_simulations']} x {sampling['cycles_per_simulation']} = {cycles}"
         )
     try:
-        settings = get_plant(run["plant"]).canonical_settings(run[run["plant"]])
+        plant = get_plant(run["plant"]) if plants is None else plants[run["plant"]]
+        settings = plant.canonical_settings(run[run["plant"]])
     except SettingsError as exc:
         raise ConfigError(f"{where}: {run['plant']}: {exc}") from None
     _check_grid(where, run, full, settings)
 
 
-def resolve_runs(config: dict, schema: dict | None = None) -> dict[str, dict]:
+def resolve_runs(config: dict, schema: dict | None = None,
+                 plants: Mapping[str, Plant] | None = None) -> dict[str, dict]:
     """Validate the whole config and return ``{run name: run config}`` for the active runs.
 
     Each run config is the validated base deep-merged with the run's overrides,
-    plus the global keys, validated again.
+    plus the global keys, validated again. ``schema`` defaults to
+    :func:`load_schema` of ``plants``, the plant registry (default
+    :data:`fea.plants.registry.PLANTS`).
     """
-    schema = load_schema() if schema is None else schema
+    schema = load_schema(plants=plants) if schema is None else schema
     full = validate_config(config, schema)
     base = {k: v for k, v in full.items() if k not in GLOBAL_KEYS}
     runs = {}
@@ -359,7 +393,7 @@ def resolve_runs(config: dict, schema: dict | None = None) -> dict[str, dict]:
         if bad:
             raise ConfigError(f"runs.{name} may not override the global key(s) {bad}")
         merged = validate_config(deep_merge(base, override), schema, where=f"runs.{name}")
-        check_run(name, merged)
+        check_run(name, merged, plants)
         merged["cache_dir"] = full["cache_dir"]
         merged["run"] = name
         runs[name] = merged

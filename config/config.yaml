@@ -1,8 +1,9 @@
 # gelcrawl default configuration: the main job (`snakemake --workflow-profile workflow/profiles/default`).
-# Every key is described, with its default, in workflow/schemas/config.schema.yaml;
+# Every key is described, with its default, in workflow/schemas/config.schema.yaml (the plant
+# sections are generated from each plant's settings: `python -m analysis schema` prints them all);
 # unknown keys are rejected before any job runs.
 
-plant: swimmer            # simulator: swimmer (analytic three-link stand-in, seconds per run)
+plant: swimmer            # simulator: swimmer (analytic three-link stand-in, seconds per run) or hydrogel (FE)
 seed: 20261214            # run seed; iteration k samples from (seed, k, role, simulation index)
 cache_dir: cache          # content-addressed simulation cache shared by every run (global only)
 active_runs: []           # runs to execute; [] = every entry of `runs` (global only)
@@ -58,10 +59,11 @@ optimisation:                   # shrinking-box optimisation loop
   maxiter: 100                  # SLSQP iteration limit per start
   ftol: 1.0e-9                  # SLSQP objective tolerance
 
-swimmer:                        # analytic swimmer settings (fea/swimmer.py)
+swimmer:                        # analytic swimmer settings (fea/plants/swimmer.py, SwimmerSettings)
   drag_ratio: 2.0               # lateral / longitudinal drag per unit length
   joint_rate_per_h: [4.0, 1.0]  # joint relaxation rates c_1, c_2, 1/h
   gain_rad_per_C: [0.02, -0.02] # steady-state joint angle per degC, rad/C
   reference_C: 50.0             # input at which both steady-state angles are zero, degC
   output_dt_s: 120.0            # output grid spacing, s
   substeps: 4                   # RK4 pose steps per output interval
+# hydrogel: {}                  # FE plant settings (fea/plants/hydrogel.py, HydrogelSettings), with plant: hydrogel

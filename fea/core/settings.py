@@ -7,7 +7,10 @@ A plant's settings are a frozen dataclass whose fields carry range metadata::
 :func:`settings_from_mapping` rejects unknown keys, wrong types and
 out-of-range values with a message that names the key, the value and the
 expected range; :func:`settings_to_mapping` gives the canonical mapping (every
-key, defaults filled in) that the cache key is computed from.
+key, defaults filled in) that the cache key is computed from;
+:func:`settings_schema` gives the JSON Schema of the same fields (types,
+bounds, lengths, defaults and docs), from which the workflow's config schema
+builds each plant's section (:func:`analysis.config.load_schema`).
 """
 
 from __future__ import annotations
@@ -23,8 +26,8 @@ import yaml
 from fea.core.errors import SettingsError
 from fea.core.paths import read_text_input
 
-__all__ = ["bounded", "settings_from_mapping", "settings_to_mapping", "load_settings_file", "numeric_string_hint",
-           "read_yaml_file"]
+__all__ = ["bounded", "settings_from_mapping", "settings_to_mapping", "settings_schema", "load_settings_file",
+           "numeric_string_hint", "read_yaml_file"]
 
 
 def numeric_string_hint(value: Any) -> str:
@@ -162,6 +165,71 @@ def settings_to_mapping(settings: Any) -> dict:
         value = getattr(settings, f.name)
         out[f.name] = list(value) if isinstance(value, tuple) else value
     return out
+
+
+def _plain(bound: float | None) -> float | int | None:
+    """A bound as written by hand: ``1`` for ``1.0``, other values unchanged."""
+    return int(bound) if isinstance(bound, float) and bound.is_integer() else bound
+
+
+def _range_text(meta: dict) -> str:
+    """``"in (0, 1000000]"`` from a field's bounds ("" when unbounded)."""
+    low, high = _plain(meta["low"]), _plain(meta["high"])
+    if low is None and high is None:
+        return ""
+    left = "(" if meta["low_open"] or low is None else "["
+    right = "]" if high is not None else ")"
+    return f"in {left}{'-inf' if low is None else low}, {'inf' if high is None else high}{right}"
+
+
+def _number_schema(kind: type, meta: dict) -> dict:
+    node: dict = {"type": "integer" if kind is int else "number"}
+    if meta["low"] is not None:
+        node["exclusiveMinimum" if meta["low_open"] else "minimum"] = _plain(meta["low"])
+    if meta["high"] is not None:
+        node["maximum"] = _plain(meta["high"])
+    return node
+
+
+def settings_schema(cls: type) -> dict:
+    """JSON Schema (draft 2020-12) of the settings dataclass ``cls``: one property per field.
+
+    Each property carries the field's type (``number``, ``integer``, ``string``
+    or a fixed-length ``array`` of numbers), its bounds (``minimum`` or
+    ``exclusiveMinimum``, ``maximum``; on every item of an array), its default
+    (a tuple as a list) and a description: the field's ``doc`` and its range.
+    Values the dataclass checks beyond this (e.g. a string from a fixed list,
+    in ``__post_init__``) are checked when the settings are built.
+
+    Returns
+    -------
+    dict
+        ``{"type": "object", "additionalProperties": False, "default": {}, "properties": {...}}``.
+    """
+    hints = typing.get_type_hints(cls)
+    properties = {}
+    for f in dataclasses.fields(cls):
+        meta, hint = f.metadata, hints[f.name]
+        default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+        if typing.get_origin(hint) is tuple:
+            kind = typing.get_args(hint)[0]
+            node = {"type": "array", "items": _number_schema(kind, meta), "minItems": meta["length"],
+                    "maxItems": meta["length"]}
+            default = list(default)
+            range_text = f"{meta['length']} values, each {_range_text(meta)}".rstrip(", each ")
+        elif hint in (int, float):
+            node = _number_schema(hint, meta)
+            range_text = _range_text(meta)
+        elif hint is str:
+            node = {"type": "string"}
+            range_text = ""
+        else:  # pragma: no cover - guards future field types
+            raise TypeError(f"unsupported settings field type {hint!r} for {f.name!r}")
+        doc = meta.get("doc", "")
+        node["description"] = "; ".join(part for part in (doc, range_text) if part)
+        node["default"] = default
+        properties[f.name] = node
+    return {"type": "object", "additionalProperties": False, "default": {}, "properties": properties}
 
 
 def load_settings_file(path: str | Path) -> dict:

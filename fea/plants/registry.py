@@ -3,6 +3,11 @@
 Each plant's module is imported on first use, so a command that never runs
 the finite-element plant (a swimmer run, a cache hit) does not pay for
 importing it and scipy.
+
+The registry is the one list of plants: the ``fea simulate --plant`` choices,
+and the workflow config's ``plant`` values and per-plant sections (each
+generated from the plant's settings dataclass by :meth:`Plant.config_section`,
+see :func:`analysis.config.load_schema`).
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ from typing import Callable
 from fea.core.errors import SettingsError
 from fea.core.record import Record
 from fea.core.schedule import Schedule
+from fea.core.settings import settings_schema
 
 __all__ = ["Plant", "PLANTS", "get_plant"]
 
@@ -28,9 +34,21 @@ class Plant:
     simulate_function: str
 
     @property
+    def settings_type(self) -> type:
+        """The plant's settings dataclass (its fields use :func:`fea.core.settings.bounded`)."""
+        return getattr(importlib.import_module(self.module), self.settings_class)
+
+    @property
     def settings_from_mapping(self) -> Callable[[dict | None], object]:
         """Validate a settings mapping into the plant's settings object."""
-        return getattr(importlib.import_module(self.module), self.settings_class).from_mapping
+        return self.settings_type.from_mapping
+
+    def config_section(self) -> dict:
+        """JSON Schema of the plant's section of the workflow config (every settings field, with its default)."""
+        section = settings_schema(self.settings_type)
+        section["description"] = (f"Settings of the {self.name} plant, used when plant: {self.name} "
+                                  f"(generated from {self.module}.{self.settings_class}).")
+        return section
 
     @property
     def simulate(self) -> Callable[[Schedule, object], Record]:

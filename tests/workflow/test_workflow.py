@@ -7,6 +7,10 @@ import sys
 from pathlib import Path
 
 import pytest
+import yaml
+
+from fea.core.record import read_record
+from fea.plants.hydrogel import HydrogelSettings
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
@@ -149,3 +153,23 @@ def test_sweep_example_plans_three_runs(workdir):
         assert f"results/{run}/summary.json" in text
     assert "results/main/summary.json" not in text
     assert "results/sweep_summary.json" in text
+
+
+def test_hydrogel_plant_runs_the_tiny_config(workdir):
+    """plant: hydrogel with a hydrogel: section (generated from HydrogelSettings) runs every step."""
+    out = snakemake(workdir, configs=("config/test.yaml", "config/test_hydrogel.yaml"))
+    assert out.returncode == 0, out.stderr
+    settings = yaml.safe_load((workdir / "results/main/plant_settings.yaml").read_text())
+    assert settings == {**HydrogelSettings().to_mapping(), "problem": "bilayer", "nx": 2, "ny_active": 1,
+                        "ny_passive": 1}
+    record = read_record(workdir / "results/main/iter0/records/train00.h5")
+    assert record.plant == "hydrogel" and record.shape.shape[1] == 3  # two layer areas and the curvature
+    summary = json.loads((workdir / "results/main/summary.json").read_text())
+    assert summary["plant"] == "hydrogel" and list(summary["iterations"]) == ["0", "1"]
+    final = summary["final"]
+    # held at mid-length, the bilayer bends but does not move: F = -lambda t_cycle, lambda = 0.05 %BL/h
+    assert abs(final["dx_verified_percent"]) < 1e-9
+    t_cycle = final["params"]["t_cycle"]
+    assert final["F_verified"] == pytest.approx(-0.05 * t_cycle, abs=1e-9)
+    for plot in ("cycles", "tube", "phase_error", "displacement", "box_and_optimum"):
+        assert (workdir / f"results/main/plots/{plot}.png").stat().st_size > 1000

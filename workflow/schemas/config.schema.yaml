@@ -10,13 +10,21 @@ description: >
   features.phaser_order with phase: phaser); and simulations inside the
   schedule bounds of fea/core/schedule.py (duration, output points). Note that
   YAML 1.1 reads 1.0e6 as a string: write 1.0e+6.
+
+  The plant keys are not written here: analysis.config.load_schema adds the
+  `plant` enum and one section per plant of fea/plants/registry.py (swimmer,
+  hydrogel), each generated from the plant's settings dataclass (fields,
+  types, bounds, defaults, docs), so a new setting is a config key at once.
+  `python -m analysis schema` prints the whole schema.
 type: object
 additionalProperties: false
 properties:
   plant:
-    description: Simulator used for every simulation of a run (swimmer = analytic three-link stand-in).
+    description: >
+      Simulator used for every simulation of a run (swimmer = analytic three-link stand-in,
+      hydrogel = the finite-element gel plant). Its values are the plants of
+      fea/plants/registry.py (the enum is added at load time).
     type: string
-    enum: [swimmer]
     default: swimmer
   seed:
     description: Run seed; the samples of iteration k are drawn from (seed, k, role, simulation index).
@@ -259,50 +267,6 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 1.0e-9
-  swimmer:
-    description: Settings of the analytic three-link swimmer (see fea/plants/swimmer.py).
-    type: object
-    additionalProperties: false
-    default: {}
-    properties:
-      drag_ratio:
-        description: Lateral over longitudinal drag per unit length, in [1, 1000].
-        type: number
-        minimum: 1
-        maximum: 1000
-        default: 2.0
-      joint_rate_per_h:
-        description: Relaxation rates c_1, c_2 of the two joints, 1/h, in [0.001, 3600] (time constants 1000 h to 1 s).
-        type: array
-        items: {type: number, minimum: 0.001, maximum: 3600}
-        minItems: 2
-        maxItems: 2
-        default: [4.0, 1.0]
-      gain_rad_per_C:
-        description: Steady-state joint angle per degC of input, rad/C, in [-1, 1].
-        type: array
-        items: {type: number, minimum: -1, maximum: 1}
-        minItems: 2
-        maxItems: 2
-        default: [0.02, -0.02]
-      reference_C:
-        description: Input at which both steady-state angles are zero, degC, in [-100, 200].
-        type: number
-        minimum: -100
-        maximum: 200
-        default: 50.0
-      output_dt_s:
-        description: "Spacing of the output grid, s, in (0, 1e6]; fine enough for 2 K + 1 samples per shortest cycle (K: model.limit_cycle_order, features.phaser_order with phase: phaser) and at most 200,000 output points per simulation."
-        type: number
-        exclusiveMinimum: 0
-        maximum: 1000000
-        default: 120.0
-      substeps:
-        description: RK4 pose steps per output interval, in [1, 64].
-        type: integer
-        minimum: 1
-        maximum: 64
-        default: 4
 $defs:
   range:
     description: "[low, high] with low < high (checked in analysis/config.py)"
