@@ -10,7 +10,7 @@ from pathlib import Path
 import yaml
 
 from analysis.config import ConfigError, load_config_files, load_schema, resolve_runs
-from analysis.pipeline import write_record_features, write_sim_schedule
+from analysis.steps import write_record_features, write_sim_schedule
 from analysis.waveforms import build_schedule, cycle_time_h, parameter_names
 from fea.core.clitools import base_parser, configure_logging
 from fea.core.atomic import write_json_atomic

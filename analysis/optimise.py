@@ -1,22 +1,26 @@
 """Optimise the temperature cycle on the chained model (DESIGN section 8).
 
-Objective to maximise: ``F(p) = dx(p) - lambda t_cycle(p)``, with ``dx`` the
-model's forward displacement per cycle (% of body length) of the cycle ``p``
-repeated periodically (``prediction_cycles`` cycles, the first discarded as a
-transient) and ``t_cycle`` in hours; ``lambda`` is in % body length per hour.
+Objective to maximise: :class:`analysis.objective.Objective` of the model's
+forward displacement per cycle (% of body length) of the cycle ``p`` repeated
+periodically (``prediction_cycles`` cycles, the first discarded as a
+transient).
 
 SLSQP works in box-normalised coordinates ``z = (p - low) / width`` in
 ``[0, 1]``, so the finite-difference step ``fd_step`` scales with the box.
 Gradients are central differences (one-sided at a bound) evaluated with the
 objective in one batched model call. Starts: the box centre, the best sampled
-cycle, and ``random_starts`` scrambled Halton points. Every start is kept; a
-start whose SLSQP run reports failure is logged as a warning.
+cycle, and ``random_starts`` scrambled Halton points. Every start is kept in
+the result; a start whose SLSQP run reports failure raises an
+:class:`OptimisationWarning` (logged in the workflow) and is counted in the
+result's ``message``. The result follows the field names of SciPy's
+``OptimizeResult`` (``x``, ``fun``, ``success``, ``message``, ``nfev``,
+``nit``), with ``fun`` the maximised ``F``.
 """
 
 from __future__ import annotations
 
-import logging
-from dataclasses import dataclass, field
+import warnings
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import minimize
@@ -24,11 +28,10 @@ from scipy.stats import qmc
 
 from analysis.box import Box
 from analysis.chained import ChainedModel
-from analysis.waveforms import cycle_time_h
+from analysis.objective import Objective
 
-__all__ = ["CycleObjective", "StartResult", "OptimisationResult", "optimise_cycle", "shrink_box"]
-
-log = logging.getLogger(__name__)
+__all__ = ["CycleObjective", "OptimisationWarning", "StartResult", "OptimisationResult", "optimise_cycle",
+           "shrink_box"]
 
 
 def shrink_box(box: Box, centre: np.ndarray, factor: float, full: Box) -> Box:
@@ -50,29 +53,34 @@ def shrink_box(box: Box, centre: np.ndarray, factor: float, full: Box) -> Box:
     return Box(box.names, low, low + width)
 
 
+class OptimisationWarning(RuntimeWarning):
+    """An SLSQP start did not converge (the start is kept in the result)."""
+
+
 class CycleObjective:
     """``F(p)`` of cycle parameters on a fitted model, batched over candidates.
 
     Parameters
     ----------
     model : ChainedModel
-    parameterisation : {"six", "symmetric"}
-    lam : float
-        Penalty on cycle time, % body length per hour (>= 0).
+    objective : Objective
+        ``F = dx - lambda t_cycle`` and the parameterisation of ``p``.
     prediction_cycles : int
         Cycles predicted per candidate; the first is a transient.
     initial_temperature_C : float
+
+    Attributes
+    ----------
+    evaluations : int
+        Candidates evaluated on the model so far.
     """
 
-    def __init__(self, model: ChainedModel, parameterisation: str, lam: float, prediction_cycles: int = 4,
+    def __init__(self, model: ChainedModel, objective: Objective, prediction_cycles: int = 4,
                  initial_temperature_C: float = 50.0):
-        if isinstance(lam, bool) or not isinstance(lam, (int, float)) or not np.isfinite(lam) or lam < 0:
-            raise ValueError(f"lambda must be a finite number >= 0 (% body length per hour), got {lam!r}")
         if int(prediction_cycles) != prediction_cycles or prediction_cycles < 2:
             raise ValueError(f"prediction_cycles must be an integer >= 2, got {prediction_cycles!r}")
         self.model = model
-        self.parameterisation = parameterisation
-        self.lam = float(lam)
+        self.objective = objective
         self.prediction_cycles = int(prediction_cycles)
         self.initial_temperature_C = initial_temperature_C
         self.evaluations = 0
@@ -82,37 +90,79 @@ class CycleObjective:
         params = np.atleast_2d(params)
         batch = np.repeat(params[:, None, :], self.prediction_cycles, axis=1)
         self.evaluations += len(params)
-        return self.model.simulate(batch, self.parameterisation, self.initial_temperature_C).dx_percent
+        return self.model.simulate(batch, self.objective.parameterisation, self.initial_temperature_C).dx_percent
 
     def __call__(self, params: np.ndarray) -> np.ndarray:
         """``F`` for params of shape (m, p), shape (m,)."""
         params = np.atleast_2d(params)
-        return self.displacement(params) - self.lam * cycle_time_h(params, self.parameterisation)
+        return self.objective(self.displacement(params), params)
 
 
 @dataclass(frozen=True)
 class StartResult:
-    """One SLSQP run: where it started and ended, in parameter units."""
+    """One SLSQP run, in parameter units (SciPy's field names; ``fun`` is the maximised ``F``).
 
+    Attributes
+    ----------
+    label : str
+        Where it started ("box centre", "best sampled cycle", "halton <i>").
+    x0, x : ndarray, shape (p,)
+        Start and end.
+    fun : float
+        ``F`` at ``x``, % body length per cycle.
+    success : bool
+    status : int
+        SLSQP's exit mode (0: converged).
+    message : str
+    nit : int
+        SLSQP iterations.
+    nfev : int
+        Objective evaluations SLSQP asked for (each a batch of ``2 p + 1`` model candidates).
+    """
+
+    label: str
     x0: np.ndarray
     x: np.ndarray
-    F: float
+    fun: float
     success: bool
+    status: int
     message: str
-    iterations: int
-    label: str
+    nit: int
+    nfev: int
 
 
 @dataclass(frozen=True)
 class OptimisationResult:
-    """The best start and every start."""
+    """The best start and every start (SciPy's field names; ``fun`` is the maximised ``F``).
+
+    Attributes
+    ----------
+    x : ndarray, shape (p,)
+        The best start's end point.
+    fun : float
+        ``F`` at ``x``.
+    dx_percent, t_cycle_h : float
+        Predicted displacement per cycle (% BL) and cycle time (h) at ``x``.
+    success : bool
+        Whether the best start converged.
+    message : str
+        The best start's SLSQP message and how many starts failed.
+    nfev : int
+        Candidates evaluated on the model (all starts, gradients included).
+    nit : int
+        SLSQP iterations over all starts.
+    starts : tuple of StartResult
+    """
 
     x: np.ndarray
-    F: float
+    fun: float
     dx_percent: float
     t_cycle_h: float
-    starts: list[StartResult] = field(default_factory=list)
-    evaluations: int = 0
+    success: bool
+    message: str
+    nfev: int
+    nit: int
+    starts: tuple[StartResult, ...]
 
 
 def _slsqp(objective: CycleObjective, box: Box, z0: np.ndarray, fd_step: float, maxiter: int, ftol: float):
@@ -150,6 +200,17 @@ def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray
         Scrambled Halton starts, seeded by ``seed``.
     fd_step : float
         Finite-difference step as a fraction of the box width.
+    maxiter, ftol
+        SLSQP's iteration limit and objective tolerance per start.
+
+    Returns
+    -------
+    OptimisationResult
+
+    Warns
+    -----
+    OptimisationWarning
+        For each start whose SLSQP run did not converge (it stays in ``starts``).
     """
     if not 0 < fd_step < 0.5:
         raise ValueError(f"fd_step must be in (0, 0.5) of the box width, got {fd_step!r}")
@@ -166,10 +227,14 @@ def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray
         x = box.low + z * box.width
         F = float(objective(x[None])[0])
         if not res.success:
-            log.warning("SLSQP from the %s did not converge: %s (F = %.5g)", label, res.message, F)
-        results.append(StartResult(box.low + z0 * box.width, x, F, bool(res.success), str(res.message),
-                                   int(res.nit), label))
-    best = max(results, key=lambda r: r.F)
+            warnings.warn(f"SLSQP from the {label} did not converge: {res.message} (F = {F:.5g} at "
+                          f"{dict(zip(box.names, np.round(x, 4).tolist()))})", OptimisationWarning, stacklevel=2)
+        results.append(StartResult(label, box.low + z0 * box.width, x, F, bool(res.success), int(res.status),
+                                   str(res.message), int(res.nit), int(res.nfev)))
+    best = max(results, key=lambda r: r.fun)
     dx = float(objective.displacement(best.x[None])[0])
-    return OptimisationResult(best.x, best.F, dx, float(cycle_time_h(best.x[None], objective.parameterisation)[0]),
-                              results, objective.evaluations)
+    failed = [r.label for r in results if not r.success]
+    message = (f"best of {len(results)} starts (from the {best.label}): {best.message}; "
+               + (f"{len(failed)} did not converge ({', '.join(failed)})" if failed else "every start converged"))
+    return OptimisationResult(best.x, best.fun, dx, float(objective.objective.t_cycle_h(best.x)[0]), best.success,
+                              message, objective.evaluations, sum(r.nit for r in results), tuple(results))

@@ -1,10 +1,9 @@
-import logging
-
 import numpy as np
 import pytest
 
 from analysis.box import Box
-from analysis.optimise import CycleObjective, optimise_cycle, shrink_box
+from analysis.objective import Objective
+from analysis.optimise import CycleObjective, OptimisationWarning, optimise_cycle, shrink_box
 from analysis.waveforms import DEFAULT_FULL_RANGES
 
 FULL = Box.from_mapping(DEFAULT_FULL_RANGES, "symmetric")
@@ -32,31 +31,32 @@ def test_bad_shrink_factor(factor):
         shrink_box(FULL, FULL.centre, factor, FULL)
 
 
-class Quadratic:
+class QuadraticObjective(CycleObjective):
     """A stand-in for the model: dx is a known concave quadratic of the parameters."""
 
-    def __init__(self, peak, scale):
-        self.peak, self.scale = np.asarray(peak), np.asarray(scale)
+    def __init__(self, peak, lam=0.0):
+        super().__init__(None, Objective(lam, "symmetric"))
+        self.peak, self.scale = np.asarray(peak), FULL.width
 
     def displacement(self, params):
+        self.evaluations += len(np.atleast_2d(params))
         z = (np.atleast_2d(params) - self.peak) / self.scale
         return 1.0 - (z**2).sum(1)
 
 
 def quadratic_objective(peak, lam=0.0):
-    obj = CycleObjective.__new__(CycleObjective)
-    quad = Quadratic(peak, FULL.width)
-    obj.parameterisation, obj.lam, obj.evaluations = "symmetric", lam, 0
-    obj.displacement = quad.displacement
-    return obj
+    return QuadraticObjective(peak, lam)
 
 
 def test_finds_a_known_interior_optimum():
     peak = np.array([27.0, 58.0, 4.5, 0.4])
     res = optimise_cycle(quadratic_objective(peak), FULL, random_starts=2, seed=1)
     np.testing.assert_allclose(res.x, peak, atol=1e-3 * FULL.width.max())
-    assert res.F == pytest.approx(1.0, abs=1e-6)
+    assert res.fun == pytest.approx(1.0, abs=1e-6)
     assert len(res.starts) == 3 and all(s.success for s in res.starts)
+    assert res.success and res.message.endswith("every start converged")
+    assert res.nit == sum(s.nit for s in res.starts) > 0
+    assert res.nfev == sum(s.nfev * 9 for s in res.starts) + len(res.starts) + 1  # 2 p + 1 per SLSQP call
 
 
 def test_respects_the_bounds_and_the_lambda_penalty():
@@ -73,26 +73,30 @@ def test_respects_the_bounds_and_the_lambda_penalty():
         assert box.contains(s.x[None])[0]
 
 
-def test_failed_start_is_warned(caplog):
+def test_failed_start_is_warned_and_recorded():
     peak = np.array([27.0, 58.0, 4.5, 0.4])
-    with caplog.at_level(logging.WARNING, logger="analysis.optimise"):
+    with pytest.warns(OptimisationWarning, match=r"SLSQP from the (box centre|halton 0) did not converge: Iteration limit"):
         res = optimise_cycle(quadratic_objective(peak), FULL, random_starts=1, maxiter=1)
-    assert any(not s.success for s in res.starts)
-    assert "did not converge" in caplog.text
+    failed = [s for s in res.starts if not s.success]
+    assert [s.label for s in failed] == ["box centre", "halton 0"]
+    assert all(s.status == 9 and s.nit == 1 and "Iteration limit" in s.message for s in failed)
+    assert not res.success
+    assert res.message.endswith("2 did not converge (box centre, halton 0)"), res.message
 
 
 @pytest.mark.parametrize("lam", [-0.1, "0.1", float("nan"), True])
 def test_bad_lambda(lam, fitted_model):
     with pytest.raises(ValueError, match="lambda must be a finite number >= 0"):
-        CycleObjective(fitted_model, "symmetric", lam)
+        CycleObjective(fitted_model, Objective(lam, "symmetric"))
 
 
 def test_model_objective_is_deterministic(fitted_model):
-    obj = CycleObjective(fitted_model, "symmetric", 0.05)
+    obj = CycleObjective(fitted_model, Objective(0.05, "symmetric"))
     a = optimise_cycle(obj, FULL, random_starts=2, seed=5)
-    b = optimise_cycle(CycleObjective(fitted_model, "symmetric", 0.05), FULL, random_starts=2, seed=5)
+    b = optimise_cycle(CycleObjective(fitted_model, Objective(0.05, "symmetric")), FULL, random_starts=2, seed=5)
     np.testing.assert_array_equal(a.x, b.x)
-    assert a.F == b.F
+    assert a.fun == b.fun
+    assert a.fun == pytest.approx(a.dx_percent - 0.05 * a.x[2], abs=1e-12)
     # the swimmer's optimum: the coldest and hottest targets with fast ramps
     np.testing.assert_allclose(a.x[[0, 1]], [20.0, 65.0], atol=1e-6)
     assert a.x[3] < 0.1 and 4.0 < a.x[2] < 8.0

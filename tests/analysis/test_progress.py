@@ -1,8 +1,8 @@
-"""The one console line per optimisation iteration (analysis.loop.progress_line)."""
+"""The one console line per optimisation iteration (analysis.steps.progress_line)."""
 
 import json
 
-from analysis.loop import progress_line
+from analysis.steps import progress_line
 
 
 def _write(path, doc):

@@ -1,4 +1,5 @@
 # Shared wildcards and input functions.
+from analysis.objective import Objective
 from analysis.plan import simulation_ids
 
 
@@ -12,6 +13,11 @@ wildcard_constraints:
 
 def run_cfg(wildcards):
     return RUNS[wildcards.run]
+
+
+def objective(wildcards):
+    """The run's objective F = dx - lambda t_cycle as a params mapping (analysis.objective.Objective)."""
+    return Objective.from_config(run_cfg(wildcards)).to_mapping()
 
 
 def iterations(run):

@@ -11,7 +11,8 @@ rule optimise:
         "results/{run}/iter{iter}/optimum.json",
     params:
         optimisation=lambda w: run_cfg(w)["optimisation"],
-        waveform=lambda w: run_cfg(w)["waveform"],
+        objective=objective,
+        initial_temperature_C=lambda w: run_cfg(w)["waveform"]["initial_temperature_C"],
         seed=lambda w: run_cfg(w)["seed"],
     log:
         "logs/{run}/iter{iter}/optimise.log",
@@ -54,8 +55,7 @@ rule verify:
     output:
         "results/{run}/iter{iter}/verify.json",
     params:
-        optimisation=lambda w: run_cfg(w)["optimisation"],
-        waveform=lambda w: run_cfg(w)["waveform"],
+        objective=objective,
         iterations=lambda w: len(iterations(w.run)),
         total_simulations=lambda w: sum(len(sims(w.run)) + len(verification_sims(w.run, k))
                                         for k in iterations(w.run)),

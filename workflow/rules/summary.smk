@@ -17,7 +17,8 @@ rule summary:
         html=report("results/{run}/summary.html", caption="../report/summary.rst", category="Summary",
                     subcategory="{run}"),
     params:
-        run=lambda w: {k: run_cfg(w)[k] for k in ("run", "plant", "seed", "waveform", "optimisation")},
+        run=lambda w: {k: run_cfg(w)[k] for k in ("run", "plant", "seed")},
+        objective=objective,
     log:
         "logs/{run}/summary.log",
     script:

@@ -1,5 +1,4 @@
-from analysis.loop import write_iteration_box
-from analysis.pipeline import log_to
+from analysis.steps import log_to, write_iteration_box
 
 log_to(snakemake.log[0])
 write_iteration_box(snakemake.params.waveform, int(snakemake.wildcards.iter), snakemake.output[0],

@@ -1,7 +1,8 @@
-from analysis.loop import write_optimum
-from analysis.pipeline import log_to
+from analysis.objective import Objective
+from analysis.steps import log_to, write_optimum
 
 log_to(snakemake.log[0])
 write_optimum(snakemake.input.model, snakemake.input.box, list(snakemake.input.train), list(snakemake.input.test),
-              snakemake.params.optimisation, snakemake.params.waveform, snakemake.params.seed,
-              int(snakemake.wildcards.iter), snakemake.output[0])
+              snakemake.params.optimisation, Objective.from_mapping(snakemake.params.objective),
+              snakemake.params.initial_temperature_C, snakemake.params.seed, int(snakemake.wildcards.iter),
+              snakemake.output[0])

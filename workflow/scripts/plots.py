@@ -1,4 +1,4 @@
-from analysis.pipeline import log_to, write_plots
+from analysis.steps import log_to, write_plots
 
 log_to(snakemake.log[0])
 i = snakemake.input

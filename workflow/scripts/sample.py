@@ -1,4 +1,4 @@
-from analysis.pipeline import log_to, write_samples
+from analysis.steps import log_to, write_samples
 
 log_to(snakemake.log[0])
 write_samples(snakemake.input.box, snakemake.output[0], seed=snakemake.params.seed,

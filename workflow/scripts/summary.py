@@ -1,7 +1,8 @@
-from analysis.pipeline import log_to, write_run_summary
+from analysis.objective import Objective
+from analysis.steps import log_to, write_run_summary
 
 log_to(snakemake.log[0])
 i = snakemake.input
-write_run_summary(snakemake.params.run, list(i.features), list(i.notes), list(i.metrics), list(i.boxes),
-                  list(i.optima), list(i.verifications), snakemake.output.json, snakemake.output.md,
-                  snakemake.output.html)
+write_run_summary(snakemake.params.run, Objective.from_mapping(snakemake.params.objective), list(i.features),
+                  list(i.notes), list(i.metrics), list(i.boxes), list(i.optima), list(i.verifications),
+                  snakemake.output.json, snakemake.output.md, snakemake.output.html)

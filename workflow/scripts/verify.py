@@ -1,11 +1,11 @@
 import sys
 
-from analysis.loop import progress_line, write_verification
-from analysis.pipeline import log_to
+from analysis.objective import Objective
+from analysis.steps import log_to, progress_line, write_verification
 
 log_to(snakemake.log[0])
 features = list(snakemake.input.features)
-write_verification(snakemake.input.optimum, features[0], snakemake.params.optimisation, snakemake.params.waveform,
+write_verification(snakemake.input.optimum, features[0], Objective.from_mapping(snakemake.params.objective),
                    snakemake.output[0], centre_features=features[1] if len(features) > 1 else None)
 # The one console line per iteration (the profile keeps Snakemake's per-job output quiet).
 line = progress_line(snakemake.wildcards.run, int(snakemake.wildcards.iter), snakemake.params.iterations,
