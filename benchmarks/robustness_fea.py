@@ -53,13 +53,19 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--nx", type=int, default=None, help="override the default mesh along the length")
     parser.add_argument("--problem", default="bilayer", help="hydrogel problem (free_block: 1 mm x 0.1 mm pNIPAM)")
-    parser.add_argument("--mixing", default="pointwise", help="pointwise or projected mixing energy")
+    parser.add_argument("--mixing", default=None, help="pointwise or projected mixing energy (default: the plant's)")
+    parser.add_argument("--viscosity", type=float, default=None,
+                        help="volume viscosity, Pa s (default: the plant's volume_viscosity_Pa_s)")
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
     extra = {} if args.nx is None else {"nx": args.nx}
     if args.problem == "free_block":
         extra = {"length_m": 1e-3, "active_thickness_m": 1e-4, "nx": 8, **extra}
-    settings = HydrogelSettings(problem=args.problem, mixing=args.mixing, **extra)
+    if args.mixing is not None:
+        extra["mixing"] = args.mixing
+    if args.viscosity is not None:
+        extra["volume_viscosity_Pa_s"] = args.viscosity
+    settings = HydrogelSettings(problem=args.problem, **extra)
     schedules = issue_examples()
     for k in range(args.runs):
         cycles = (np.array([EXTREMES[k]] * args.cycles_per_run) if k < len(EXTREMES)

@@ -245,12 +245,13 @@ def gel_kernel(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: flo
             raise ValueError(f"{layer.name}: projected J = {float(J_bar[sel].min())!r} is at or below the polymer "
                              f"fraction phi0 = {layer.phi0:.6f}")
         J_prev = inverse_2x2(F_prev[sel])[1] * lam_prev
+        viscous = {"viscous_modulus_Pa": layer.volume_viscosity_Pa_s * rate, "J_prev": J_prev}
         if projected:
             Pi_q, dPi_bar[sel] = gel.mixing_pressure(J_bar[sel], T_K, layer)
             Pi_bar[sel] = _project(disc, Pi_q, sel)
-            P_l, A_l, dP_l, C_l = gel.gel_state(F[sel], lam, mu[sel], T_K, layer, tangent, Pi_bar[sel])
+            P_l, A_l, dP_l, C_l = gel.gel_state(F[sel], lam, mu[sel], T_K, layer, tangent, Pi_bar[sel], **viscous)
         else:
-            P_l, A_l, dP_l, C_l = gel.gel_state(F[sel], lam, mu[sel], T_K, layer, tangent)
+            P_l, A_l, dP_l, C_l = gel.gel_state(F[sel], lam, mu[sel], T_K, layer, tangent, **viscous)
         P[sel], dP_dmu[sel], C[sel] = P_l, dP_l, C_l
         if tangent:
             A[sel] = A_l
@@ -335,7 +336,7 @@ FormKernel = Callable[[Discretisation, np.ndarray, np.ndarray, float, float, boo
 
 
 def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
-             body_force: np.ndarray = np.zeros(2), timings: dict | None = None,
+             body_force: np.ndarray | None = None, timings: dict | None = None,
              solvent_source: np.ndarray | None = None, tangent: bool = True,
              kernels: tuple = ()) -> tuple[np.ndarray, sp.csr_matrix | None]:
     """Residual (n_dof,) and tangent (CSR) at ``U`` after a step ``dt_s`` from ``U_prev``.
@@ -351,9 +352,10 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
         Bath (and body) temperature at the end of the step, K.
     dt_s : float
         Step length in s; ``np.inf`` for the steady problem.
-    body_force : ndarray, shape (2,) or (e, q, 2)
+    body_force : ndarray, shape (2,) or (e, q, 2), optional
         Force per reference volume, N/m^3: uniform, or at every quadrature point
         (for manufactured solutions). It does not depend on ``U`` (a dead load).
+        None: no load.
     timings : dict, optional
         If given, receives ``element_s`` (material and element matrices) and
         ``scatter_s`` (residual and matrix scatter) for benchmarks.
@@ -368,7 +370,7 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     """
     start = time.perf_counter()
     R_e, K_e = gel_kernel(disc, U, U_prev, T_K, dt_s, tangent)
-    if np.asarray(body_force).any():
+    if body_force is not None and np.asarray(body_force).any():
         R_e += body_force_kernel(disc, body_force)
     if solvent_source is not None:
         R_e += solvent_source_kernel(disc, solvent_source)

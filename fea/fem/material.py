@@ -87,12 +87,16 @@ class GelLayer:
     transition_width_K: float = 8.0
     D_cold_m2_s: float = 1e-11
     D_hot_m2_s: float = 1e-10
+    volume_viscosity_Pa_s: float = 0.0
 
     def __post_init__(self) -> None:
         for field in ("shear_modulus_Pa", "transition_width_K", "D_cold_m2_s", "D_hot_m2_s"):
             value = getattr(self, field)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{self.name}: {field} must be positive and finite, got {value!r}")
+        if not (np.isfinite(self.volume_viscosity_Pa_s) and self.volume_viscosity_Pa_s >= 0):
+            raise ValueError(f"{self.name}: volume_viscosity_Pa_s must be >= 0 and finite, "
+                             f"got {self.volume_viscosity_Pa_s!r}")
         if min(self.chi_swollen, self.chi_collapsed) <= 0.5:
             raise ValueError(f"{self.name}: chi must exceed 1/2 for a stress-free cured state, got "
                              f"chi_swollen = {self.chi_swollen!r}, chi_collapsed = {self.chi_collapsed!r}")
@@ -160,7 +164,8 @@ def first_piola(F: np.ndarray, mu: np.ndarray, T_K: float, layer: GelLayer) -> n
 
 
 def gel_state(F: np.ndarray, stretch_z: float, mu: np.ndarray, T_K: float, layer: GelLayer,
-              tangent: bool = True, mixing_pressure_Pa: np.ndarray | None = None
+              tangent: bool = True, mixing_pressure_Pa: np.ndarray | None = None,
+              viscous_modulus_Pa: float = 0.0, J_prev: np.ndarray | None = None
               ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
     """Stress, tangents and solvent content with an out-of-plane stretch (generalised plane strain).
 
@@ -192,6 +197,13 @@ def gel_state(F: np.ndarray, stretch_z: float, mu: np.ndarray, T_K: float, layer
         Use this mixing pressure instead of ``Pi(J)`` (the assembly passes the
         element-wise projected one) and leave its derivative out of ``A``: the
         caller adds the tangent of the projected term.
+    viscous_modulus_Pa : float
+        ``eta_v / dt`` (Pa) of a backward-Euler step: the volumetric network
+        viscosity adds ``eta_v (J - J_prev) / dt`` to the pressure ``Pi`` (the
+        derivative of the incremental potential ``eta_v (J - J_prev)^2 / (2 dt)``);
+        0 leaves the elastic gel.
+    J_prev : ndarray, shape (...), optional
+        Volume ratio at the start of the step (needed with ``viscous_modulus_Pa``).
 
     Returns
     -------
@@ -212,6 +224,9 @@ def gel_state(F: np.ndarray, stretch_z: float, mu: np.ndarray, T_K: float, layer
         if np.any(J <= 0):
             raise ValueError(f"{layer.name}: J = {float(np.min(J))!r} <= 0, an inverted point")
         Pi, dPi = np.asarray(mixing_pressure_Pa, dtype=float), 0.0
+    if viscous_modulus_Pa:
+        Pi = Pi + viscous_modulus_Pa * (J - J_prev)
+        dPi = dPi + viscous_modulus_Pa
     mu = np.asarray(mu, dtype=float)
     p = J * (Pi - mu / OMEGA)
     shape = F.shape[:-2]

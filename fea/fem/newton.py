@@ -41,6 +41,8 @@ admissible set ``J > phi0``) is halved up to ``max_backtracks`` times.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -52,16 +54,34 @@ from fea.fem.assembly import Discretisation, assemble
 __all__ = ["NewtonResult", "NewtonCache", "solve_step", "residual_scales", "increment_scales"]
 
 
+@dataclass(frozen=True)
 class NewtonResult:
-    """Converged state, the iteration history (scaled max-norm residuals) and the line-search steps."""
+    """A converged Newton solve (a failure raises :class:`ConvergenceError` instead).
 
-    def __init__(self, U: np.ndarray, history: list[float], iterations: int, steps: list[float],
-                 factorisations: int = 0):
-        self.U = U
-        self.history = history
-        self.iterations = iterations
-        self.steps = steps
-        self.factorisations = factorisations
+    Attributes
+    ----------
+    U : ndarray, shape (n_dof,)
+        The converged state.
+    history : list of float
+        Scaled max-norm residual before the first and after every iteration.
+    iterations : int
+        Iterations taken (chord and full).
+    steps : list of float
+        Line-search step of every iteration (1 for chord iterations).
+    factorisations : int
+        LU factorisations made in this solve.
+    success : bool
+        Always True for a returned result (kept for SciPy-like result handling).
+    message : str
+    """
+
+    U: np.ndarray
+    history: list
+    iterations: int
+    steps: list
+    factorisations: int = 0
+    success: bool = True
+    message: str = "converged"
 
 
 class NewtonCache:
@@ -143,7 +163,7 @@ def _factorise(K: sp.csr_matrix, block: tuple, rows: np.ndarray, cols: np.ndarra
 
 
 def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
-               fixed: np.ndarray, body_force: np.ndarray = np.zeros(2), tol_residual: float = 1e-8,
+               fixed: np.ndarray, body_force: np.ndarray | None = None, tol_residual: float = 1e-8,
                tol_increment: float = 1e-5, max_iterations: int = 25, max_backtracks: int = 8,
                solvent_source: np.ndarray | None = None, cache: NewtonCache | None = None,
                reuse_contraction: float = 0.1, reuse_dt_ratio: float = 1.5) -> NewtonResult:

@@ -47,7 +47,7 @@ from fea.core.schedule import Schedule
 from fea.fem.assembly import Discretisation
 from fea.fem.newton import NewtonCache, solve_step
 
-__all__ = ["StepControl", "integrate", "C_TO_K"]
+__all__ = ["StepControl", "IntegrationResult", "integrate", "C_TO_K"]
 
 C_TO_K = 273.15
 log = logging.getLogger(__name__)
@@ -66,6 +66,42 @@ class StepControl:
     safety: float = 0.9
 
 
+@dataclass(frozen=True)
+class IntegrationResult:
+    """What :func:`integrate` returns (a failure raises :class:`ConvergenceError` instead).
+
+    Attributes
+    ----------
+    observations : list
+        ``observe(U, T_K)`` at every output time.
+    steps, newton_iterations, factorisations : int
+        Accepted steps, Newton iterations and LU factorisations.
+    rejected_error, rejected_newton : int
+        Steps retried for a too large error estimate and for a Newton failure.
+    smallest_step_s, wall_time_s : float
+    success : bool
+        Always True for a returned result.
+    message : str
+    """
+
+    observations: list
+    steps: int
+    newton_iterations: int
+    factorisations: int
+    rejected_error: int
+    rejected_newton: int
+    smallest_step_s: float
+    wall_time_s: float
+    success: bool = True
+    message: str = "reached the end of the schedule"
+
+    def stats(self) -> dict:
+        """The counts and times as a plain dict (for a record's ``solver_stats``)."""
+        keys = ("steps", "newton_iterations", "factorisations", "rejected_error", "rejected_newton",
+                "smallest_step_s", "wall_time_s")
+        return {k: getattr(self, k) for k in keys}
+
+
 def _step_limit(schedule: Schedule, t: float, control: StepControl) -> float:
     """Longest step from ``t`` allowed by the temperature cap on the current segment."""
     seg = min(int(np.searchsorted(schedule.time_s, t, side="right")) - 1, len(schedule.time_s) - 2)
@@ -77,7 +113,7 @@ def _step_limit(schedule: Schedule, t: float, control: StepControl) -> float:
 def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: np.ndarray,
               output_times: np.ndarray, observe: Callable[[np.ndarray, float], object],
               control: StepControl, error_scale: np.ndarray,
-              body_force: np.ndarray = np.zeros(2)) -> tuple[list, dict]:
+              body_force: np.ndarray | None = None) -> IntegrationResult:
     """March from the first breakpoint to the last with error-controlled steps.
 
     Parameters
@@ -94,16 +130,12 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
     error_scale : ndarray, shape (n_dof,)
         Size of each unknown against which ``rtol`` is applied (m for
         displacements, J/mol for ``mu``).
-    body_force : ndarray, shape (2,)
+    body_force : ndarray, shape (2,), optional
         Dead load per reference volume, N/m^3.
 
     Returns
     -------
-    observations : list
-        ``observe`` at every output time.
-    stats : dict
-        ``steps``, ``newton_iterations``, ``factorisations``, ``rejected_error``,
-        ``rejected_newton``, ``smallest_step_s``, ``wall_time_s``.
+    IntegrationResult
 
     Raises
     ------
@@ -194,5 +226,4 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
         U_last = U_older = None  # a breakpoint: the next step starts without history
     emit(U, t, U, t)
     stats["factorisations"] = cache.factorisations
-    stats["wall_time_s"] = time.perf_counter() - start
-    return observations, stats
+    return IntegrationResult(observations, **stats, wall_time_s=time.perf_counter() - start)

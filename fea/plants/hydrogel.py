@@ -61,7 +61,7 @@ class HydrogelSettings:
     problem: str = bounded("free_block", doc="free_block, substrate_layer or bilayer")
     kinematics: str = bounded("generalised_plane_strain",
                               doc="generalised_plane_strain (a long strip free in its width) or plane_strain")
-    mixing: str = bounded("pointwise", doc="pointwise or projected (experimental) mixing energy, see "
+    mixing: str = bounded("projected", doc="projected or pointwise mixing energy, see "
                                            "fea.fem.assembly.discretise")
     length_m: float = bounded(2e-3, low=0.0, low_open=True, doc="body length")
     active_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pNIPAM thickness")
@@ -81,6 +81,9 @@ class HydrogelSettings:
     diffusivity_hot_m2_s: float = bounded(1e-10, low=0.0, low_open=True, doc="solvent diffusivity, hot side")
     diffusivity_passive_m2_s: float = bounded(gel.PAAM_DIFFUSIVITY_M2_S, low=0.0, low_open=True,
                                               doc="pAAm solvent diffusivity (temperature-independent)")
+    volume_viscosity_Pa_s: float = bounded(1e7, low=0.0, high=1e9,
+                                           doc="volumetric network viscosity of both gels (regularises fast "
+                                               "heating, see docs/fea.md)")
 
     def layers(self) -> tuple:
         """(passive, active) gel layers with this run's diffusivities."""
@@ -88,7 +91,8 @@ class HydrogelSettings:
 
         D = {"D_cold_m2_s": self.diffusivity_cold_m2_s, "D_hot_m2_s": self.diffusivity_hot_m2_s}
         D_passive = {"D_cold_m2_s": self.diffusivity_passive_m2_s, "D_hot_m2_s": self.diffusivity_passive_m2_s}
-        return replace(gel.PAAM, **D_passive), replace(gel.PNIPAM, **D)
+        eta = {"volume_viscosity_Pa_s": self.volume_viscosity_Pa_s}
+        return replace(gel.PAAM, **D_passive, **eta), replace(gel.PNIPAM, **D, **eta)
 
     def __post_init__(self) -> None:
         if self.problem not in PROBLEMS:
@@ -270,7 +274,7 @@ def simulate_hydrogel(schedule: Schedule, settings: HydrogelSettings) -> Record:
     error_scale = np.array([thinnest, 0.01 * gel.R_GAS * gel.T_CURE_K, 0.01])[disc.dofs.kind()]
     U0 = initial_state(disc, fixed, float(schedule.temperature_C[0]) + C_TO_K)
     try:
-        obs, stats = integrate(disc, schedule, U0, fixed, grid, observe, control, error_scale)
+        result = integrate(disc, schedule, U0, fixed, grid, observe, control, error_scale)
     except ConvergenceError as exc:
         if getattr(exc, "state", None) is None:
             raise
@@ -278,6 +282,7 @@ def simulate_hydrogel(schedule: Schedule, settings: HydrogelSettings) -> Record:
         raise ConvergenceError(f"{exc}; {stability_report(disc, U, T_fail)}") from None
     names = (("area_active_m2", "area_passive_m2", "curvature_1_per_m") if settings.problem == "bilayer"
              else ("area_m2",))
+    obs, stats = result.observations, result.stats()
     stats.update({"dof": int(disc.n_dof), "elements": int(len(mesh.elements)),
                   "stretch_z": [float(o[3]) for o in obs]})
     return Record(

@@ -54,7 +54,7 @@ Expected orders (Q2 displacement, Q1 potential):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -65,7 +65,7 @@ from fea.fem.mesh import Mesh, layered_rectangle
 from fea.fem.newton import solve_step
 from fea.verify.reference import OMEGA, R, RefGel, first_piola_2d
 
-__all__ = ["Manufactured", "MMS_GEL", "MMS_LAYER", "distorted_square", "sources", "errors", "solve_manufactured",
+__all__ = ["Manufactured", "MMS_GEL", "MMS_LAYER", "MMS_VISCOSITY_PA_S", "distorted_square", "sources", "errors", "solve_manufactured",
            "convergence", "manufactured_solutions", "ORDER_TOLERANCE"]
 
 #: Tolerance on every observed order (against the theoretical order).
@@ -74,6 +74,9 @@ ORDER_TOLERANCE = 0.3
 #: network modulus raised to 20 MPa so that the drained bulk-to-shear ratio is 5 (see the module docstring).
 MMS_GEL = RefGel("MMS gel", 2e7, 0.8031, 1.0483, 1e-11, 1e-10)
 MMS_LAYER = GelLayer("MMS gel", 2e7, 0.8031, 1.0483)
+#: Volume viscosity of the viscous time study, Pa s: its stress eta dJ/dt is then about G times the strain
+#: (dJ/dt ~ 1e-5 /s over t_ref = 2000 s), so that the term matters to the solution.
+MMS_VISCOSITY_PA_S = 4e10
 _T_K = 310.0
 _NEWTON = {"tol_residual": 1e-10, "tol_increment": 1e-11}
 
@@ -152,19 +155,38 @@ def exact_state(ms: Manufactured, X: np.ndarray, t: float):
     return F, ms.mu(X, t)
 
 
-def sources(ms: Manufactured, X: np.ndarray, t: float, T_K: float, gel: RefGel) -> tuple[np.ndarray, np.ndarray]:
+def _volume_ratio(ms: Manufactured, X: np.ndarray, t: float) -> np.ndarray:
+    F, _ = exact_state(ms, X, t)
+    return (F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]) * ms.stretch_z
+
+
+def _rate(f, t: float, k: float):
+    """Fourth-order central difference of ``f`` at ``t`` with step ``k``."""
+    return (-f(t + 2 * k) + 8 * f(t + k) - 8 * f(t - k) + f(t - 2 * k)) / (12 * k)
+
+
+def sources(ms: Manufactured, X: np.ndarray, t: float, T_K: float, gel: RefGel,
+            viscosity_Pa_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Body force (..., 2) N/m^3 and solvent source (...) mol/(m^3 s) of the exact field at X (..., 2) and t.
 
     ``t`` only matters for a time-dependent field; the storage rate ``dC/dt`` is
-    a fourth-order central difference in time (zero for a steady field).
+    a fourth-order central difference in time (zero for a steady field). A
+    volumetric network viscosity ``eta`` adds the stress ``eta dJ/dt J F^-T``
+    (``dJ/dt`` by the same difference), the derivative of the dissipation
+    ``eta (dJ/dt)^2 / 2``.
     """
     h = 1e-3 * ms.L
-
+    k = 1e-3 * ms.t_ref
     lz = ms.stretch_z
 
     def P(Z):
         F, mu = exact_state(ms, Z, t)
-        return first_piola_2d(F, mu, T_K, gel, lz)
+        stress = first_piola_2d(F, mu, T_K, gel, lz)
+        if viscosity_Pa_s and ms.time_dependent:
+            J = _volume_ratio(ms, Z, t)
+            J_dot = _rate(lambda tt: _volume_ratio(ms, Z, tt), t, k)
+            stress = stress + (viscosity_Pa_s * J_dot * J)[..., None, None] * np.swapaxes(np.linalg.inv(F), -1, -2)
+        return stress
 
     def flux(Z):  # M Grad mu, the negative of the reference solvent flux
         F, _ = exact_state(ms, Z, t)
@@ -177,11 +199,7 @@ def sources(ms: Manufactured, X: np.ndarray, t: float, T_K: float, gel: RefGel) 
     body = -_divergence(P, X, h)
     source = -_divergence(flux, X, h)
     if ms.time_dependent:
-        def content(tt):
-            F, _ = exact_state(ms, X, tt)
-            return ((F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]) * lz - gel.phi0) / OMEGA
-        k = 1e-3 * ms.t_ref
-        source = source + (-content(t + 2 * k) + 8 * content(t + k) - 8 * content(t - k) + content(t - 2 * k)) / (12 * k)
+        source = source + _rate(lambda tt: (_volume_ratio(ms, X, tt) - gel.phi0) / OMEGA, t, k)
     return body, source
 
 
@@ -264,7 +282,8 @@ def errors(mesh: Mesh, U: np.ndarray, ms: Manufactured, t: float) -> dict:
 
 
 def solve_manufactured(ms: Manufactured, n: int, T_K: float = _T_K, gel: RefGel = MMS_GEL,
-                       layer: GelLayer = MMS_LAYER, steps: int = 0, t_end: float | None = None) -> dict:
+                       layer: GelLayer = MMS_LAYER, steps: int = 0, t_end: float | None = None,
+                       mixing: str = "pointwise", viscosity_Pa_s: float = 0.0) -> dict:
     """Solve the manufactured problem on the ``n x n`` distorted mesh; relative errors at the end.
 
     Parameters
@@ -283,10 +302,14 @@ def solve_manufactured(ms: Manufactured, n: int, T_K: float = _T_K, gel: RefGel 
         steps of ``t_end / steps`` from the exact state at ``t = 0``.
     t_end : float, optional
         s; default ``ms.t_ref``.
+    mixing : {"pointwise", "projected"}
+        The solver's mixing-energy evaluation (:func:`fea.fem.assembly.discretise`).
+    viscosity_Pa_s : float
+        Volumetric network viscosity, in the sources and in the solver's material.
     """
     mesh = distorted_square(ms.L, n)
-    kw = {} if ms.stretch_z == 1.0 else {"kinematics": "generalised_plane_strain"}
-    disc = discretise(mesh, [layer], **kw)
+    kw = {"mixing": mixing} if ms.stretch_z == 1.0 else {"kinematics": "generalised_plane_strain", "mixing": mixing}
+    disc = discretise(mesh, [replace(layer, volume_viscosity_Pa_s=viscosity_Pa_s)], **kw)
     fixed = _prescribed(disc)
     Xq = _quadrature_points(disc)
     if steps == 0:
@@ -298,7 +321,7 @@ def solve_manufactured(ms: Manufactured, n: int, T_K: float = _T_K, gel: RefGel 
     times = np.linspace(0.0, t_end, steps + 1)
     U = _interpolate(disc, ms, 0.0)
     for t0, t1 in zip(times[:-1], times[1:]):
-        b, s = sources(ms, Xq, t1, T_K, gel)
+        b, s = sources(ms, Xq, t1, T_K, gel, viscosity_Pa_s)
         # start from the exact state: Newton converges to the discrete solution whatever the start
         U = solve_step(disc, _interpolate(disc, ms, t1), U, T_K, t1 - t0, fixed, body_force=b, solvent_source=s,
                        **_NEWTON).U
@@ -310,20 +333,22 @@ def _orders(values: list[float]) -> list[float]:
 
 
 def convergence(name: str, ms: Manufactured, expected: dict, meshes=(4, 8, 16, 32), steps=None, n: int = 16,
-                kind: str = "verification", gel: RefGel = MMS_GEL, layer: GelLayer = MMS_LAYER) -> dict:
+                kind: str = "verification", gel: RefGel = MMS_GEL, layer: GelLayer = MMS_LAYER,
+                **solver) -> dict:
     """Errors and observed orders over a refinement sequence, with a check per expected norm.
 
     ``steps=None``: steady problems on ``meshes`` (elements per side, each twice
     the last); otherwise backward-Euler runs with ``steps`` (each twice the
     last) on the ``n x n`` mesh. ``expected`` maps norm names (``u_L2``,
     ``u_H1``, ``mu_L2``, ``mu_H1``) to theoretical orders; a check passes if every
-    observed order is within ``ORDER_TOLERANCE`` of it.
+    observed order is within ``ORDER_TOLERANCE`` of it. ``solver`` goes to
+    :func:`solve_manufactured` (``mixing``, ``viscosity_Pa_s``).
     """
     if steps is None:
-        runs = [solve_manufactured(ms, m, gel=gel, layer=layer) for m in meshes]
+        runs = [solve_manufactured(ms, m, gel=gel, layer=layer, **solver) for m in meshes]
         levels = {"meshes": list(meshes)}
     else:
-        runs = [solve_manufactured(ms, n, gel=gel, layer=layer, steps=k) for k in steps]
+        runs = [solve_manufactured(ms, n, gel=gel, layer=layer, steps=k, **solver) for k in steps]
         levels = {"mesh": n, "steps": list(steps), "t_end_s": ms.t_ref}
     errs = {k: [r[k] for r in runs] for k in runs[0]}
     orders = {k: _orders(v) for k, v in errs.items()}
@@ -357,6 +382,14 @@ def manufactured_solutions(quick: bool = False, gps: bool | None = None) -> dict
         "temporal": convergence("time, backward Euler", Manufactured(time_dependent=True, linear_mu=True),
                                 {"u_L2": 1.0, "mu_L2": 1.0}, steps=(2, 4, 8) if quick else (2, 4, 8, 16),
                                 n=12 if quick else 16),
+        # the plant's defaults: the mixing energy on the Q1 projection of J, and a volume viscosity
+        "spatial_projected": convergence("space, coupled, projected mixing", Manufactured(), coupled, meshes,
+                                         mixing="projected"),
+        "temporal_viscous": convergence("time, backward Euler, volume viscosity",
+                                        Manufactured(time_dependent=True, linear_mu=True),
+                                        {"u_L2": 1.0, "mu_L2": 1.0}, steps=(2, 4, 8) if quick else (2, 4, 8, 16),
+                                        n=12 if quick else 16, mixing="projected",
+                                        viscosity_Pa_s=MMS_VISCOSITY_PA_S),
     }
     gps = supports_kinematics() if gps is None else gps
     if gps:

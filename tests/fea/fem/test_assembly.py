@@ -1,7 +1,12 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
 
-from fea.fem.assembly import assemble, discretise
+from fea.fem.assembly import assemble, deformation_gradient, discretise
+from fea.fem.newton import solve_step
 from fea.fem.material import PAAM, PNIPAM, free_swelling_J, solvent_content
 from fea.fem.mesh import layered_rectangle
 
@@ -78,19 +83,26 @@ def test_storage_term_counts_solvent(bilayer, rng):
     assert R[2 * m.n_nodes:].sum() == pytest.approx(gained / dt, rel=1e-10)
 
 
-@pytest.mark.parametrize("mixing", ["pointwise", "projected"])
-def test_generalised_plane_strain_tangent_matches_finite_differences(rng, mixing):
+@pytest.mark.parametrize("mixing, viscosity", [("pointwise", 0.0), ("projected", 0.0), ("projected", 1e9)])
+def test_generalised_plane_strain_tangent_matches_finite_differences(rng, mixing, viscosity):
     mesh = layered_rectangle(4e-4, [1e-4, 1e-4], nx=2, ny_per_layer=1)
-    disc = discretise(mesh, [PNIPAM, PAAM], kinematics="generalised_plane_strain", mixing=mixing)
+    layers = [replace(layer, volume_viscosity_Pa_s=viscosity) for layer in (PNIPAM, PAAM)]
+    disc = discretise(mesh, layers, kinematics="generalised_plane_strain", mixing=mixing)
     n = mesh.n_nodes
     assert disc.n_dof == mesh.n_dof + 1 and disc.dofs.stretch == mesh.n_dof
     U = np.zeros(disc.n_dof)
     U[:-1] = _random_mesh_state(mesh, rng)
     U[-1] = 0.04  # out-of-plane stretch 1.04
     U_prev = U + 1e-6 * rng.normal(size=disc.n_dof)
+    U_prev[:-1] -= 0.5 * _random_mesh_state(mesh, rng, 0.01)  # a volume change over the step (viscous stress)
     body = np.array([0.0, -981.0])
-    K = assemble(disc, U, U_prev, 310.0, 600.0, body)[1].toarray()
-    fd = finite_difference_tangent(disc, U, U_prev, 310.0, 600.0, body)
+    dt = 1.0 if viscosity else 600.0
+    K = assemble(disc, U, U_prev, 310.0, dt, body)[1].toarray()
+    fd = finite_difference_tangent(disc, U, U_prev, 310.0, dt, body)
+    if viscosity:  # eta / dt = 1e9 Pa dominates the displacement block
+        elastic = discretise(mesh, [PNIPAM, PAAM], kinematics="generalised_plane_strain", mixing=mixing)
+        K0 = assemble(elastic, U, U_prev, 310.0, dt, body)[1].toarray()
+        assert np.abs(K - K0).max() > 0.5 * np.abs(K).max()
     z = disc.dofs.stretch
     assert np.abs(fd - K).max() / np.abs(K).max() < 1e-6
     # the stretch row and column on their own scale (they couple to every dof)
@@ -155,3 +167,50 @@ def test_an_extra_form_kernel_adds_its_terms_through_the_scatter(bilayer, rng):
     assert diff[j, j] == pytest.approx(k) and np.count_nonzero(np.abs(diff) > 1e-9 * k) == 1
     R_only, none = assemble(bilayer, U, U, 300.0, 600.0, kernels=(spring,), tangent=False)
     assert none is None and np.allclose(R_only, R1)
+
+
+@pytest.mark.parametrize("mixing", ["pointwise", "projected"])
+def test_volume_viscosity_relaxes_a_block_at_the_kelvin_voigt_rate(mixing):
+    # A free block with mu prescribed everywhere (no diffusion) after a step mu: 0 -> -100 J/mol at T_cure.
+    # Plane strain, homogeneous: eta dJ/dt = -[Pi(J) - mu/Omega + G (1 - 1/J)], integrated here with the
+    # Flory-Huggins pressure written out; backward Euler with dt = tau / 200 must follow it to 1 %.
+    R_gas, Omega, T, mu1, eta = 8.314462618, 1.8e-5, 323.0, -100.0, 1e7
+    gel = replace(PNIPAM, volume_viscosity_Pa_s=eta)
+    chi = float(gel.chi(T))
+    phi0 = brentq(lambda p: np.log1p(-p) + p + chi * p * p, 1e-6, 1 - 1e-9, xtol=1e-15)
+
+    def force(J):
+        phi = phi0 / J
+        return R_gas * T / Omega * (np.log1p(-phi) + phi + chi * phi**2) - mu1 / Omega + gel.shear_modulus_Pa * (1 - 1 / J)
+
+    J_eq = brentq(force, 0.9, 3.0, xtol=1e-14)
+    tau = eta * (J_eq - 1.0) / (force(J_eq) - force(1.0))  # secant relaxation time
+    mesh = layered_rectangle(1e-4, [1e-4], nx=1, ny_per_layer=1)
+    disc = discretise(mesh, [gel], mixing=mixing)
+    b = mesh.boundaries
+    fixed = np.concatenate([[2 * b["bottom"][0], 2 * b["bottom"][0] + 1, 2 * b["bottom"][-1] + 1],
+                            disc.dofs.mu_dof(np.arange(mesh.n_vertices))])
+    U = np.zeros(disc.n_dof)
+    U[disc.dofs.mu] = mu1
+    dt, n = tau / 200, 600
+    exact = solve_ivp(lambda t, J: -force(J) / eta, (0, n * dt), [1.0], t_eval=dt * np.arange(1, n + 1),
+                      rtol=1e-11, atol=1e-13).y[0]
+    J_fe = []
+    for _ in range(n):
+        U = solve_step(disc, U, U, T, dt, fixed).U
+        J_fe.append(float((assemble_J(disc, U) * disc.dV).sum() / disc.dV.sum()))
+    J_fe = np.array(J_fe)
+    assert abs(J_eq - 1.0) > 0.05  # a real change of volume
+    assert np.abs(J_fe - exact).max() < 0.01 * abs(J_eq - 1.0)
+    assert abs(J_fe[n // 6] - exact[n // 6]) < 0.01 * abs(exact[n // 6] - J_eq)  # on the way, not only at the end
+    # without viscosity the block jumps to equilibrium in the first step
+    disc0 = discretise(mesh, [PNIPAM], mixing=mixing)
+    U0 = np.zeros(disc0.n_dof)
+    U0[disc0.dofs.mu] = mu1
+    U0 = solve_step(disc0, U0, U0, T, dt, fixed).U
+    assert float(assemble_J(disc0, U0).mean()) == pytest.approx(J_eq, rel=1e-8)
+
+
+def assemble_J(disc, U):
+    """Volume ratio at the quadrature points, (e, q)."""
+    return np.linalg.det(deformation_gradient(disc, U)) * disc.dofs.stretch_z(U)
