@@ -11,6 +11,13 @@ computed for all steps and candidates at once; only the cheap recurrence
 runs in a loop. The body velocity follows from the locomotion model at every
 node, and the pose is chained on SE(2) with the exponential of the
 trapezoidal mean twist of each step.
+
+:class:`ChainedModel` composes its parts as objects (as PySINDy composes its
+differentiation, library and optimiser): a :class:`~analysis.models.LimitCycle`,
+an :class:`~analysis.models.ActuatorModel` and a
+:class:`~analysis.models.LocomotionModel`, each with its own hyperparameters.
+:func:`chained_model_from_config` builds it from the config's ``model``
+section, the one place the config's hyperparameters are mapped onto estimators.
 """
 
 from __future__ import annotations
@@ -18,15 +25,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.base import BaseEstimator
+from sklearn.base import BaseEstimator, clone
 
-from analysis.models import DEFAULT_ALPHAS, ActuatorModel, LimitCycle, LocomotionModel, gamma
+from analysis.forms import form_named
+from analysis.models import ActuatorModel, LimitCycle, LocomotionModel, gamma
 from analysis.samples import PhaseSamples
 from analysis.waveforms import parameterisation_of, to_six
 from fea.core import se2
 from fea.core.schedule import Schedule
 
-__all__ = ["ChainedModel", "ChainedPrediction", "phase_grid"]
+__all__ = ["ChainedModel", "ChainedPrediction", "chained_model_from_config", "phase_grid"]
 
 _HOUR = 3600.0
 
@@ -103,48 +111,60 @@ class ChainedModel(BaseEstimator):
 
     Parameters
     ----------
-    n_windows, window_width, coefficient_order, limit_cycle_order, alphas, cv_folds, cv_seed
-        Shared by both local models (see :class:`analysis.models.ActuatorModel`).
-    locomotion_form : {"kinematic", "free"}
-        See :class:`analysis.models.LocomotionModel`.
+    limit_cycle : LimitCycle, optional
+        The phase-averaged orbit both local models expand about (default ``LimitCycle()``).
+    actuator : ActuatorModel, optional
+        Shape velocity from shape and input (default ``ActuatorModel()``).
+    locomotion : LocomotionModel, optional
+        Body velocity from shape and shape velocity (default ``LocomotionModel()``).
     steps_per_cycle : int
         Even number of RK4 steps per cycle of the chained prediction.
 
-    Learned attributes: ``limit_cycle_``, ``actuator_``, ``locomotion_``, ``body_length_m_``.
+    The parts are templates: :meth:`fit` fits clones of them. Learned attributes:
+    ``limit_cycle_``, ``actuator_``, ``locomotion_`` (the fitted clones) and ``body_length_m_``.
+    Nested hyperparameters follow scikit-learn's ``part__name`` convention, e.g.
+    ``set_params(actuator__n_windows=24)``.
     """
 
-    def __init__(self, n_windows: int = 48, window_width: float = 2.0, coefficient_order: int = 16,
-                 limit_cycle_order: int = 10, alphas=DEFAULT_ALPHAS, cv_folds: int = 10, cv_seed: int = 0,
-                 locomotion_form: str = "kinematic", steps_per_cycle: int = 120):
-        self.n_windows = n_windows
-        self.window_width = window_width
-        self.coefficient_order = coefficient_order
-        self.limit_cycle_order = limit_cycle_order
-        self.alphas = alphas
-        self.cv_folds = cv_folds
-        self.cv_seed = cv_seed
-        self.locomotion_form = locomotion_form
+    def __init__(self, limit_cycle: LimitCycle | None = None, actuator: ActuatorModel | None = None,
+                 locomotion: LocomotionModel | None = None, steps_per_cycle: int = 120):
+        self.limit_cycle = limit_cycle
+        self.actuator = actuator
+        self.locomotion = locomotion
         self.steps_per_cycle = steps_per_cycle
 
-    def _local_params(self) -> dict:
-        return dict(n_windows=self.n_windows, window_width=self.window_width,
-                    coefficient_order=self.coefficient_order, limit_cycle_order=self.limit_cycle_order,
-                    alphas=self.alphas, cv_folds=self.cv_folds, cv_seed=self.cv_seed)
+    def _parts(self) -> tuple[LimitCycle, ActuatorModel, LocomotionModel]:
+        """Unfitted copies of the three parts (defaults for those not given)."""
+        return (clone(self.limit_cycle) if self.limit_cycle is not None else LimitCycle(),
+                clone(self.actuator) if self.actuator is not None else ActuatorModel(),
+                clone(self.locomotion) if self.locomotion is not None else LocomotionModel())
 
-    def fit(self, samples: PhaseSamples, body_length_m: float = 1.0) -> "ChainedModel":
-        """Fit the limit cycle and both local models on the training samples."""
+    def check_params(self) -> None:
+        """Raise a ValueError naming the part and the value if a hyperparameter is out of range."""
         if int(self.steps_per_cycle) != self.steps_per_cycle or self.steps_per_cycle < 4 or self.steps_per_cycle % 2:
             raise ValueError(f"steps_per_cycle must be an even integer >= 4, got {self.steps_per_cycle!r}")
-        if not body_length_m > 0:
-            raise ValueError(f"body_length_m must be positive, got {body_length_m!r}")
-        self.limit_cycle_ = LimitCycle(self.limit_cycle_order).fit(samples)
-        self.actuator_ = ActuatorModel(**self._local_params()).fit(samples, self.limit_cycle_)
-        self.locomotion_ = LocomotionModel(**self._local_params(), form=self.locomotion_form).fit(
-            samples, self.limit_cycle_)
-        self.body_length_m_ = float(body_length_m)
+        _, actuator, locomotion = self._parts()
+        actuator.check_params()
+        locomotion.check_params()
+
+    def fit(self, samples: PhaseSamples, y=None) -> "ChainedModel":
+        """Fit the limit cycle, then both local models about it, on the training samples.
+
+        Parameters
+        ----------
+        samples : PhaseSamples
+            Training samples (targets included; ``y`` is unused). Their ``body_length_m``
+            sets the unit of the predicted displacement.
+        """
+        self.check_params()
+        limit_cycle, actuator, locomotion = self._parts()
+        self.limit_cycle_ = limit_cycle.fit(samples)
+        self.actuator_ = actuator.fit(samples, limit_cycle=self.limit_cycle_)
+        self.locomotion_ = locomotion.fit(samples, limit_cycle=self.limit_cycle_)
+        self.body_length_m_ = float(samples.body_length_m)
         return self
 
-    def predict(self, samples: PhaseSamples) -> tuple[np.ndarray, np.ndarray]:
+    def predict_rates(self, samples: PhaseSamples) -> tuple[np.ndarray, np.ndarray]:
         """One-step chained predictions from measured shape, input and phase.
 
         Returns
@@ -157,14 +177,13 @@ class ChainedModel(BaseEstimator):
         r_dot = self.actuator_.predict(samples)
         return r_dot, self.locomotion_.predict(samples, r_dot)
 
-    def score(self, samples: PhaseSamples) -> dict:
-        """One-step Gammas: shape velocity, chained body velocity, and body velocity from measured ``r_dot``."""
-        r_dot, xi = self.predict(samples)
-        return {
-            "gamma_r_dot": gamma(r_dot, self.actuator_.baseline(samples.phase), samples.r_dot),
-            "gamma_xi": gamma(xi, self.locomotion_.baseline(samples.phase), samples.xi),
-            "gamma_xi_measured_r_dot": self.locomotion_.score(samples),
-        }
+    def predict(self, samples: PhaseSamples) -> np.ndarray:
+        """One-step chained body velocity (n, 3): the locomotion model driven by the predicted ``r_dot``."""
+        return self.predict_rates(samples)[1]
+
+    def score(self, samples: PhaseSamples, y=None) -> float:
+        """Gamma of the chained one-step body velocity (:func:`analysis.metrics.one_step_gammas` has all three)."""
+        return gamma(self.predict(samples), self.locomotion_.baseline(samples.phase), samples.xi)
 
     def simulate(self, params, parameterisation: str, initial_temperature_C=50.0) -> ChainedPrediction:
         """Free-running prediction of consecutive cycles.
@@ -219,3 +238,17 @@ class ChainedModel(BaseEstimator):
             raise ValueError("the schedule carries no cycle parameters; build it with analysis.waveforms")
         return self.simulate(schedule.cycle_params, parameterisation_of(schedule.param_names),
                              float(schedule.temperature_C[0]))
+
+
+def chained_model_from_config(model: dict) -> ChainedModel:
+    """The chained model of a config's ``model`` section (validated; ``phase_bins`` is the metrics').
+
+    Both local models get the section's window, smoothing and ridge settings; the
+    locomotion model's form is :func:`analysis.forms.form_named` of ``locomotion_form``.
+    """
+    local = {"n_windows": model["n_windows"], "window_width": model["window_width"],
+             "coefficient_order": model["coefficient_order"], "alphas": tuple(model["alphas"]),
+             "cv_folds": model["cv_folds"]}
+    return ChainedModel(limit_cycle=LimitCycle(model["limit_cycle_order"]), actuator=ActuatorModel(**local),
+                        locomotion=LocomotionModel(**local, form=form_named(model["locomotion_form"])),
+                        steps_per_cycle=model["steps_per_cycle"])

@@ -33,8 +33,8 @@ import jsonschema
 import yaml
 
 from analysis.box import Box
-from analysis.models import ActuatorModel
 from analysis.waveforms import WaveformError, parameter_names
+from analysis.windows import check_window_params
 from fea.core.errors import SettingsError
 from fea.core.schedule import MAX_DURATION_S, MAX_OUTPUT_POINTS
 from fea.core.settings import numeric_string_hint, read_yaml_file
@@ -356,10 +356,10 @@ def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -
     _check_boxes(where, full, box)
     model, sampling = run["model"], run["sampling"]
     try:
-        ActuatorModel(**{k: v for k, v in model.items()
-                         if k in ("n_windows", "window_width", "coefficient_order", "alphas", "cv_folds")})._check_params()
+        check_window_params("model", model["n_windows"], model["window_width"], model["coefficient_order"],
+                            model["alphas"], model["cv_folds"])
     except ValueError as exc:
-        raise ConfigError(f"{where}: model: {exc}") from None
+        raise ConfigError(f"{where}: {exc}") from None
     cycles = sampling["train_simulations"] * sampling["cycles_per_simulation"]
     if model["cv_folds"] > cycles:
         raise ConfigError(

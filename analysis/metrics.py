@@ -15,10 +15,24 @@ import numpy as np
 
 from analysis.chained import ChainedModel
 from analysis.features import Features
+from analysis.models import gamma
 from analysis.samples import PhaseSamples
 from analysis.waveforms import parameterisation_of
 
-__all__ = ["free_run_errors", "per_phase_errors", "evaluate_model"]
+__all__ = ["one_step_gammas", "free_run_errors", "per_phase_errors", "evaluate_model"]
+
+
+def one_step_gammas(model: ChainedModel, samples: PhaseSamples) -> dict:
+    """One-step Gammas: shape velocity, chained body velocity, and body velocity from measured ``r_dot``.
+
+    ``gamma_xi`` is :meth:`ChainedModel.score`; the others score each local model on its own.
+    """
+    r_dot, xi = model.predict_rates(samples)
+    return {
+        "gamma_r_dot": gamma(r_dot, model.actuator_.baseline(samples.phase), samples.r_dot),
+        "gamma_xi": gamma(xi, model.locomotion_.baseline(samples.phase), samples.xi),
+        "gamma_xi_measured_r_dot": model.locomotion_.score(samples),
+    }
 
 
 def free_run_errors(model: ChainedModel, features: list[Features]) -> dict:
@@ -43,7 +57,7 @@ def free_run_errors(model: ChainedModel, features: list[Features]) -> dict:
 
 def per_phase_errors(model: ChainedModel, samples: PhaseSamples, n_bins: int = 24) -> dict:
     """Mean error norms of the model and of the phase-average baseline in phase bins."""
-    r_dot, xi = model.predict(samples)
+    r_dot, xi = model.predict_rates(samples)
     base_r = model.actuator_.baseline(samples.phase)
     base_xi = model.locomotion_.baseline(samples.phase)
     bins = np.minimum((samples.phase / (2 * np.pi) * n_bins).astype(int), n_bins - 1)
@@ -68,7 +82,7 @@ def evaluate_model(model: ChainedModel, test_features: list[Features], n_bins: i
         raise ValueError("model metrics need at least one held-out test simulation")
     samples = PhaseSamples.from_features(test_features)
     return {
-        **model.score(samples),
+        **one_step_gammas(model, samples),
         "test_samples": samples.n,
         "test_cycles": int(len(np.unique(samples.group))),
         "free_run": free_run_errors(model, test_features),

@@ -14,21 +14,11 @@ a fixed point on the limit cycle, ``theta_r(phi_m)`` and ``theta_u(phi_m)``:
   :meth:`LocomotionModel.connection` returns ``-G`` in the convention of
   DESIGN section 6.
 
-Two forms of the locomotion model (``form``):
-
-``"kinematic"`` (default)
-    ``C_k`` and ``B_k`` are not free: as in the dissertation (eq. 4.3),
-    ``C_k = G_k rdot_bar`` and ``B_k = H_k rdot_bar``, which collapses the
-    model to ``xi_k ~ (G_k + H_k dr) r_dot`` with no intercept, the
-    first-order Taylor model of a principally kinematic system.
-``"free"``
-    All four terms are fitted independently. With one low-bandwidth input
-    this cannot identify ``G``: the actuator makes ``r_dot`` a (near) linear
-    function of ``r`` and ``u``, so ``dr`` and ``drdot`` are collinear inside a
-    window and only combinations of ``B`` and ``G`` are determined. On the
-    default swimmer the free form predicts ``xi`` well (Gamma ~ 0.9) but its
-    ``G`` misses the true connection by over 100 %; the kinematic form
-    recovers it to a few per cent.
+The locomotion model's form (which terms are fitted, how the coefficients
+are smoothed and read) is a strategy object, :class:`analysis.forms.KinematicForm`
+(the default: ``C_k = G_k rdot_bar``, ``B_k = H_k rdot_bar``, as in the
+dissertation) or :class:`analysis.forms.FreeForm` (all terms fitted; it cannot
+identify ``G`` from one low-bandwidth input, see :mod:`analysis.forms`).
 
 Each window is fitted by ridge regression; one penalty per model is chosen
 from ``alphas`` by ``cv_folds``-fold cross-validation in which a cycle is
@@ -37,34 +27,30 @@ Fourier series of order ``coefficient_order``, so the model can be queried at
 any phase (the fixed point moves with it: ``theta_r(phi)``). The zeroth-order
 (phase-average) baseline of the Gamma metric is the Fourier-smoothed window
 mean of the target.
+
+Every model is a scikit-learn estimator: ``__init__`` only stores its
+hyperparameters, ``fit(samples)`` (a :class:`analysis.samples.PhaseSamples`)
+returns the model with learned attributes ending in ``_``, and ``score`` is a
+float (Gamma), so ``get_params``, ``set_params`` and ``sklearn.base.clone``
+work. The local models take the fitted :class:`LimitCycle` to expand about as
+a fit argument.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from sklearn.base import BaseEstimator
 
+from analysis.forms import KinematicForm, LocomotionForm
 from analysis.fourier import evaluate_series, fit_series
 from analysis.ridge import grouped_cv_errors, ridge_path
 from analysis.samples import PhaseSamples
+from analysis.windows import DEFAULT_ALPHAS, check_window_params, window_centres, window_members
 
-__all__ = ["LimitCycle", "ActuatorModel", "LocomotionModel", "gamma", "window_centres", "window_members"]
+__all__ = ["LimitCycle", "ActuatorModel", "LocomotionModel", "gamma", "DEFAULT_ALPHAS"]
 
-DEFAULT_ALPHAS = (1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0)
-
-
-def window_centres(n_windows: int) -> np.ndarray:
-    """Window centres ``2 pi m / n_windows`` (rad), shape (n_windows,)."""
-    return 2 * np.pi * np.arange(n_windows) / n_windows
-
-
-def window_members(phase: np.ndarray, n_windows: int, width: float) -> np.ndarray:
-    """Membership of each sample in each window, bool array of shape (n_windows, n).
-
-    ``width`` is the window's full width in window spacings.
-    """
-    half = 0.5 * width * 2 * np.pi / n_windows
-    dist = np.abs(np.angle(np.exp(1j * (phase[None, :] - window_centres(n_windows)[:, None]))))
-    return dist <= half + 1e-12
+KINEMATIC = KinematicForm()
+"""The default locomotion form."""
 
 
 def gamma(pred: np.ndarray, base: np.ndarray, truth: np.ndarray) -> float:
@@ -76,7 +62,7 @@ def gamma(pred: np.ndarray, base: np.ndarray, truth: np.ndarray) -> float:
     return float(1.0 - num / den)
 
 
-class LimitCycle:
+class LimitCycle(BaseEstimator):
     """Phase-averaged shape and input as Fourier series of order ``order``.
 
     Learned attributes: ``r_series_`` (2 order + 1, d) and ``u_series_`` (2 order + 1,).
@@ -85,7 +71,8 @@ class LimitCycle:
     def __init__(self, order: int = 10):
         self.order = order
 
-    def fit(self, samples: PhaseSamples) -> "LimitCycle":
+    def fit(self, samples: PhaseSamples, y=None) -> "LimitCycle":
+        """Fit both series on ``samples`` (``y`` is unused: the targets are in the samples)."""
         if int(self.order) != self.order or self.order < 1:
             raise ValueError(f"limit-cycle order must be a positive integer, got {self.order!r}")
         self.r_series_ = fit_series(samples.phase, samples.r, self.order)
@@ -97,15 +84,30 @@ class LimitCycle:
         return evaluate_series(self.r_series_, phase), evaluate_series(self.u_series_, phase)
 
 
-class _WindowedModel:
-    """Shared machinery: windows, grouped-CV ridge, Fourier smoothing of coefficients."""
+class _WindowedModel(BaseEstimator):
+    """Shared machinery: windows, grouped-CV ridge, Fourier smoothing of coefficients.
+
+    Parameters
+    ----------
+    n_windows : int
+        Equally spaced phase windows (>= 3).
+    window_width : float
+        Full window width in window spacings, in ``[1, n_windows]``.
+    coefficient_order : int
+        Fourier order of every coefficient across phase, in ``[0, (n_windows - 1) // 2]``.
+    alphas : tuple of float
+        Ridge penalties tried by grouped cross-validation.
+    cv_folds : int
+        Cross-validation folds (a cycle is never split).
+    cv_seed : int
+        Seed of the fold assignment.
+    """
 
     def __init__(self, n_windows: int = 48, window_width: float = 2.0, coefficient_order: int = 16,
-                 limit_cycle_order: int = 10, alphas=DEFAULT_ALPHAS, cv_folds: int = 10, cv_seed: int = 0):
+                 alphas: tuple[float, ...] = DEFAULT_ALPHAS, cv_folds: int = 10, cv_seed: int = 0):
         self.n_windows = n_windows
         self.window_width = window_width
         self.coefficient_order = coefficient_order
-        self.limit_cycle_order = limit_cycle_order
         self.alphas = alphas
         self.cv_folds = cv_folds
         self.cv_seed = cv_seed
@@ -114,25 +116,14 @@ class _WindowedModel:
     name = "model"
     _fit_intercept = True
 
-    def _check_params(self) -> None:
-        M, K = self.n_windows, self.coefficient_order
-        if int(M) != M or M < 3:
-            raise ValueError(f"{self.name}: n_windows must be an integer >= 3, got {M!r}")
-        if not 1.0 <= self.window_width <= M:
-            raise ValueError(f"{self.name}: window_width must be in [1, n_windows] window spacings, "
-                             f"got {self.window_width!r}")
-        if int(K) != K or not 0 <= K <= (M - 1) // 2:
-            raise ValueError(f"{self.name}: coefficient_order must be an integer in [0, {(M - 1) // 2}] "
-                             f"for {M} windows, got {K!r}")
-        alphas = np.asarray(self.alphas, dtype=float)
-        if alphas.ndim != 1 or alphas.size == 0 or np.any(alphas < 0):
-            raise ValueError(f"{self.name}: alphas must be a non-empty list of penalties >= 0, got {self.alphas!r}")
-        if int(self.cv_folds) != self.cv_folds or self.cv_folds < 2:
-            raise ValueError(f"{self.name}: cv_folds must be an integer >= 2, got {self.cv_folds!r}")
+    def check_params(self) -> None:
+        """Raise a ValueError naming the model and the value if a hyperparameter is out of range."""
+        check_window_params(self.name, self.n_windows, self.window_width, self.coefficient_order, self.alphas,
+                            self.cv_folds)
 
     def _fit_windows(self, samples: PhaseSamples, limit_cycle: LimitCycle | None) -> None:
-        self._check_params()
-        self.limit_cycle_ = limit_cycle if limit_cycle is not None else LimitCycle(self.limit_cycle_order).fit(samples)
+        self.check_params()
+        self.limit_cycle_ = limit_cycle if limit_cycle is not None else LimitCycle().fit(samples)
         centres = window_centres(self.n_windows)
         members = window_members(samples.phase, self.n_windows, self.window_width)
         theta_r, theta_u = self.limit_cycle_.predict(centres)
@@ -215,8 +206,8 @@ class ActuatorModel(_WindowedModel):
     def _target(self, s: PhaseSamples) -> np.ndarray:
         return s.r_dot
 
-    def fit(self, samples: PhaseSamples, limit_cycle: LimitCycle | None = None) -> "ActuatorModel":
-        """Fit every window; ``limit_cycle`` defaults to one fitted on ``samples``."""
+    def fit(self, samples: PhaseSamples, y=None, limit_cycle: LimitCycle | None = None) -> "ActuatorModel":
+        """Fit every window about the fitted ``limit_cycle`` (default: ``LimitCycle()`` fitted on ``samples``)."""
         self._fit_windows(samples, limit_cycle)
         return self
 
@@ -235,7 +226,7 @@ class ActuatorModel(_WindowedModel):
         """One-step ``r_dot`` predictions (n, d) from measured shape, input and phase."""
         return self.rate(samples.phase, samples.r, samples.u)
 
-    def score(self, samples: PhaseSamples) -> float:
+    def score(self, samples: PhaseSamples, y=None) -> float:
         """``Gamma`` of the shape velocity against the phase-average baseline."""
         return gamma(self.predict(samples), self.baseline(samples.phase), samples.r_dot)
 
@@ -243,61 +234,53 @@ class ActuatorModel(_WindowedModel):
 class LocomotionModel(_WindowedModel):
     """Body velocity from shape and shape velocity, per phase window (see module docstring).
 
+    Parameters
+    ----------
+    n_windows, window_width, coefficient_order, alphas, cv_folds, cv_seed
+        As for :class:`ActuatorModel`.
+    form : LocomotionForm
+        Which terms are fitted and how they are smoothed (:mod:`analysis.forms`; default kinematic).
+
     Learned attributes: ``limit_cycle_``, ``alpha_``, ``window_coef_`` (M, 1 + p, 3) with
     ``p = 2d + d^2`` (free) or ``d + d^2`` (kinematic, intercept row zero),
     ``coef_series_``, ``mean_series_``, ``rdot_ref_series_``.
     """
 
     name = "locomotion model"
-    FORMS = ("kinematic", "free")
 
     def __init__(self, n_windows: int = 48, window_width: float = 2.0, coefficient_order: int = 16,
-                 limit_cycle_order: int = 10, alphas=DEFAULT_ALPHAS, cv_folds: int = 10, cv_seed: int = 0,
-                 form: str = "kinematic"):
-        super().__init__(n_windows, window_width, coefficient_order, limit_cycle_order, alphas, cv_folds, cv_seed)
+                 alphas: tuple[float, ...] = DEFAULT_ALPHAS, cv_folds: int = 10, cv_seed: int = 0,
+                 form: LocomotionForm = KINEMATIC):
+        super().__init__(n_windows, window_width, coefficient_order, alphas, cv_folds, cv_seed)
         self.form = form
+
+    def check_params(self) -> None:
+        super().check_params()
+        if not isinstance(self.form, LocomotionForm):
+            raise ValueError(f"{self.name}: form must be a LocomotionForm (analysis.forms.KinematicForm or "
+                             f"FreeForm), got {self.form!r}")
 
     @property
     def _fit_intercept(self) -> bool:
-        return self.form == "free"
+        return self.form.fit_intercept
 
     def _to_smoothed(self, coef: np.ndarray, theta_r: np.ndarray, theta_u: np.ndarray) -> np.ndarray:
-        if self.form == "free":
-            return coef
-        # Kinematic form: smooth G' = G - H theta_r, the connection written as affine in r itself
-        # (A(r) ~ -(G' + H r)), which stays smooth in phase where theta_r moves fast.
-        d = theta_r.shape[1]
-        out = coef.copy()
-        H = coef[:, 1 + d:, :].reshape(len(coef), d, d, -1)  # [m, i (dr), j (r_dot), k]
-        out[:, 1:1 + d, :] -= np.einsum("mi,mijk->mjk", theta_r, H)
-        return out
-
-    def _regressors(self, dr: np.ndarray, r_dot: np.ndarray, rdot_ref: np.ndarray) -> np.ndarray:
-        rate = r_dot - rdot_ref if self.form == "free" else r_dot
-        cross = (dr[..., :, None] * rate[..., None, :]).reshape(dr.shape[:-1] + (dr.shape[-1] * rate.shape[-1],))
-        parts = [dr, rate, cross] if self.form == "free" else [rate, cross]
-        return np.concatenate(parts, axis=-1)
+        return self.form.to_smoothed(coef, theta_r)
 
     def _design(self, s: PhaseSamples, theta_r, theta_u, rdot_ref) -> np.ndarray:
-        if self.form not in self.FORMS:
-            raise ValueError(f"locomotion model form must be one of {self.FORMS}, got {self.form!r}")
-        return self._regressors(s.r - theta_r, s.r_dot, rdot_ref)
+        return self.form.design(s.r - theta_r, s.r_dot, rdot_ref)
 
     def _target(self, s: PhaseSamples) -> np.ndarray:
         return s.xi
 
-    def fit(self, samples: PhaseSamples, limit_cycle: LimitCycle | None = None) -> "LocomotionModel":
-        """Fit every window; ``limit_cycle`` defaults to one fitted on ``samples``."""
+    def fit(self, samples: PhaseSamples, y=None, limit_cycle: LimitCycle | None = None) -> "LocomotionModel":
+        """Fit every window about the fitted ``limit_cycle`` (default: ``LimitCycle()`` fitted on ``samples``)."""
         self._fit_windows(samples, limit_cycle)
         return self
 
     def velocity(self, phase: np.ndarray, r: np.ndarray, r_dot: np.ndarray) -> np.ndarray:
         """Predicted body velocity (..., 3) at phases (...), shapes and shape velocities (..., d)."""
-        if self.form == "free":
-            theta_r, _ = self.limit_cycle_.predict(phase)
-            rdot_ref = evaluate_series(self.rdot_ref_series_, phase)
-            return self._apply(phase, self._regressors(r - theta_r, r_dot, rdot_ref))
-        return self._apply(phase, self._regressors(r, r_dot, 0.0))
+        return self._apply(phase, self.form.regressors(self, phase, r, r_dot))
 
     def connection(self, phase: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:
         """Estimated local connection ``A`` (..., 3, d), with ``xi = -A r_dot``.
@@ -305,20 +288,12 @@ class LocomotionModel(_WindowedModel):
         At shape ``r`` (..., d), by default the limit cycle ``theta_r(phase)``.
         """
         d = self.limit_cycle_.r_series_.shape[1]
-        c = self.coefficients(phase)
-        if self.form == "free":
-            G = c[..., 1 + d:1 + 2 * d, :]  # (..., d, 3)
-            return -np.swapaxes(G, -1, -2)
-        if r is None:
-            r = self.limit_cycle_.predict(phase)[0]
-        H = c[..., 1 + d:, :].reshape(c.shape[:-2] + (d, d, c.shape[-1]))
-        G = c[..., 1:1 + d, :] + np.einsum("...i,...ijk->...jk", r, H)
-        return -np.swapaxes(G, -1, -2)
+        return self.form.connection(self, self.coefficients(phase), phase, r, d)
 
     def predict(self, samples: PhaseSamples, r_dot: np.ndarray | None = None) -> np.ndarray:
         """Body velocity (n, 3) from measured shape and ``r_dot`` (measured unless given)."""
         return self.velocity(samples.phase, samples.r, samples.r_dot if r_dot is None else r_dot)
 
-    def score(self, samples: PhaseSamples, r_dot: np.ndarray | None = None) -> float:
+    def score(self, samples: PhaseSamples, y=None, r_dot: np.ndarray | None = None) -> float:
         """``Gamma`` of the body velocity against the phase-average baseline."""
         return gamma(self.predict(samples, r_dot), self.baseline(samples.phase), samples.xi)

@@ -42,6 +42,8 @@ class PhaseSamples:
         Body velocity ``(v_x, v_y, omega)`` in the body frame (m/s, m/s, rad/s).
     group : ndarray of int, shape (n,)
         Cycle label; cross-validation never splits a group.
+    body_length_m : float
+        Body length of the simulated body, m (> 0): the unit of the displacement in % body length.
     """
 
     phase: np.ndarray
@@ -50,6 +52,7 @@ class PhaseSamples:
     u: np.ndarray
     xi: np.ndarray
     group: np.ndarray
+    body_length_m: float = 1.0
 
     def __post_init__(self) -> None:
         phase = np.asarray(self.phase, dtype=float)
@@ -67,6 +70,10 @@ class PhaseSamples:
                   "xi": _check("xi", self.xi, n, 2), "group": np.asarray(self.group, dtype=np.int64)}
         if fields["group"].shape != (n,):
             raise ValueError(f"'group' must have shape ({n},), got {fields['group'].shape}")
+        length = self.body_length_m
+        if isinstance(length, bool) or not isinstance(length, (int, float)) or not np.isfinite(length) or length <= 0:
+            raise ValueError(f"samples 'body_length_m' must be a finite length > 0 (m), got {length!r}")
+        fields["body_length_m"] = float(length)
         for key, value in fields.items():
             object.__setattr__(self, key, value)
 
@@ -81,17 +88,26 @@ class PhaseSamples:
     def subset(self, mask: np.ndarray) -> "PhaseSamples":
         """The samples where ``mask`` holds."""
         return PhaseSamples(self.phase[mask], self.r[mask], self.r_dot[mask], self.u[mask], self.xi[mask],
-                            self.group[mask])
+                            self.group[mask], self.body_length_m)
 
     @classmethod
     def from_features(cls, features: list[Features]) -> "PhaseSamples":
-        """Pool every sample inside a cycle after the warm-up; each (simulation, cycle) is a group."""
+        """Pool every sample inside a cycle after the warm-up; each (simulation, cycle) is a group.
+
+        Raises
+        ------
+        ValueError
+            For no simulations, or simulations of bodies of different lengths.
+        """
         if not features:
             raise ValueError("no simulations to pool")
+        lengths = sorted({float(f.body_length_m) for f in features})
+        if len(lengths) > 1:
+            raise ValueError(f"the simulations have different body lengths {lengths} m; pool one body's only")
         parts = []
         for s, f in enumerate(features):
             k = f.cycle_params.shape[0]
             keep = (f.cycle >= f.warmup_cycles) & (f.cycle < k)
             group = s * 100_000 + f.cycle[keep]
             parts.append((f.phase[keep], f.r[keep], f.r_dot[keep], f.u[keep], f.xi[keep], group))
-        return cls(*(np.concatenate(p) for p in zip(*parts)))
+        return cls(*(np.concatenate(p) for p in zip(*parts)), body_length_m=lengths[0])

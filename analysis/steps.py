@@ -113,17 +113,15 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
     """Fit the chained model on the training features, score it on the test features, write both."""
     # imported here, not at the top: scikit-learn takes about 1 s to import, and the
     # CLI's schedule and features commands need none of it
-    from analysis.chained import ChainedModel
+    from analysis.chained import chained_model_from_config
     from analysis.metrics import evaluate_model
-    from analysis.model_io import save_model
+    from analysis.model_io import describe, save_model
     from analysis.samples import PhaseSamples
 
-    params = {k: v for k, v in model_config.items() if k != "phase_bins"}
-    params["alphas"] = tuple(params["alphas"])
     train_f = [read_features(p) for p in train]
     test_f = [read_features(p) for p in test]
     start = time.perf_counter()
-    model = ChainedModel(**params).fit(PhaseSamples.from_features(train_f), body_length_m=train_f[0].body_length_m)
+    model = chained_model_from_config(model_config).fit(PhaseSamples.from_features(train_f))
     fit_s = time.perf_counter() - start
     metrics = evaluate_model(model, test_f, n_bins=model_config["phase_bins"])
     metrics.update({
@@ -132,7 +130,7 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
         "train_cycles": int(sum(f.cycle_params.shape[0] - f.warmup_cycles for f in train_f)),
         "alpha_actuator": model.actuator_.alpha_,
         "alpha_locomotion": model.locomotion_.alpha_,
-        "model_params": {k: (list(v) if isinstance(v, tuple) else v) for k, v in params.items()},
+        "model_params": describe(model),
     })
     save_model(model, out_model)
     write_json_atomic(out_metrics, metrics, indent=1)

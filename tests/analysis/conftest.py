@@ -26,5 +26,6 @@ def swimmer_dataset():
 @pytest.fixture(scope="session")
 def fitted_model(swimmer_dataset):
     from analysis.chained import ChainedModel
+    from analysis.models import ActuatorModel, LimitCycle, LocomotionModel
 
-    return ChainedModel().fit(swimmer_dataset["train_samples"])
+    return ChainedModel(LimitCycle(), ActuatorModel(), LocomotionModel()).fit(swimmer_dataset["train_samples"])

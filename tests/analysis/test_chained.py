@@ -1,10 +1,14 @@
 import numpy as np
 import pytest
 
-from analysis.chained import ChainedModel, phase_grid
+from sklearn.base import clone
+
+from analysis.chained import ChainedModel, chained_model_from_config, phase_grid
 from analysis.features import extract_features
-from analysis.metrics import evaluate_model
-from analysis.model_io import load_model, save_model
+from analysis.forms import FreeForm, KinematicForm
+from analysis.metrics import evaluate_model, one_step_gammas
+from analysis.model_io import build, describe, load_model, save_model
+from analysis.models import ActuatorModel, LimitCycle, LocomotionModel
 from analysis.waveforms import build_schedule
 from fea.plants.swimmer import simulate_swimmer
 
@@ -29,8 +33,6 @@ def test_batch_equals_single_runs(fitted_model):
 
 
 def test_prediction_converges_with_steps(fitted_model):
-    from sklearn.base import clone
-
     values = []
     for steps in (30, 60, 120, 960):
         m = clone(fitted_model).set_params(steps_per_cycle=steps)
@@ -58,12 +60,12 @@ def test_nominal_and_perturbed_displacement(fitted_model, swimmer_dataset):
 def test_saved_model_predicts_bit_for_bit(tmp_path, fitted_model, swimmer_dataset):
     save_model(fitted_model, tmp_path / "model.h5")
     loaded = load_model(tmp_path / "model.h5")
-    assert loaded.get_params() == fitted_model.get_params()
+    assert describe(loaded) == describe(fitted_model)
     a = fitted_model.simulate(PARAMS, "symmetric", 50.0)
     b = loaded.simulate(PARAMS, "symmetric", 50.0)
     np.testing.assert_array_equal(a.pose, b.pose)
-    np.testing.assert_array_equal(fitted_model.predict(swimmer_dataset["test_samples"])[1],
-                                  loaded.predict(swimmer_dataset["test_samples"])[1])
+    np.testing.assert_array_equal(fitted_model.predict(swimmer_dataset["test_samples"]),
+                                  loaded.predict(swimmer_dataset["test_samples"]))
     (tmp_path / "junk.h5").write_bytes(b"junk")
     with pytest.raises(ValueError, match="cannot read model file"):
         load_model(tmp_path / "junk.h5")
@@ -72,5 +74,44 @@ def test_saved_model_predicts_bit_for_bit(tmp_path, fitted_model, swimmer_datase
 def test_bad_model_inputs(swimmer_dataset):
     with pytest.raises(ValueError, match="steps_per_cycle must be an even integer >= 4, got 7"):
         ChainedModel(steps_per_cycle=7).fit(swimmer_dataset["train_samples"])
-    with pytest.raises(ValueError, match="locomotion model form must be one of"):
-        ChainedModel(locomotion_form="magic").fit(swimmer_dataset["train_samples"])
+    with pytest.raises(ValueError, match=r"locomotion model form must be one of \['free', 'kinematic'\], got 'magic'"):
+        chained_model_from_config({**CONFIG, "locomotion_form": "magic"})
+    with pytest.raises(ValueError, match=r"locomotion model: form must be a LocomotionForm .* got 'free'"):
+        ChainedModel(locomotion=LocomotionModel(form="free")).fit(swimmer_dataset["train_samples"])
+    with pytest.raises(ValueError, match=r"actuator model: n_windows must be an integer >= 3, got 2"):
+        ChainedModel(actuator=ActuatorModel(n_windows=2)).fit(swimmer_dataset["train_samples"])
+
+
+CONFIG = {"n_windows": 48, "window_width": 2.0, "coefficient_order": 16, "limit_cycle_order": 10,
+          "alphas": [1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0], "cv_folds": 10,
+          "locomotion_form": "kinematic", "steps_per_cycle": 120, "phase_bins": 24}
+
+
+def test_config_builds_the_default_model(fitted_model, swimmer_dataset):
+    model = chained_model_from_config(CONFIG)
+    assert describe(model) == describe(ChainedModel(LimitCycle(), ActuatorModel(), LocomotionModel()))
+    assert describe(model) == describe(build(describe(model)))
+    free = chained_model_from_config({**CONFIG, "locomotion_form": "free", "n_windows": 24})
+    assert isinstance(free.locomotion.form, FreeForm) and free.get_params()["actuator__n_windows"] == 24
+    assert isinstance(model.locomotion.form, KinematicForm)
+    # the config's model is the fixture's default model: the same fit, bit for bit
+    fitted = model.fit(swimmer_dataset["train_samples"])
+    np.testing.assert_array_equal(fitted.locomotion_.coef_series_, fitted_model.locomotion_.coef_series_)
+
+
+def test_clone_and_a_search_over_n_windows(fitted_model, swimmer_dataset):
+    copy = clone(fitted_model)
+    assert not hasattr(copy, "actuator_") and describe(copy) == describe(fitted_model)
+    assert copy.actuator is not fitted_model.actuator  # the parts are cloned too
+    train, test = swimmer_dataset["train_samples"], swimmer_dataset["test_samples"]
+    scores = {}
+    for m in (12, 24, 48):
+        model = clone(fitted_model).set_params(actuator__n_windows=m, actuator__coefficient_order=m // 3,
+                                               locomotion__n_windows=m, locomotion__coefficient_order=m // 3)
+        assert model.fit(train).actuator_.window_coef_.shape[0] == m
+        scores[m] = model.score(test)
+        assert isinstance(scores[m], float)
+        assert scores[m] == one_step_gammas(model, test)["gamma_xi"]
+    assert scores[48] == pytest.approx(fitted_model.score(test), abs=0)  # 48 windows, order 16: the default
+    assert all(0.99 < s <= 1.0 for s in scores.values()), scores  # measured: 0.99406, 0.99405, 0.99418
+    assert len(set(scores.values())) == 3, scores  # each setting is a different fit

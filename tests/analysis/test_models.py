@@ -3,7 +3,10 @@
 import numpy as np
 import pytest
 
-from analysis.models import ActuatorModel, LimitCycle, LocomotionModel, gamma, window_members
+from analysis.forms import FreeForm
+from analysis.metrics import one_step_gammas
+from analysis.models import ActuatorModel, LimitCycle, LocomotionModel, gamma
+from analysis.windows import window_members
 from analysis.samples import PhaseSamples
 from fea.plants.swimmer import local_connection
 
@@ -22,7 +25,7 @@ def test_connection_matches_the_truth(fitted_model):
 
 def test_free_form_cannot_identify_the_connection(swimmer_dataset):
     # Documented limitation: with one sluggish input, dr and drdot are collinear in a window.
-    free = LocomotionModel(form="free").fit(swimmer_dataset["train_samples"])
+    free = LocomotionModel(form=FreeForm()).fit(swimmer_dataset["train_samples"])
     assert connection_error(free) > 0.5
     assert free.score(swimmer_dataset["test_samples"]) > 0.5  # it still predicts xi
 
@@ -40,7 +43,7 @@ def test_actuator_recovers_the_joint_dynamics(fitted_model, swimmer_dataset):
 
 
 def test_gammas_on_held_out_simulations(fitted_model, swimmer_dataset):
-    scores = fitted_model.score(swimmer_dataset["test_samples"])
+    scores = one_step_gammas(fitted_model, swimmer_dataset["test_samples"])
     assert scores["gamma_r_dot"] >= 0.5 and scores["gamma_xi"] >= 0.5, scores
     assert scores["gamma_xi"] <= 1.0
 
