@@ -22,13 +22,17 @@ except ConfigError as exc:  # one line naming the key, not a traceback
 PYTHON = sys.executable
 
 
+# One rule file per step of the data flow (README, "Layout"): box -> sample -> simulate
+# (schedule, record, features) -> fit -> optimise -> verify -> the next box; then summary, plots.
 include: "workflow/rules/common.smk"
+include: "workflow/rules/box.smk"
 include: "workflow/rules/sample.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/fit.smk"
 include: "workflow/rules/optimise.smk"
-include: "workflow/rules/plots.smk"
+include: "workflow/rules/verify.smk"
 include: "workflow/rules/summary.smk"
+include: "workflow/rules/plots.smk"
 
 
 # The report's first page: each run's final optimum (results/report.rst, made by

@@ -73,3 +73,24 @@ def sim_files(wildcards, role, pattern):
         for sim in sims(wildcards.run)
         if sim.startswith(role)
     ]
+
+
+# Shell commands of the simulate rules (simulate.smk).
+
+
+def _features_cmd(wildcards):
+    f = run_cfg(wildcards)["features"]
+    return (f"--warmup-cycles {run_cfg(wildcards)['sampling']['warmup_cycles']}"
+            f" --cutoff-harmonics {f['cutoff_harmonics']} --filter-order {f['filter_order']}"
+            f" --phase {f['phase']} --phaser-order {f['phaser_order']}")
+
+
+def _simulate_cmd(schedule):
+    """Shell command: simulate ``schedule`` (a placeholder such as ``{input.schedule:q}``), then extract features."""
+    return (
+        "{params.python:q} -m fea simulate --plant {params.plant} --settings {input.settings:q}"
+        f" --schedule {schedule} --out {{output.record:q}} --cache {{params.cache:q}}"
+        " --provenance {output.note:q} 2> {log.simulate:q}"
+        " && {params.python:q} -m analysis features --record {output.record:q} --out {output.features:q}"
+        " --sim-id {wildcards.sim} {params.features} 2> {log.features:q}"
+    )

@@ -1,32 +1,4 @@
-# Iteration box and sampling plan (each simulation's schedule is written by its simulate job).
-
-
-rule plant_settings:
-    localrule: True  # cheap: on a cluster, run it in the main Snakemake process
-    output:
-        "results/{run}/plant_settings.yaml",
-    params:
-        plant=lambda w: run_cfg(w)["plant"],
-        settings=lambda w: run_cfg(w)[run_cfg(w)["plant"]],
-    log:
-        "logs/{run}/plant_settings.log",
-    script:
-        "../scripts/plant_settings.py"
-
-
-rule box:
-    localrule: True  # cheap: on a cluster, run it in the main Snakemake process
-    input:
-        unpack(previous_iteration),
-    output:
-        "results/{run}/iter{iter}/box.json",
-    params:
-        waveform=lambda w: run_cfg(w)["waveform"],
-        shrink_factor=lambda w: run_cfg(w)["optimisation"]["shrink_factor"],
-    log:
-        "logs/{run}/iter{iter}/box.log",
-    script:
-        "../scripts/box.py"
+# The sampling plan of each iteration: every simulation's cycle parameters (samples.json).
 
 
 rule sample:
@@ -43,4 +15,3 @@ rule sample:
         "logs/{run}/iter{iter}/sample.log",
     script:
         "../scripts/sample.py"
-

@@ -1,24 +1,20 @@
 # One job per simulation: (sampled simulations: write the schedule,) simulate through the
 # package CLI and the shared cache, extract the features. Three cheap steps in one job
 # keep a fully cached rerun fast (one Snakemake job instead of three) and the console short.
+# The run's plant settings file, which every simulation reads, is written here too.
 
 
-def _features_cmd(wildcards):
-    f = run_cfg(wildcards)["features"]
-    return (f"--warmup-cycles {run_cfg(wildcards)['sampling']['warmup_cycles']}"
-            f" --cutoff-harmonics {f['cutoff_harmonics']} --filter-order {f['filter_order']}"
-            f" --phase {f['phase']} --phaser-order {f['phaser_order']}")
-
-
-def _simulate_cmd(schedule):
-    """Shell command: simulate ``schedule`` (a placeholder such as ``{input.schedule:q}``), then extract features."""
-    return (
-        "{params.python:q} -m fea simulate --plant {params.plant} --settings {input.settings:q}"
-        f" --schedule {schedule} --out {{output.record:q}} --cache {{params.cache:q}}"
-        " --provenance {output.note:q} 2> {log.simulate:q}"
-        " && {params.python:q} -m analysis features --record {output.record:q} --out {output.features:q}"
-        " --sim-id {wildcards.sim} {params.features} 2> {log.features:q}"
-    )
+rule plant_settings:
+    localrule: True  # cheap: on a cluster, run it in the main Snakemake process
+    output:
+        "results/{run}/plant_settings.yaml",
+    params:
+        plant=lambda w: run_cfg(w)["plant"],
+        settings=lambda w: run_cfg(w)[run_cfg(w)["plant"]],
+    log:
+        "logs/{run}/plant_settings.log",
+    script:
+        "../scripts/plant_settings.py"
 
 
 rule simulate:
