@@ -115,7 +115,8 @@ class Discretisation:
     mu_dofs: np.ndarray  # (e, 4)
     mixing: str  # "pointwise" or "projected" (see discretise)
     layer_elements: tuple  # element indices of each layer tag
-    M1_inv: np.ndarray  # (e, 4, 4) inverse of each element's Q1 mass matrix (the projection of J)
+    M1_inv: np.ndarray  # (e, m, m) inverse of each element's mass matrix of the projection basis
+    P_basis: np.ndarray  # (e, q, m) projection basis at the quadrature points (P1: 1, x - x_c, y - y_c)
     indptr: np.ndarray
     indices: np.ndarray
     scatter: np.ndarray  # position of each element-matrix entry in the CSR data
@@ -180,10 +181,14 @@ def discretise(mesh: Mesh, layers, quadrature_order: int = 3,
     u_dofs = (2 * mesh.elements[:, :, None] + np.arange(2)).reshape(len(mesh.elements), 18)
     mu_dofs = dofs.mu_dof(mesh.vertex_elements)
     layer_elements = tuple(np.flatnonzero(mesh.layer == tag) for tag in range(len(layers)))
-    M1_inv = np.linalg.inv(np.einsum("eq,qa,qb->eab", dV, N1, N1))
+    X_q = np.einsum("qa,eai->eqi", N2, coords)  # quadrature points, (e, q, 2)
+    centre = (X_q * dV[..., None]).sum(1) / dV.sum(1)[:, None]
+    size = np.sqrt(dV.sum(1))[:, None, None]
+    P_basis = np.concatenate([np.ones(dV.shape + (1,)), (X_q - centre[:, None, :]) / size], axis=-1)
+    M1_inv = np.linalg.inv(np.einsum("eq,eqa,eqb->eab", dV, P_basis, P_basis))
     disc = Discretisation(mesh, layers, kinematics, dofs, N2, dN2, N1, dN1, dV, B, u_dofs, mu_dofs, mixing,
                           layer_elements,
-                          M1_inv, np.zeros(0, int), np.zeros(0, int), np.zeros(0, int))
+                          M1_inv, P_basis, np.zeros(0, int), np.zeros(0, int), np.zeros(0, int))
     edofs = disc.elem_dofs
     n = dofs.n_dof
     rows = np.repeat(edofs, edofs.shape[1], axis=1).ravel()
@@ -196,11 +201,11 @@ def discretise(mesh: Mesh, layers, quadrature_order: int = 3,
 
 def _project(disc: Discretisation, values: np.ndarray, sel: np.ndarray | None = None) -> np.ndarray:
     """Element-wise L2 projection onto Q1 of values at the quadrature points, evaluated there; shape (e, q)."""
-    N1, dV, M_inv = disc.N1, disc.dV, disc.M1_inv
+    Pb, dV, M_inv = disc.P_basis, disc.dV, disc.M1_inv
     if sel is not None:
-        dV, M_inv = dV[sel], M_inv[sel]
-    coef = (M_inv @ ((values * dV) @ N1)[..., None])[..., 0]  # (e, 4)
-    return coef @ N1.T
+        Pb, dV, M_inv = Pb[sel], dV[sel], M_inv[sel]
+    coef = (M_inv @ ((values * dV)[:, None, :] @ Pb)[:, 0, :, None])[..., 0]  # (e, m)
+    return (Pb @ coef[..., None])[..., 0]
 
 
 def deformation_gradient(disc: Discretisation, U: np.ndarray) -> np.ndarray:
@@ -298,11 +303,12 @@ def gel_kernel(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: flo
     if gps:
         JgB = np.concatenate([JgB, J2[..., None]], axis=-1)  # dJ/dstretch = det F
     if projected:
-        W = np.swapaxes(dV[..., None] * disc.N1[None], 1, 2) @ JgB
+        Pb = disc.P_basis
+        W = np.swapaxes(dV[..., None] * Pb, 1, 2) @ JgB
         MW = disc.M1_inv @ W
-        H = np.einsum("eq,qa,qb->eab", dV * dPi_bar, disc.N1, disc.N1)
+        H = np.einsum("eq,eqa,eqb->eab", dV * dPi_bar, Pb, Pb)
         Ke[:, :n_u, :n_u] += np.swapaxes(MW, 1, 2) @ H @ MW
-        dJbar = disc.N1 @ MW  # dJ_bar/du_e at the quadrature points, (e, q, n_u)
+        dJbar = Pb @ MW  # dJ_bar/du_e at the quadrature points, (e, q, n_u)
     else:
         dJbar = JgB
     # the mobility follows the content C_bar = (J_bar - phi0) / Omega

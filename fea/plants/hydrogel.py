@@ -35,7 +35,8 @@ boundary, counter-clockwise from the lower-left corner.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import logging
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -52,6 +53,7 @@ from fea.fem.stepping import C_TO_K, StepControl, integrate
 __all__ = ["HydrogelSettings", "PROBLEMS", "simulate_hydrogel", "boundary_loop", "fit_curvature", "minimum_step"]
 
 PROBLEMS = ("free_block", "substrate_layer", "bilayer")
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -86,9 +88,7 @@ class HydrogelSettings:
                                                "heating, see docs/fea.md)")
 
     def layers(self) -> tuple:
-        """(passive, active) gel layers with this run's diffusivities."""
-        from dataclasses import replace
-
+        """(passive, active) gel layers with this run's diffusivities and viscosity."""
         D = {"D_cold_m2_s": self.diffusivity_cold_m2_s, "D_hot_m2_s": self.diffusivity_hot_m2_s}
         D_passive = {"D_cold_m2_s": self.diffusivity_passive_m2_s, "D_hot_m2_s": self.diffusivity_passive_m2_s}
         eta = {"volume_viscosity_Pa_s": self.volume_viscosity_Pa_s}
@@ -208,20 +208,52 @@ def build_problem(s: HydrogelSettings) -> Problem:
     return Problem(mesh, disc, np.unique(np.concatenate(fixed)), loop, interface)
 
 
-def initial_state(disc: Discretisation, fixed: np.ndarray, T_K: float, steps_per_K: float = 20.0) -> np.ndarray:
+def initial_state(disc: Discretisation, fixed: np.ndarray, T_K: float, first_step_K: float = 1.0,
+                  min_step_K: float = 1e-3) -> np.ndarray:
     """Equilibrium with the bath at ``T_K``, reached from the as-cured state by continuation in temperature.
 
     The schedules start at 50 C and the body is cured at ``T_CURE_K`` = 323 K:
     starting from the cured state would begin every run with a sudden 0.15 K
     jump. Instead the body starts in drained equilibrium (``mu = 0``
     everywhere) at the first temperature of the schedule.
+
+    The continuation runs on the pointwise twin of ``disc`` (the drained
+    projected problem is stiff in its sub-element modes and stalls more than a
+    few kelvin from ``T_cure``), with temperature steps that start at
+    ``first_step_K``, grow by 1.5 after a success and halve after a failure,
+    and a linear extrapolation as Newton's start. A projected ``disc`` then
+    gets one drained solve from that state; if it fails, the pointwise state
+    is returned and the first transient step absorbs the difference (the two
+    differ only in sub-element volume modes).
+
+    Raises
+    ------
+    ConvergenceError
+        If a continuation step fails at ``min_step_K``.
     """
     mu_dofs = np.arange(disc.n_dof)[disc.dofs.mu]
     all_fixed = np.union1d(fixed, mu_dofs)
-    U = np.zeros(disc.n_dof)
-    n_steps = max(1, int(np.ceil(abs(T_K - gel.T_CURE_K) * steps_per_K)))
-    for T in np.linspace(gel.T_CURE_K, T_K, n_steps + 1)[1:]:
-        U = solve_step(disc, U, U, float(T), np.inf, all_fixed).U
+    pointwise = replace(disc, mixing="pointwise")
+    U, U_last, T, T_last = np.zeros(disc.n_dof), None, gel.T_CURE_K, None
+    step = first_step_K
+    while abs(T_K - T) > 1e-12:
+        T_next = T + float(np.clip(T_K - T, -step, step))
+        guess = U if U_last is None else U + (T_next - T) / (T - T_last) * (U - U_last)
+        try:
+            U_new = solve_step(pointwise, guess, U, T_next, np.inf, all_fixed).U
+        except ConvergenceError:
+            if step <= min_step_K:
+                raise
+            step = max(0.5 * step, min_step_K)
+            continue
+        U_last, T_last, U, T = U, T, U_new, T_next
+        step *= 1.5
+    if disc.mixing != "pointwise":
+        try:
+            U = solve_step(disc, U, U, float(T_K), np.inf, all_fixed).U
+        except ConvergenceError as exc:
+            log.info("drained %s solve at %.2f K did not converge (%s); starting from the pointwise state",
+                     disc.mixing, T_K, str(exc)[:120])
     return U
 
 

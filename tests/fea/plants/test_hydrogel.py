@@ -190,6 +190,67 @@ def test_projected_mixing_survives_the_fastest_heating_and_ends_at_free_swelling
 
 
 @pytest.mark.xfail(raises=ConvergenceError, strict=True,
-                   reason="issue 8: fast heating drives pNIPAM to its spinodal; the pointwise form stalls")
+                   reason="fast heating drives pNIPAM past its spinodal; the pointwise form stalls even with the "
+                          "volume viscosity (sub-element volume modes, docs/fea.md)")
 def test_pointwise_mixing_on_the_fastest_heating():
     _fastest_cycle_block("pointwise")
+
+
+def _free_swelling_stretch_3d(T_K: float) -> float:
+    """Free 3-D swelling stretch relative to the cured state, from the free energy written out here."""
+    from scipy.optimize import brentq
+
+    R, Omega, G = 8.314462618, 1.8e-5, 2320.0
+
+    def chi(T):
+        return 0.8031 + (1.0483 - 0.8031) * 0.5 * (1 + np.tanh((T - 318.0) / 8.0))
+
+    phi0 = brentq(lambda p: np.log1p(-p) + p + chi(323.0) * p * p, 1e-6, 1 - 1e-9, xtol=1e-15)
+
+    def stress(lam):  # P_11 / lam^2 of diag(lam, lam, lam) with mu = 0
+        phi = phi0 / lam**3
+        return R * T_K / Omega * (np.log1p(-phi) + phi + chi(T_K) * phi**2) + G * (1 / lam - 1 / lam**3)
+
+    return brentq(stress, phi0 ** (1 / 3) * 1.0001, 3.0, xtol=1e-15)
+
+
+@pytest.mark.parametrize("T_C", [0.0, 20.0, 65.0, 100.0])
+def test_runs_start_in_drained_equilibrium_anywhere_in_the_bath_range(T_C):
+    from fea.fem.assembly import deformation_gradient
+    from fea.plants.hydrogel import build_problem, initial_state
+
+    settings = HydrogelSettings(problem="free_block", length_m=2e-4, active_thickness_m=1e-4, nx=2, ny_active=2)
+    problem = build_problem(settings)
+    U = initial_state(problem.disc, problem.fixed, T_C + 273.15)
+    F = deformation_gradient(problem.disc, U)
+    lam = _free_swelling_stretch_3d(T_C + 273.15)
+    if T_C == 20.0:
+        assert lam - 1 == pytest.approx(0.0849, abs=5e-4)  # DESIGN: about +8.5 % at 20 C
+    np.testing.assert_allclose(F, np.broadcast_to(lam * np.eye(2), F.shape), atol=1e-9)
+    assert problem.disc.dofs.stretch_z(U) == pytest.approx(lam, rel=1e-9)
+
+
+@pytest.mark.parametrize("T_C, sign", [(0.0, -1.0), (100.0, 1.0)])
+def test_bilayer_drained_start_bends_the_active_layer_outwards_when_cold(T_C, sign):
+    from fea.plants.hydrogel import build_problem, initial_state
+
+    settings = HydrogelSettings(problem="bilayer", nx=4, ny_active=1, ny_passive=1)
+    problem = build_problem(settings)
+    U = initial_state(problem.disc, problem.fixed, T_C + 273.15)
+    x = problem.mesh.nodes + U[: 2 * problem.mesh.n_nodes].reshape(-1, 2)
+    curvature = fit_curvature(x[problem.interface])
+    assert np.sign(curvature) == sign and abs(curvature) > 10.0  # 1/m: a 2 mm strip visibly bent
+
+
+def test_bilayer_survives_the_fastest_cycle_of_the_box():
+    # eta = 1/32 ramps 20 <-> 65 C (45 K in 56 s) with the shortest hot half-cycle: the corner of the
+    # waveform box where swollen pNIPAM is heated past its spinodal (benchmarks/robustness_fea.py, run 2)
+    from analysis.waveforms import ETA_MIN, build_schedule
+
+    schedule = build_schedule(np.array([[20.0, 2.0, ETA_MIN, 65.0, 0.5, ETA_MIN]]), "six", 50.0)
+    settings = HydrogelSettings(problem="bilayer", nx=8, ny_active=2, ny_passive=2, output_dt_s=600.0)
+    rec = simulate_hydrogel(schedule, settings)
+    curvature = rec.shape[:, 2]
+    assert np.all(np.isfinite(rec.shape))
+    assert curvature.min() < -100.0  # bent strongly by the swollen pNIPAM at 20 C
+    assert rec.solver_stats["steps"] > 50
