@@ -49,7 +49,8 @@ def log_to(path: str | Path) -> None:
 
 def write_iteration_box(waveform: dict, iteration: int, out: str | Path, previous_box: str | None = None,
                         previous_optimum: str | None = None, shrink_factor: float | None = None) -> None:
-    """Write ``box.json``. Iteration 0: the configured initial box. Later: the previous box shrunk around its optimum."""
+    """Write ``box.json``: at iteration 0 the configured initial box, later the previous box shrunk around its
+    optimum."""
     if iteration == 0:
         box = initial_box(waveform)
     else:

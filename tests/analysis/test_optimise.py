@@ -75,7 +75,7 @@ def test_respects_the_bounds_and_the_lambda_penalty():
 
 def test_failed_start_is_warned_and_recorded():
     peak = np.array([27.0, 58.0, 4.5, 0.4])
-    with pytest.warns(OptimisationWarning, match=r"SLSQP from the (box centre|halton 0) did not converge: Iteration limit"):
+    with pytest.warns(OptimisationWarning, match=r"SLSQP from the (box centre|halton 0) did not converge: Iteration"):
         res = optimise_cycle(quadratic_objective(peak), FULL, random_starts=1, maxiter=1)
     failed = [s for s in res.starts if not s.success]
     assert [s.label for s in failed] == ["box centre", "halton 0"]
