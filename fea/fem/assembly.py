@@ -116,7 +116,7 @@ class Discretisation:
     mixing: str  # "pointwise" or "projected" (see discretise)
     layer_elements: tuple  # element indices of each layer tag
     M1_inv: np.ndarray  # (e, m, m) inverse of each element's mass matrix of the projection basis
-    P_basis: np.ndarray  # (e, q, m) projection basis at the quadrature points (P1: 1, x - x_c, y - y_c)
+    P_basis: np.ndarray  # (e, q, m) projection basis at the quadrature points (Q1)
     indptr: np.ndarray
     indices: np.ndarray
     scatter: np.ndarray  # position of each element-matrix entry in the CSR data
@@ -181,10 +181,9 @@ def discretise(mesh: Mesh, layers, quadrature_order: int = 3,
     u_dofs = (2 * mesh.elements[:, :, None] + np.arange(2)).reshape(len(mesh.elements), 18)
     mu_dofs = dofs.mu_dof(mesh.vertex_elements)
     layer_elements = tuple(np.flatnonzero(mesh.layer == tag) for tag in range(len(layers)))
-    X_q = np.einsum("qa,eai->eqi", N2, coords)  # quadrature points, (e, q, 2)
-    centre = (X_q * dV[..., None]).sum(1) / dV.sum(1)[:, None]
-    size = np.sqrt(dV.sum(1))[:, None, None]
-    P_basis = np.concatenate([np.ones(dV.shape + (1,)), (X_q - centre[:, None, :]) / size], axis=-1)
+    # the element-wise Q1 basis: on the nominal cycle P1 (1, x, y) took 148 steps and 1542 Newton
+    # iterations against 68 and 344 (its extra soft sub-element mode slows Newton)
+    P_basis = np.broadcast_to(N1, dV.shape + (4,)).copy()
     M1_inv = np.linalg.inv(np.einsum("eq,eqa,eqb->eab", dV, P_basis, P_basis))
     disc = Discretisation(mesh, layers, kinematics, dofs, N2, dN2, N1, dN1, dV, B, u_dofs, mu_dofs, mixing,
                           layer_elements,
