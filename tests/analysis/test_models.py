@@ -1,5 +1,7 @@
 """Ground-truth checks of the local models on the default swimmer (acceptance budget)."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -95,3 +97,19 @@ def test_limit_cycle_is_the_phase_average(swimmer_dataset):
     theta_r, _ = lc.predict(np.linspace(0, 2 * np.pi, 24, endpoint=False))
     means = np.stack([s.r[m].mean(0) for m in members])
     np.testing.assert_allclose(theta_r, means, atol=0.02 * np.ptp(s.r))
+
+
+def test_body_length_travels_with_the_samples(swimmer_dataset):
+    s = swimmer_dataset["train_samples"]
+    assert s.body_length_m == 1.0 and s.subset(s.phase < 1.0).body_length_m == 1.0
+    n = 10
+    ok = dict(phase=np.linspace(0, 6, n), r=np.zeros((n, 2)), r_dot=np.zeros((n, 2)), u=np.zeros(n),
+              xi=np.zeros((n, 3)), group=np.zeros(n))
+    assert PhaseSamples(**ok, body_length_m=2e-3).body_length_m == 2e-3
+    for bad in (0.0, -1.0, float("nan"), True):
+        with pytest.raises(ValueError, match=r"'body_length_m' must be a finite length > 0 \(m\), got"):
+            PhaseSamples(**ok, body_length_m=bad)
+    train = swimmer_dataset["train"]
+    other = dataclasses.replace(train[1], body_length_m=2e-3)
+    with pytest.raises(ValueError, match=r"different body lengths \[0.002, 1.0\] m"):
+        PhaseSamples.from_features([train[0], other])
