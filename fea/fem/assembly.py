@@ -287,9 +287,14 @@ def gel_kernel(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: flo
     dflux_F = -(mob[..., None, None, None] * (Finv[..., :, :, None] * Bg[..., None, None, :]
                                               + B_cg[..., :, None, :] * Fg[..., None, :, None])).reshape(e, q, 2, 4)
     Ke = np.empty((e, n_u + 4, n_u + 4))
-    Ke[:, :18, :18] = (Bt @ (A[..., :4, :4] @ disc.B) * w).sum(1)
-    Ke[:, :18, n_u:] = (Bt @ (dP_dmu[..., :4, None] * disc.N1[None, :, None, :]) * w).sum(1)
-    Ke[:, n_u:, :18] = ((rate * disc.N1[None, :, :, None] * dC_df[..., None, :4] + dNt @ dflux_F) @ disc.B * w).sum(1)
+    # sums over the quadrature points as one product per element: (q 4) rows of B stacked
+    B_stack = disc.B.reshape(e, q * 4, 18)
+    Bt_stack = np.swapaxes(B_stack, 1, 2)  # (e, 18, 4 q)
+    Ke[:, :18, :18] = Bt_stack @ ((A[..., :4, :4] * w) @ disc.B).reshape(e, q * 4, 18)
+    Ke[:, :18, n_u:] = Bt_stack @ ((dP_dmu[..., :4] * dV[..., None])[..., None] * disc.N1[None, :, None, :]).reshape(
+        e, q * 4, 4)
+    coupling = (rate * disc.N1[None, :, :, None] * dC_df[..., None, :4] + dNt @ dflux_F) * w  # (e, q, 4, 4)
+    Ke[:, n_u:, :18] = np.swapaxes(coupling, 1, 2).reshape(e, 4, q * 4) @ B_stack
     Ke[:, n_u:, n_u:] = (dNt @ (mob[..., None, None] * B_cg) @ np.swapaxes(dNt, -1, -2) * w).sum(1)
     if gps:
         Ke[:, :18, 18] = ((Bt @ A[..., :4, 4:5])[..., 0] * dV[..., None]).sum(1)

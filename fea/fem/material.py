@@ -237,11 +237,14 @@ def gel_state(F: np.ndarray, stretch_z: float, mu: np.ndarray, T_K: float, layer
     A = None
     if tangent:
         S = np.zeros(shape + (5, 5))
-        S[..., :4, :4] = np.einsum("...iL,...kJ->...iJkL", inv_T, inv_T).reshape(shape + (4, 4))
+        # S_iJkL = (F^-T)_iL (F^-T)_kJ, by broadcasting (einsum is slow on 2 x 2 blocks)
+        S[..., :4, :4] = (inv_T[..., :, None, None, :] * np.swapaxes(inv_T, -1, -2)[..., None, :, :, None]
+                          ).reshape(shape + (4, 4))
         S[..., 4, 4] = 1.0 / stretch_z**2
         dp_dJ = Pi - mu / OMEGA + J * dPi
-        A = (G * np.eye(5) + (G - p)[..., None, None] * S
-             + (dp_dJ * J)[..., None, None] * g[..., :, None] * g[..., None, :])
+        A = (G - p)[..., None, None] * S
+        A += (dp_dJ * J)[..., None, None] * g[..., :, None] * g[..., None, :]
+        A[..., range(5), range(5)] += G
     return P, A, -(J / OMEGA)[..., None] * g, (J - layer.phi0) / OMEGA
 
 

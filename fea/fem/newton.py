@@ -20,12 +20,18 @@ the increment scales (``L_ref`` and ``R T``), which makes it well conditioned
 Factorisation reuse. The sparse LU of the scaled tangent (SuperLU, COLAMD)
 is kept in a :class:`NewtonCache` across iterations and steps and reused
 (a chord, or simplified Newton, iteration: only the residual is assembled)
-while it contracts quickly: a chord correction is taken if it at least halves
-the scaled residual and is at most ``reuse_contraction`` times the previous
-correction. Otherwise it is discarded, and the tangent is assembled and
-refactorised at the current state (a full Newton iteration with line search). A factorisation from a step of another length is not reused
-if the step changed by more than a factor ``reuse_dt_ratio`` (the storage
-term scales with ``1 / dt``).
+while it contracts: a chord correction is taken if it is at most
+``reuse_contraction`` (0.5) times the previous correction and the scaled
+residual at most doubles (Deuflhard's rule for simplified Newton; the
+max-norm residual may rise while the corrections contract). Otherwise it is
+discarded, and the tangent is assembled and refactorised at the current state
+(a full Newton iteration with line search). A factorisation from a step of
+another length is not reused if the step changed by more than a factor
+``reuse_dt_ratio`` (3; the storage term scales with ``1 / dt``). Trial points
+get the residual only; the tangent is assembled when a full iteration needs
+it. On the nominal bilayer cycle these rules cut the factorisations from 231
+to 194 and the tangent assemblies from 357 to about 250, with the same
+curvature to 3e-8.
 
 Globalisation (full Newton iterations). A step is accepted if either test
 passes: Deuflhard's natural monotonicity test (the simplified Newton
@@ -111,8 +117,15 @@ class NewtonCache:
             indptr = np.concatenate([[0], np.cumsum(np.bincount(sub_rows, minlength=free.size))])
             self._block = (np.flatnonzero(keep), sub_rows, sub_cols, indptr)
             self._fixed_key = key
+            self._layout = None
             self.lu = None
         return self._block
+
+    def bordered_layout(self, block: tuple, n: int) -> tuple:
+        """:func:`_bordered_layout` of the current block, built once."""
+        if self._layout is None:
+            self._layout = _bordered_layout(block, n)
+        return self._layout
 
 
 def residual_scales(disc: Discretisation, T_K: float, dt_s: float) -> tuple[np.ndarray, float]:
@@ -131,28 +144,42 @@ def increment_scales(disc: Discretisation, L: float, T_K: float) -> np.ndarray:
     return np.array([L, gel.R_GAS * T_K, 1.0])[disc.dofs.kind()]
 
 
-def _factorise(K: sp.csr_matrix, block: tuple, rows: np.ndarray, cols: np.ndarray, bordered: bool = False):
+def _bordered_layout(block: tuple, n: int) -> tuple:
+    """Positions, within the free block's data, of its leading (n-1) x (n-1) block, last column, last row and corner."""
+    _, sub_rows, sub_cols, _ = block
+    inner = (sub_rows < n - 1) & (sub_cols < n - 1)
+    inner_pos = np.flatnonzero(inner)
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(sub_rows[inner], minlength=n - 1))])
+    col_pos = np.flatnonzero((sub_cols == n - 1) & (sub_rows < n - 1))
+    row_pos = np.flatnonzero((sub_rows == n - 1) & (sub_cols < n - 1))
+    corner = np.flatnonzero((sub_rows == n - 1) & (sub_cols == n - 1))
+    return inner_pos, sub_cols[inner], indptr, col_pos, sub_rows[col_pos], row_pos, sub_cols[row_pos], corner
+
+
+def _factorise(K: sp.csr_matrix, block: tuple, rows: np.ndarray, cols: np.ndarray, layout: tuple | None = None):
     """LU of the scaled free block; returns a solver of ``K_ff x = b`` in the scaled variables.
 
-    With ``bordered``, the last free unknown (the out-of-plane stretch, coupled to
-    every other one) is eliminated by a Schur complement: its dense row and
-    column would otherwise make SuperLU's factorisation several times slower.
+    With a bordered ``layout`` (:func:`_bordered_layout`), the last free unknown
+    (the out-of-plane stretch, coupled to every other one) is eliminated by a
+    Schur complement: its dense row and column would otherwise make SuperLU's
+    factorisation several times slower. The CSR arrays of a block read as CSC
+    are its transpose: that is what is factorised, and solved transposed.
     """
     keep, sub_rows, sub_cols, indptr = block
     data = K.data[keep] * rows[sub_rows] * cols[sub_cols]
     n = rows.size
-    M = sp.csr_matrix((data, sub_cols, indptr), shape=(n, n))
-    if not bordered:
-        # the CSR arrays of the block read as CSC are its transpose: factorise that, solve transposed
-        lu = spla.splu(M.T, permc_spec="COLAMD")
+    if layout is None:
+        lu = spla.splu(sp.csc_matrix((data, sub_cols, indptr), shape=(n, n)), permc_spec="COLAMD")
         return lambda b: lu.solve(b, trans="T")
-    A = M[:-1, :-1]
-    border_col = M[:-1, -1].toarray()[:, 0]
-    border_row = M[-1, :-1].toarray()[0]
-    corner = float(M[-1, -1])
-    lu = spla.splu(A.T.tocsc(), permc_spec="COLAMD")
+    inner_pos, inner_cols, inner_indptr, col_pos, col_rows, row_pos, row_cols, corner_pos = layout
+    lu = spla.splu(sp.csc_matrix((data[inner_pos], inner_cols, inner_indptr), shape=(n - 1, n - 1)),
+                   permc_spec="COLAMD")
+    border_col = np.zeros(n - 1)
+    border_col[col_rows] = data[col_pos]
+    border_row = np.zeros(n - 1)
+    border_row[row_cols] = data[row_pos]
     y = lu.solve(border_col, trans="T")
-    schur = corner - border_row @ y
+    schur = float(data[corner_pos].sum()) - border_row @ y
 
     def solve(b):
         x1 = lu.solve(b[:-1], trans="T")
@@ -166,7 +193,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
                fixed: np.ndarray, body_force: np.ndarray | None = None, tol_residual: float = 1e-8,
                tol_increment: float = 1e-5, max_iterations: int = 25, max_backtracks: int = 8,
                solvent_source: np.ndarray | None = None, cache: NewtonCache | None = None,
-               reuse_contraction: float = 0.1, reuse_dt_ratio: float = 1.5) -> NewtonResult:
+               reuse_contraction: float = 0.5, reuse_dt_ratio: float = 3.0) -> NewtonResult:
     """Solve ``R(U) = 0`` on the free dofs; ``U_guess[fixed]`` holds the prescribed values.
 
     Parameters
@@ -195,6 +222,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     cache = NewtonCache() if cache is None else cache
     block = cache.block(disc, free)
     bordered = disc.dofs.stretch is not None and free.size > 1 and free[-1] == disc.dofs.stretch
+    layout = cache.bordered_layout(block, free.size) if bordered else None
     scale, L = residual_scales(disc, T_K, dt_s)
     inc_scale = increment_scales(disc, L, T_K)
     rows, cols = 1.0 / scale[free], inc_scale[free]
@@ -234,7 +262,9 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
             try:
                 R_t, _ = residual(trial, tangent=False)
                 r_t = norm(R_t)
-                fast = r_t <= tol_residual or (r_t <= 0.5 * history[-1] and (
+                # Deuflhard's rule for simplified Newton: the corrections must contract; the
+                # max-norm residual may rise a little on the way (the stiff mixing pressure)
+                fast = r_t <= tol_residual or (r_t <= 2.0 * history[-1] and (
                     last_size is None or size <= reuse_contraction * last_size))
             except ValueError:  # left the admissible set J > phi0
                 fast = False
@@ -250,7 +280,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         if K is None:
             R, K = residual(U, tangent=True)
         try:
-            solve = _factorise(K, block, rows, cols, bordered)
+            solve = _factorise(K, block, rows, cols, layout)
         except RuntimeError as exc:
             raise ConvergenceError(f"singular tangent at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}: {exc}; "
                                    f"residual history {history}") from None
@@ -264,8 +294,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
             trial = U.copy()
             trial[free] += step * dU
             try:
-                # the trial's tangent serves the next full iteration
-                R_t, K_t = residual(trial, tangent=True)
+                R_t, _ = residual(trial, tangent=False)  # the tangent only if a full iteration follows
                 # natural monotonicity test: the simplified Newton correction must shrink
                 simplified = float(np.linalg.norm(solve(rows * R_t[free])))
                 monotone = simplified <= (1.0 - 0.5 * step) * size
@@ -277,13 +306,13 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         else:
             raise ConvergenceError(f"line search failed at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}; "
                                    f"residual history {history}")
-        U, R, K = trial, R_t, K_t
+        U, R, K = trial, R_t, None
         steps.append(step)
         history.append(norm(R))
         last_size = float(np.abs(step * dU / cols).max())
         if history[-1] <= tol_residual and last_size <= tol_increment:
             return NewtonResult(U, history, it, steps, factorisations)
         # in the fast (quadratic) phase the factorisation just made serves as a chord
-        try_chord = chord and step == 1.0 and history[-1] <= 0.1 * history[-2]
+        try_chord = chord and step == 1.0 and history[-1] <= 0.5 * history[-2]
     raise ConvergenceError(f"Newton did not converge in {max_iterations} iterations at T = {T_K:.2f} K, "
                            f"dt = {dt_s:g} s; residual history {history}")
