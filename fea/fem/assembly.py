@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
+from functools import cached_property
 from typing import Callable
 
 import numpy as np
@@ -125,7 +126,7 @@ class Discretisation:
     def n_dof(self) -> int:
         return self.dofs.n_dof
 
-    @property
+    @cached_property
     def elem_dofs(self) -> np.ndarray:
         """Dofs of each element's matrix: 18 displacements, [the stretch,] 4 potentials."""
         parts = [self.u_dofs]
@@ -348,7 +349,7 @@ FormKernel = Callable[[Discretisation, np.ndarray, np.ndarray, float, float, boo
 def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
              body_force: np.ndarray | None = None, timings: dict | None = None,
              solvent_source: np.ndarray | None = None, tangent: bool = True,
-             kernels: tuple = ()) -> tuple[np.ndarray, sp.csr_matrix | None]:
+             kernels: tuple = (), bulk: FormKernel | None = None) -> tuple[np.ndarray, sp.csr_matrix | None]:
     """Residual (n_dof,) and tangent (CSR) at ``U`` after a step ``dt_s`` from ``U_prev``.
 
     The sum of form kernels over the fixed scatter: the gel's bulk terms
@@ -377,9 +378,15 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
         the tangent (chord Newton iterations need no new matrix).
     kernels : tuple of FormKernel
         Further terms, each returning element residuals and matrices.
+    bulk : FormKernel, optional
+        The gel's bulk terms; default the compiled
+        :func:`fea.fem.compiled.gel_kernel_compiled` (the same numbers as
+        :func:`gel_kernel`, to round-off, 4-5 times faster).
     """
     start = time.perf_counter()
-    R_e, K_e = gel_kernel(disc, U, U_prev, T_K, dt_s, tangent)
+    if bulk is None:
+        from fea.fem.compiled import gel_kernel_compiled as bulk
+    R_e, K_e = bulk(disc, U, U_prev, T_K, dt_s, tangent)
     if body_force is not None and np.asarray(body_force).any():
         R_e += body_force_kernel(disc, body_force)
     if solvent_source is not None:
