@@ -88,9 +88,11 @@ def read_yaml_file(path: str | Path, what: str, error: type[ValueError]) -> Any:
 
 
 def bounded(default: Any, *, low: float | None = None, high: float | None = None,
-            low_open: bool = False, length: int | None = None, doc: str = "") -> Any:
-    """A dataclass field with a default, an allowed range and a description."""
-    meta = {"low": low, "high": high, "low_open": low_open, "length": length, "doc": doc}
+            low_open: bool = False, length: int | None = None, doc: str = "",
+            choices: tuple[str, ...] | None = None) -> Any:
+    """A dataclass field with a default, an allowed range (or, for a string, its ``choices``) and a description."""
+    meta = {"low": low, "high": high, "low_open": low_open, "length": length, "doc": doc,
+            "choices": None if choices is None else tuple(choices)}
     if isinstance(default, (list, tuple)):
         return dataclasses.field(default_factory=lambda: tuple(default), metadata=meta)
     return dataclasses.field(default=default, metadata=meta)
@@ -152,6 +154,9 @@ def settings_from_mapping(cls: type, mapping: dict | None, plant: str) -> Any:
         elif hint is str:
             if not isinstance(value, str):
                 raise SettingsError(f"{plant} setting {key!r} must be a string, got {value!r}")
+            choices = meta.get("choices")
+            if choices is not None and value not in choices:
+                raise SettingsError(f"{plant} setting {key!r} = {value!r}; expected one of {list(choices)}")
             values[key] = value
         else:  # pragma: no cover - guards future field types
             raise TypeError(f"unsupported settings field type {hint!r} for {key!r}")
@@ -198,8 +203,9 @@ def settings_schema(cls: type) -> dict:
     or a fixed-length ``array`` of numbers), its bounds (``minimum`` or
     ``exclusiveMinimum``, ``maximum``; on every item of an array), its default
     (a tuple as a list) and a description: the field's ``doc`` and its range.
-    Values the dataclass checks beyond this (e.g. a string from a fixed list,
-    in ``__post_init__``) are checked when the settings are built.
+    A string field with ``choices`` becomes an ``enum``. Values the dataclass
+    checks beyond this (in ``__post_init__``) are checked when the settings
+    are built.
 
     Returns
     -------
@@ -223,6 +229,9 @@ def settings_schema(cls: type) -> dict:
         elif hint is str:
             node = {"type": "string"}
             range_text = ""
+            if meta.get("choices") is not None:
+                node["enum"] = list(meta["choices"])
+                range_text = "one of " + ", ".join(meta["choices"])
         else:  # pragma: no cover - guards future field types
             raise TypeError(f"unsupported settings field type {hint!r} for {f.name!r}")
         doc = meta.get("doc", "")

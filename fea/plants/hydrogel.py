@@ -19,15 +19,17 @@ Problems (``problem`` in the settings):
     ends bend down, which is the physical sense on cooling: the swelling
     active layer ends up on the convex side).
 
-Status: ``free_block`` and ``substrate_layer`` are verified (free swelling,
-kinetics, mass conservation, no oscillation; ``python -m fea verify``). The
-``bilayer`` runs thanks to the stepper's extrapolation predictor
-(:mod:`fea.fem.stepping`); its drained curvature is within 2 % of Timoshenko's
-formula from 0.5 K to 20 K of mismatch (``fea.verify.bilayer``).
-A Newton failure raises a :class:`ConvergenceError` that names the time, the
-step and the residual history, and leaves no record.
+Status: all three are verified (free swelling, kinetics, mass conservation,
+no oscillation, drained bilayer curvature against the laminate formula;
+``python -m fea verify``), and the bilayer runs every cycle of the waveform
+box, the steepest ramps included, thanks to the projected mixing energy and
+the volume viscosity (docs/fea.md, "Fast heating"). A Newton failure at the
+minimum step raises a :class:`ConvergenceError` that names the time, the
+step, the residual history and how close the state was to the spinodal, and
+leaves no record.
 
-Every body starts in the as-cured state (``u = 0``, ``mu = 0``) at
+Every body starts in drained equilibrium with the bath at the schedule's first
+temperature (:func:`initial_state`), reached from the as-cured state at
 ``T_cure = 323 K``. Areas are integrated over the elements (``sum J dV``);
 the pose is the body's centroid. ``contours/body`` holds the deformed
 boundary, counter-clockwise from the lower-left corner.
@@ -60,11 +62,13 @@ log = logging.getLogger(__name__)
 class HydrogelSettings:
     """Settings of the hydrogel test problems (SI units)."""
 
-    problem: str = bounded("free_block", doc="free_block, substrate_layer or bilayer")
+    problem: str = bounded("free_block", doc="the test problem", choices=PROBLEMS)
     kinematics: str = bounded("generalised_plane_strain",
-                              doc="generalised_plane_strain (a long strip free in its width) or plane_strain")
-    mixing: str = bounded("projected", doc="projected or pointwise mixing energy, see "
-                                           "fea.fem.assembly.discretise")
+                              doc="generalised_plane_strain (a long strip free in its width) or plane_strain",
+                              choices=KINEMATICS)
+    mixing: str = bounded("projected", doc="projected (the default, robust to fast heating) or pointwise mixing "
+                                           "energy, see fea.fem.assembly.discretise and docs/fea.md",
+                          choices=MIXING)
     length_m: float = bounded(2e-3, low=0.0, low_open=True, doc="body length")
     active_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pNIPAM thickness")
     passive_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pAAm thickness (bilayer)")
