@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Mesh", "layered_rectangle"]
+__all__ = ["Mesh", "layered_rectangle", "block_mesh", "boundary_edges", "boundary_loop_of", "polygon_area"]
 
 
 @dataclass(frozen=True)
@@ -133,3 +133,120 @@ def layered_rectangle(length_m: float, thicknesses_m, nx: int, ny_per_layer, x0:
     boundaries = {"left": grid[:, 0], "right": grid[:, -1], "bottom": grid[0, :], "top": grid[-1, :]}
     return Mesh(nodes, elements, vertex_of_node, layer_of_row[ey.ravel()],
                 np.full(len(elements), segment), boundaries)
+
+
+def block_mesh(x_breaks, nx_per_interval, y_breaks, ny_per_interval, layer_of_cell: np.ndarray,
+               segment_of_cell: np.ndarray) -> Mesh:
+    """A conforming Q2 mesh of the cells of a tensor grid that belong to the body.
+
+    The grid's columns are the intervals between consecutive ``x_breaks``, each
+    divided into ``nx_per_interval[i]`` equal elements, and likewise in y.
+    A cell ``(j, i)`` (row j along y, column i along x) belongs to the body if
+    ``layer_of_cell[j, i] >= 0``; its elements get that layer tag and
+    ``segment_of_cell[j, i]``. Nodes no element uses are dropped. Since every
+    element is a cell of one tensor grid, neighbours share whole edges: the
+    mesh conforms by construction.
+
+    Parameters
+    ----------
+    x_breaks, y_breaks : sequence of float, increasing, m
+    nx_per_interval, ny_per_interval : sequence of int
+        Elements per interval (len(breaks) - 1 each).
+    layer_of_cell, segment_of_cell : ndarray of int, shape (len(y_breaks) - 1, len(x_breaks) - 1)
+        Tags of each grid cell; layer -1 marks a cell outside the body.
+
+    Returns
+    -------
+    Mesh
+        ``boundaries`` holds ``outer``: the outer boundary nodes, counter-clockwise
+        (see :func:`boundary_loop_of`), and ``floor``: the nodes at the lowest y.
+    """
+    xb, yb = np.asarray(x_breaks, dtype=float), np.asarray(y_breaks, dtype=float)
+    if np.any(np.diff(xb) <= 0) or np.any(np.diff(yb) <= 0):
+        raise ValueError(f"breaks must increase strictly, got x {xb.tolist()} and y {yb.tolist()}")
+    nxs = [_check_positive_int(f"nx_per_interval[{i}]", v) for i, v in enumerate(nx_per_interval)]
+    nys = [_check_positive_int(f"ny_per_interval[{i}]", v) for i, v in enumerate(ny_per_interval)]
+    layer_of_cell = np.asarray(layer_of_cell)
+    if layer_of_cell.shape != (len(yb) - 1, len(xb) - 1) or len(nxs) != len(xb) - 1 or len(nys) != len(yb) - 1:
+        raise ValueError(f"cell tags of shape {layer_of_cell.shape} and {len(nys)} x {len(nxs)} element counts "
+                         f"do not match {len(yb) - 1} x {len(xb) - 1} grid cells")
+    xs = np.concatenate([[xb[0]]] + [np.linspace(a, b, 2 * n + 1)[1:] for a, b, n in zip(xb[:-1], xb[1:], nxs)])
+    ys = np.concatenate([[yb[0]]] + [np.linspace(a, b, 2 * n + 1)[1:] for a, b, n in zip(yb[:-1], yb[1:], nys)])
+    col_of_element = np.repeat(np.arange(len(nxs)), nxs)
+    row_of_element = np.repeat(np.arange(len(nys)), nys)
+    ey, ex = np.meshgrid(np.arange(len(row_of_element)), np.arange(len(col_of_element)), indexing="ij")
+    cell_layer = layer_of_cell[row_of_element[ey], col_of_element[ex]]
+    keep = cell_layer.ravel() >= 0
+    if not keep.any():
+        raise ValueError("no grid cell belongs to the body")
+    grid = np.arange(len(xs) * len(ys)).reshape(len(ys), len(xs))
+    i, j = 2 * ex.ravel()[keep], 2 * ey.ravel()[keep]
+    elements = np.column_stack([
+        grid[j, i], grid[j, i + 2], grid[j + 2, i + 2], grid[j + 2, i],
+        grid[j, i + 1], grid[j + 1, i + 2], grid[j + 2, i + 1], grid[j + 1, i], grid[j + 1, i + 1],
+    ])
+    used, new_index = np.unique(elements, return_inverse=True)
+    elements = new_index.reshape(elements.shape)
+    X, Y = np.meshgrid(xs, ys)
+    nodes = np.column_stack([X.ravel(), Y.ravel()])[used]
+    is_vertex = np.zeros(len(used), dtype=bool)
+    is_vertex[np.unique(elements[:, :4])] = True
+    vertex_of_node = np.full(len(used), -1)
+    vertex_of_node[is_vertex] = np.arange(int(is_vertex.sum()))
+    layer = cell_layer.ravel()[keep]
+    segment = np.asarray(segment_of_cell)[row_of_element[ey], col_of_element[ex]].ravel()[keep]
+    mesh = Mesh(nodes, elements, vertex_of_node, layer, segment, {})
+    outer = boundary_loop_of(mesh)
+    floor = np.flatnonzero(np.isclose(nodes[:, 1], yb[0], rtol=0, atol=1e-12 * (yb[-1] - yb[0])))
+    return Mesh(nodes, elements, vertex_of_node, layer, segment,
+                {"outer": outer, "floor": floor[np.argsort(nodes[floor, 0])]})
+
+
+#: The four edges of an element as (corner, mid-side, corner) node positions, counter-clockwise.
+_EDGES = np.array([[0, 4, 1], [1, 5, 2], [2, 6, 3], [3, 7, 0]])
+
+
+def boundary_edges(mesh: Mesh, elements: np.ndarray | None = None) -> np.ndarray:
+    """Edges of the given elements (default all) that no other of them shares: (n, 3) node indices.
+
+    Each row is (corner, mid-side, corner) in the counter-clockwise sense of its element.
+    """
+    conn = mesh.elements if elements is None else mesh.elements[np.asarray(elements)]
+    edges = conn[:, _EDGES].reshape(-1, 3)
+    key = np.sort(edges[:, [0, 2]], axis=1)
+    _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    return edges[counts[inverse.ravel()] == 1]
+
+
+def boundary_loop_of(mesh: Mesh, elements: np.ndarray | None = None) -> np.ndarray:
+    """Boundary nodes (mid-side nodes included) of a simply connected set of elements, counter-clockwise.
+
+    Starts at the lowest, then leftmost, corner node.
+
+    Raises
+    ------
+    ValueError
+        If the boundary is not one closed loop (the elements are not simply connected).
+    """
+    edges = boundary_edges(mesh, elements)
+    following = {int(a): (int(m), int(b)) for a, m, b in edges}
+    if len(following) != len(edges):
+        raise ValueError("the boundary touches itself at a corner; expected one simple loop")
+    corners = edges[:, 0]
+    start = int(corners[np.lexsort((mesh.nodes[corners, 0], mesh.nodes[corners, 1]))[0]])
+    loop, node = [], start
+    for _ in range(len(edges)):
+        mid, nxt = following[node]
+        loop += [node, mid]
+        node = nxt
+        if node == start:
+            break
+    if node != start or len(loop) != 2 * len(edges):
+        raise ValueError(f"the boundary is not one closed loop ({len(loop) // 2} of {len(edges)} edges reached)")
+    return np.array(loop)
+
+
+def polygon_area(points: np.ndarray) -> float:
+    """Signed shoelace area (m^2) of a closed polygon given by its vertices (n, 2), positive counter-clockwise."""
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))

@@ -58,3 +58,24 @@ def test_geometry_integrates_area_and_gradients():
 def test_bad_geometry_is_named(kwargs, message):
     with pytest.raises(ValueError, match=message):
         layered_rectangle(**kwargs)
+
+
+def test_block_mesh_drops_empty_cells_and_names_its_outer_loop():
+    from fea.fem.mesh import block_mesh, boundary_loop_of, polygon_area
+
+    # an L shape: the upper right cell is empty
+    layer = np.array([[0, 1], [0, -1]])
+    mesh = block_mesh([0.0, 1.0, 3.0], [1, 2], [0.0, 1.0, 2.0], [2, 1], layer, np.zeros((2, 2), int))
+    assert len(mesh.elements) == 1 * 2 + 2 * 2 + 1 * 1
+    assert mesh.n_nodes == len(np.unique(mesh.elements))  # no orphan nodes
+    loop = mesh.boundaries["outer"]
+    assert polygon_area(mesh.nodes[loop]) == pytest.approx(1.0 * 2.0 + 2.0 * 1.0)  # counter-clockwise, positive
+    assert mesh.nodes[loop[0]].tolist() == [0.0, 0.0]
+    assert np.allclose(mesh.nodes[mesh.boundaries["floor"], 1], 0.0) and len(mesh.boundaries["floor"]) == 7
+    with pytest.raises(ValueError, match=r"boundary touches itself at a corner"):
+        # two cells meeting at one corner only
+        diagonal = block_mesh([0.0, 1.0, 2.0], [1, 1], [0.0, 1.0, 2.0], [1, 1], np.array([[0, -1], [-1, 0]]),
+                              np.zeros((2, 2), int))
+        boundary_loop_of(diagonal)
+    with pytest.raises(ValueError, match=r"breaks must increase strictly"):
+        block_mesh([0.0, 0.0], [1], [0.0, 1.0], [1], np.zeros((1, 1), int), np.zeros((1, 1), int))

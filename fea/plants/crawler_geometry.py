@@ -1,0 +1,166 @@
+"""Geometry and mesh of the hydrogel crawler: bilayer A, a suspended passive linker, bilayer B (cured state).
+
+The body rests on the floor ``y = 0`` and runs along x: bilayer A on
+``[0, L_A]``, the linker on ``[L_A, L_A + L_k]``, bilayer B after it. Each
+bilayer is a passive pAAm layer and an active pNIPAM layer; ``floor_layer``
+says which of the two faces the floor (the same for both bilayers). The
+linker is passive pAAm, ``linker_thickness_m`` thick, its underside
+``linker_height_m`` above the floor, bonded to the end faces of both
+bilayers, so it must fit within both of them.
+
+The mesh (:func:`crawler_mesh`) is one tensor grid of Q2 cells restricted to
+the body (:func:`fea.fem.mesh.block_mesh`): the y grid lines are the union of
+every layer interface and the linker's faces, so all blocks conform. Each
+interval is divided into elements of about ``element_length_m`` along x and
+``min layer thickness / elements_per_layer`` along y.
+
+Tags: ``mesh.layer`` is the material (:data:`PASSIVE` pAAm, :data:`ACTIVE`
+pNIPAM), ``mesh.segment`` the segment (:data:`SEGMENTS`: A, linker, B).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fea.core.errors import SettingsError
+from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
+from fea.fem.mesh import Mesh, block_mesh
+
+__all__ = ["CrawlerGeometry", "crawler_mesh", "SEGMENTS", "PASSIVE", "ACTIVE", "FLOOR_LAYERS"]
+
+SEGMENTS = ("A", "linker", "B")
+PASSIVE, ACTIVE = 0, 1
+FLOOR_LAYERS = ("passive", "active")
+
+
+@dataclass(frozen=True)
+class CrawlerGeometry:
+    """Cured dimensions (m) and mesh density of the crawler (see the module docstring)."""
+
+    length_A_m: float = bounded(1.2e-3, low=0.0, low_open=True, high=0.1, doc="bilayer A length")
+    passive_A_m: float = bounded(1e-4, low=0.0, low_open=True, high=0.01, doc="bilayer A pAAm thickness")
+    active_A_m: float = bounded(1e-4, low=0.0, low_open=True, high=0.01, doc="bilayer A pNIPAM thickness")
+    length_B_m: float = bounded(0.8e-3, low=0.0, low_open=True, high=0.1, doc="bilayer B length")
+    passive_B_m: float = bounded(1e-4, low=0.0, low_open=True, high=0.01, doc="bilayer B pAAm thickness")
+    active_B_m: float = bounded(1e-4, low=0.0, low_open=True, high=0.01, doc="bilayer B pNIPAM thickness")
+    linker_length_m: float = bounded(5e-4, low=0.0, low_open=True, high=0.1, doc="linker length")
+    linker_thickness_m: float = bounded(5e-5, low=0.0, low_open=True, high=0.01, doc="linker thickness")
+    linker_height_m: float = bounded(5e-5, low=0.0, low_open=True, high=0.01,
+                                     doc="height of the linker's underside above the floor (suspended: > 0)")
+    floor_layer: str = bounded("passive", doc="the bilayers' layer that faces the floor", choices=FLOOR_LAYERS)
+    element_length_m: float = bounded(1.25e-4, low=0.0, low_open=True, high=0.01,
+                                      doc="target element length along x")
+    elements_per_layer: int = bounded(4, low=1, high=64, doc="elements through the thinnest layer")
+
+    def __post_init__(self) -> None:
+        positive = ("length_A_m", "passive_A_m", "active_A_m", "length_B_m", "passive_B_m", "active_B_m",
+                    "linker_length_m", "linker_thickness_m", "element_length_m")
+        for key in positive:
+            value = getattr(self, key)
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+                hint = " (bilayer B would overlap bilayer A)" if key == "linker_length_m" else ""
+                raise SettingsError(f"crawler geometry {key!r} = {value!r} must be positive and finite{hint}")
+        if not (np.isfinite(self.linker_height_m) and self.linker_height_m > 0):
+            raise SettingsError(f"crawler geometry 'linker_height_m' = {self.linker_height_m!r}: the linker must be "
+                                f"suspended above the floor (height > 0)")
+        if self.floor_layer not in FLOOR_LAYERS:
+            raise SettingsError(f"crawler geometry 'floor_layer' = {self.floor_layer!r}; "
+                                f"expected one of {list(FLOOR_LAYERS)}")
+        top = self.linker_height_m + self.linker_thickness_m
+        if top > min(self.thickness_A_m, self.thickness_B_m) * (1 + 1e-12):
+            raise SettingsError(
+                f"crawler geometry: the linker reaches y = {top!r} m (linker_height_m + linker_thickness_m) but "
+                f"must end within both bilayers' end faces (A {self.thickness_A_m!r} m, B {self.thickness_B_m!r} m)")
+        breaks = self.y_breaks
+        gaps = np.diff(breaks)
+        if np.any(gaps < 0.25 * self.element_height_m):
+            k = int(np.argmin(gaps))
+            raise SettingsError(
+                f"crawler geometry: grid lines at y = {float(breaks[k])!r} and {float(breaks[k + 1])!r} m (layer interfaces and the "
+                f"linker's faces, from linker_height_m and linker_thickness_m) are {gaps[k]:.3g} m apart, under a "
+                f"quarter of the element height {self.element_height_m:.3g} m: move them together or apart")
+
+    @property
+    def thickness_A_m(self) -> float:
+        return self.passive_A_m + self.active_A_m
+
+    @property
+    def thickness_B_m(self) -> float:
+        return self.passive_B_m + self.active_B_m
+
+    @property
+    def body_length_m(self) -> float:
+        """Cured length of the whole body, m."""
+        return self.length_A_m + self.linker_length_m + self.length_B_m
+
+    @property
+    def element_height_m(self) -> float:
+        """Target element height: the thinnest layer over ``elements_per_layer``."""
+        return min(self.passive_A_m, self.active_A_m, self.passive_B_m, self.active_B_m,
+                   self.linker_thickness_m) / self.elements_per_layer
+
+    def interface_height_m(self, segment: str) -> float:
+        """Height of the pAAm/pNIPAM interface of bilayer ``segment`` ("A" or "B")."""
+        passive, active = (self.passive_A_m, self.active_A_m) if segment == "A" else (self.passive_B_m, self.active_B_m)
+        return passive if self.floor_layer == "passive" else active
+
+    @property
+    def x_breaks(self) -> np.ndarray:
+        return np.cumsum([0.0, self.length_A_m, self.linker_length_m, self.length_B_m])
+
+    @property
+    def y_breaks(self) -> np.ndarray:
+        lines = {0.0, self.interface_height_m("A"), self.thickness_A_m, self.interface_height_m("B"),
+                 self.thickness_B_m, self.linker_height_m, self.linker_height_m + self.linker_thickness_m}
+        values = np.array(sorted(lines))
+        # lines equal to rounding (e.g. linker top = bilayer top) are one line
+        keep = np.concatenate([[True], np.diff(values) > 1e-9 * values[-1]])
+        return values[keep]
+
+    @classmethod
+    def from_mapping(cls, mapping: dict | None) -> "CrawlerGeometry":
+        return settings_from_mapping(cls, mapping, plant="crawler")
+
+    def to_mapping(self) -> dict:
+        return settings_to_mapping(self)
+
+
+def crawler_mesh(geometry: CrawlerGeometry) -> Mesh:
+    """The conforming Q2 mesh of the crawler in its cured state (tags: see the module docstring).
+
+    Raises
+    ------
+    SettingsError
+        If a segment or layer ends up without elements.
+    """
+    g = geometry
+    xb, yb = g.x_breaks, g.y_breaks
+    nx = [max(1, int(round(length / g.element_length_m))) for length in np.diff(xb)]
+    ny = [max(1, int(round(height / g.element_height_m))) for height in np.diff(yb)]
+    xc, yc = 0.5 * (xb[:-1] + xb[1:]), 0.5 * (yb[:-1] + yb[1:])
+    layer = np.full((len(yc), len(xc)), -1)
+    segment = np.full((len(yc), len(xc)), -1)
+    for i, x in enumerate(xc):
+        seg = int(np.searchsorted(xb, x) - 1)  # 0 A, 1 linker, 2 B
+        for j, y in enumerate(yc):
+            if seg == 1:
+                inside = g.linker_height_m < y < g.linker_height_m + g.linker_thickness_m
+                material = PASSIVE
+            else:
+                name = SEGMENTS[seg]
+                inside = y < (g.thickness_A_m if name == "A" else g.thickness_B_m)
+                below = y < g.interface_height_m(name)
+                material = (PASSIVE if below else ACTIVE) if g.floor_layer == "passive" else (
+                    ACTIVE if below else PASSIVE)
+            if inside:
+                layer[j, i], segment[j, i] = material, seg
+    mesh = block_mesh(xb, nx, yb, ny, layer, segment)
+    for seg, name in enumerate(SEGMENTS):
+        materials = (PASSIVE,) if name == "linker" else (PASSIVE, ACTIVE)
+        for material in materials:
+            if not np.any((mesh.segment == seg) & (mesh.layer == material)):
+                raise SettingsError(f"crawler geometry: segment {name!r} has no "
+                                    f"{'passive' if material == PASSIVE else 'active'} elements")
+    return mesh

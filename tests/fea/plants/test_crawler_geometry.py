@@ -1,0 +1,75 @@
+import numpy as np
+import pytest
+
+from fea.core.errors import SettingsError
+from fea.fem.mesh import boundary_edges, boundary_loop_of, polygon_area
+from fea.plants.crawler_geometry import ACTIVE, PASSIVE, SEGMENTS, CrawlerGeometry, crawler_mesh
+
+
+def _element_areas(mesh):
+    # corner-node quadrilateral areas: exact for the straight-sided, rectangular cells of the grid
+    c = mesh.nodes[mesh.elements[:, :4]]
+    return np.array([polygon_area(q) for q in c])
+
+
+@pytest.mark.parametrize("floor_layer", ["passive", "active"])
+def test_crawler_mesh_has_the_cured_areas_of_every_region(floor_layer):
+    g = CrawlerGeometry(length_A_m=1.2e-3, passive_A_m=1e-4, active_A_m=8e-5, length_B_m=8e-4, passive_B_m=6e-5,
+                        active_B_m=1e-4, linker_length_m=4e-4, linker_thickness_m=4e-5, linker_height_m=6e-5,
+                        floor_layer=floor_layer)
+    mesh = crawler_mesh(g)
+    area = _element_areas(mesh)
+    expected = {("A", PASSIVE): 1.2e-3 * 1e-4, ("A", ACTIVE): 1.2e-3 * 8e-5, ("linker", PASSIVE): 4e-4 * 4e-5,
+                ("B", PASSIVE): 8e-4 * 6e-5, ("B", ACTIVE): 8e-4 * 1e-4}
+    for (name, material), value in expected.items():
+        sel = (mesh.segment == SEGMENTS.index(name)) & (mesh.layer == material)
+        assert area[sel].sum() == pytest.approx(value, rel=1e-12), (name, material)
+    assert not np.any((mesh.segment == 1) & (mesh.layer == ACTIVE))
+    # the active layer is on top when the passive one faces the floor, and the other way round
+    y_active = mesh.nodes[mesh.elements[(mesh.segment == 0) & (mesh.layer == ACTIVE)]][..., 1].mean()
+    y_passive = mesh.nodes[mesh.elements[(mesh.segment == 0) & (mesh.layer == PASSIVE)]][..., 1].mean()
+    assert (y_active > y_passive) == (floor_layer == "passive")
+
+
+def test_crawler_mesh_conforms_and_its_contours_close():
+    g = CrawlerGeometry()
+    mesh = crawler_mesh(g)
+    # conforming: every edge is shared by two elements except the outer boundary, whose length is the perimeter
+    outer = boundary_edges(mesh)
+    length = np.linalg.norm(mesh.nodes[outer[:, 2]] - mesh.nodes[outer[:, 0]], axis=1).sum()
+    tA, tB = g.thickness_A_m, g.thickness_B_m
+    perimeter = (2 * g.body_length_m + tA + tB + (tA - g.linker_thickness_m) + (tB - g.linker_thickness_m))
+    assert length == pytest.approx(perimeter, rel=1e-12)
+    assert polygon_area(mesh.nodes[mesh.boundaries["outer"]]) == pytest.approx(_element_areas(mesh).sum(), rel=1e-12)
+    for seg, name in enumerate(SEGMENTS):  # each segment's shoelace contour against its element area
+        loop = boundary_loop_of(mesh, np.flatnonzero(mesh.segment == seg))
+        assert polygon_area(mesh.nodes[loop]) == pytest.approx(_element_areas(mesh)[mesh.segment == seg].sum(),
+                                                               rel=1e-12), name
+    # suspended linker, floor nodes only under the bilayers, at least the requested elements per layer
+    linker_nodes = np.unique(mesh.elements[mesh.segment == 1])
+    assert mesh.nodes[linker_nodes, 1].min() == pytest.approx(g.linker_height_m)
+    floor_x = mesh.nodes[mesh.boundaries["floor"], 0]
+    assert not np.any((floor_x > g.length_A_m + 1e-12) & (floor_x < g.length_A_m + g.linker_length_m - 1e-12))
+    column = mesh.nodes[:, 0] == mesh.nodes[mesh.boundaries["floor"][1], 0]
+    assert len(np.unique(mesh.nodes[column & (mesh.nodes[:, 1] < g.passive_A_m + 1e-12), 1])) >= 2 * 4 + 1
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"linker_length_m": -1e-4}, r"'linker_length_m' = -0\.0001 must be positive and finite \(bilayer B would overlap"),
+    ({"linker_height_m": 0.0}, r"'linker_height_m' = 0\.0: the linker must be suspended above the floor"),
+    ({"linker_height_m": 1.6e-4}, r"the linker reaches y = 0\.00021 m .* within both bilayers' end faces"),
+    ({"linker_height_m": 1.02e-4}, r"grid lines at y = 0\.0001 and 0\.000102 m .* apart"),
+    ({"active_B_m": float("nan")}, r"'active_B_m' = nan must be positive"),
+    ({"floor_layer": "middle"}, r"'floor_layer' = 'middle'; expected one of \['passive', 'active'\]"),
+])
+def test_bad_geometry_is_rejected_with_the_key(change, message):
+    with pytest.raises(SettingsError, match=message):
+        CrawlerGeometry(**change)
+
+
+def test_geometry_from_a_config_mapping_checks_keys_and_bounds():
+    assert CrawlerGeometry.from_mapping({"length_B_m": 6e-4}).body_length_m == pytest.approx(1.2e-3 + 5e-4 + 6e-4)
+    with pytest.raises(SettingsError, match=r"unknown crawler setting\(s\) \['legnth_A_m'\]"):
+        CrawlerGeometry.from_mapping({"legnth_A_m": 1e-3})
+    with pytest.raises(SettingsError, match=r"crawler setting 'elements_per_layer' = 0 is out of range"):
+        CrawlerGeometry.from_mapping({"elements_per_layer": 0})
