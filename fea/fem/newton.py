@@ -199,7 +199,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
                fixed: np.ndarray, body_force: np.ndarray | None = None, tol_residual: float = 1e-8,
                tol_increment: float = 1e-5, max_iterations: int = 25, max_backtracks: int = 8,
                solvent_source: np.ndarray | None = None, cache: NewtonCache | None = None,
-               reuse_contraction: float = 0.5, reuse_dt_ratio: float = 3.0) -> NewtonResult:
+               reuse_contraction: float = 0.5, reuse_dt_ratio: float = 3.0, kernels: tuple = ()) -> NewtonResult:
     """Solve ``R(U) = 0`` on the free dofs; ``U_guess[fixed]`` holds the prescribed values.
 
     Parameters
@@ -216,6 +216,8 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     cache : NewtonCache, optional
         Reuse factorisations across calls (chord iterations); without one,
         every iteration is a full Newton iteration.
+    kernels : tuple of FormKernel
+        Extra terms of the residual (e.g. :func:`fea.fem.contact.floor_kernel`).
 
     Raises
     ------
@@ -240,7 +242,8 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         return float(np.abs(R[free] / scale[free]).max()) if free.size else 0.0
 
     def residual(V, tangent):
-        return assemble(disc, V, U_prev, T_K, dt_s, body_force, solvent_source=solvent_source, tangent=tangent)
+        return assemble(disc, V, U_prev, T_K, dt_s, body_force, solvent_source=solvent_source, tangent=tangent,
+                        kernels=kernels)
 
     # a factorisation from a step of similar length may serve for chord iterations
     reusable = (cache.lu is not None and cache.lu_dt is not None and np.isfinite(dt_s) and np.isfinite(cache.lu_dt)

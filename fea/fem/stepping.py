@@ -113,7 +113,7 @@ def _step_limit(schedule: Schedule, t: float, control: StepControl) -> float:
 def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: np.ndarray,
               output_times: np.ndarray, observe: Callable[[np.ndarray, float], object],
               control: StepControl, error_scale: np.ndarray,
-              body_force: np.ndarray | None = None) -> IntegrationResult:
+              body_force: np.ndarray | None = None, kernels: tuple = ()) -> IntegrationResult:
     """March from the first breakpoint to the last with error-controlled steps.
 
     Parameters
@@ -132,6 +132,8 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
         displacements, J/mol for ``mu``).
     body_force : ndarray, shape (2,), optional
         Dead load per reference volume, N/m^3.
+    kernels : tuple of FormKernel
+        Extra residual terms (contact), passed to every Newton solve.
 
     Returns
     -------
@@ -190,7 +192,7 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
                         d0 = (U_last[free] - U_older[free]) / dt_older
                         guess[free] += step * (step + dt_last) * (d1 - d0) / (dt_last + dt_older)
                 try:
-                    res = solve_step(disc, guess, U, T_end, step, fixed, body_force, cache=cache)
+                    res = solve_step(disc, guess, U, T_end, step, fixed, body_force, cache=cache, kernels=kernels)
                 except ConvergenceError as exc:
                     stats["rejected_newton"] += 1
                     if step <= control.min_dt_s * (1 + 1e-12):
