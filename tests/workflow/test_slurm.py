@@ -161,7 +161,9 @@ def test_tiny_config_through_slurm_matches_a_local_run(tmp_path):
     log = Path(slurm_config()["SlurmctldLogFile"]).read_text()
     for job_id in ids:
         assert f"_slurm_rpc_submit_batch_job: JobId={job_id} " in log, job_id
-        assert re.search(rf"sched: Allocate JobId={job_id} NodeList=\S+", log), job_id
+        # started by the main scheduler or by the backfill scheduler, whichever got there first
+        assert re.search(rf"sched: Allocate JobId={job_id} NodeList=\S+"
+                         rf"|sched/backfill: _start_job: Started JobId={job_id} in \S+ on \S+", log), job_id
         assert f"_job_complete: JobId={job_id} WEXITSTATUS 0" in log, job_id
     # Each job ran Snakemake's job step inside its allocation (one rule, or fit + optimise).
     ran = {}
