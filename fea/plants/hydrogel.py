@@ -52,29 +52,25 @@ from fea.core.settings import bounded, settings_from_mapping, settings_to_mappin
 from fea.fem.newton import solve_step
 from fea.fem.stepping import C_TO_K, StepControl, integrate
 
-__all__ = ["HydrogelSettings", "PROBLEMS", "simulate_hydrogel", "boundary_loop", "fit_curvature", "minimum_step"]
+__all__ = ["GelSolverSettings", "HydrogelSettings", "PROBLEMS", "simulate_hydrogel", "boundary_loop", "fit_curvature", "minimum_step"]
 
 PROBLEMS = ("free_block", "substrate_layer", "bilayer")
 log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
-class HydrogelSettings:
-    """Settings of the hydrogel test problems (SI units)."""
+class GelSolverSettings:
+    """Material transport, regularisation, kinematics and time stepping of a gel body (SI units).
 
-    problem: str = bounded("free_block", doc="the test problem", choices=PROBLEMS)
+    Shared by the hydrogel test problems and the crawler.
+    """
+
     kinematics: str = bounded("generalised_plane_strain",
                               doc="generalised_plane_strain (a long strip free in its width) or plane_strain",
                               choices=KINEMATICS)
     mixing: str = bounded("projected", doc="projected (the default, robust to fast heating) or pointwise mixing "
                                            "energy, see fea.fem.assembly.discretise and docs/fea.md",
                           choices=MIXING)
-    length_m: float = bounded(2e-3, low=0.0, low_open=True, doc="body length")
-    active_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pNIPAM thickness")
-    passive_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pAAm thickness (bilayer)")
-    nx: int = bounded(16, low=1, high=4096, doc="elements along the length")
-    ny_active: int = bounded(4, low=1, high=1024, doc="elements through the pNIPAM layer")
-    ny_passive: int = bounded(4, low=1, high=1024, doc="elements through the pAAm layer (bilayer)")
     output_dt_s: float = bounded(120.0, low=0.0, low_open=True, high=1e6, doc="output grid spacing")
     min_dt_fraction: float = bounded(0.25, low=0.0, low_open=True,
                                      doc="first time step, in units of h^2 / D_c (h: thinnest element)")
@@ -98,14 +94,31 @@ class HydrogelSettings:
         eta = {"volume_viscosity_Pa_s": self.volume_viscosity_Pa_s}
         return replace(gel.PAAM, **D_passive, **eta), replace(gel.PNIPAM, **D, **eta)
 
+    def check_solver_settings(self, plant: str) -> None:
+        """Named errors for string settings outside their choices (direct construction skips the mapping check)."""
+        if self.mixing not in MIXING:
+            raise SettingsError(f"{plant} setting 'mixing' = {self.mixing!r}; expected one of {list(MIXING)}")
+        if self.kinematics not in KINEMATICS:
+            raise SettingsError(f"{plant} setting 'kinematics' = {self.kinematics!r}; "
+                                f"expected one of {list(KINEMATICS)}")
+
+
+@dataclass(frozen=True)
+class HydrogelSettings(GelSolverSettings):
+    """Settings of the hydrogel test problems (SI units)."""
+
+    problem: str = bounded("free_block", doc="the test problem", choices=PROBLEMS)
+    length_m: float = bounded(2e-3, low=0.0, low_open=True, doc="body length")
+    active_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pNIPAM thickness")
+    passive_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pAAm thickness (bilayer)")
+    nx: int = bounded(16, low=1, high=4096, doc="elements along the length")
+    ny_active: int = bounded(4, low=1, high=1024, doc="elements through the pNIPAM layer")
+    ny_passive: int = bounded(4, low=1, high=1024, doc="elements through the pAAm layer (bilayer)")
+
     def __post_init__(self) -> None:
         if self.problem not in PROBLEMS:
             raise SettingsError(f"hydrogel setting 'problem' = {self.problem!r}; expected one of {list(PROBLEMS)}")
-        if self.mixing not in MIXING:
-            raise SettingsError(f"hydrogel setting 'mixing' = {self.mixing!r}; expected one of {list(MIXING)}")
-        if self.kinematics not in KINEMATICS:
-            raise SettingsError(f"hydrogel setting 'kinematics' = {self.kinematics!r}; "
-                                f"expected one of {list(KINEMATICS)}")
+        self.check_solver_settings("hydrogel")
 
     @classmethod
     def from_mapping(cls, mapping: dict | None) -> "HydrogelSettings":
@@ -213,7 +226,8 @@ def build_problem(s: HydrogelSettings) -> Problem:
 
 
 def initial_state(disc: Discretisation, fixed: np.ndarray, T_K: float, first_step_K: float = 1.0,
-                  min_step_K: float = 1e-3) -> np.ndarray:
+                  min_step_K: float = 1e-3, body_force: np.ndarray | None = None,
+                  kernels: tuple = ()) -> np.ndarray:
     """Equilibrium with the bath at ``T_K``, reached from the as-cured state by continuation in temperature.
 
     The schedules start at 50 C and the body is cured at ``T_CURE_K`` = 323 K:
@@ -228,7 +242,9 @@ def initial_state(disc: Discretisation, fixed: np.ndarray, T_K: float, first_ste
     and a linear extrapolation as Newton's start. A projected ``disc`` then
     gets one drained solve from that state; if it fails, the pointwise state
     is returned and the first transient step absorbs the difference (the two
-    differ only in sub-element volume modes).
+    differ only in sub-element volume modes). ``body_force`` and ``kernels``
+    (gravity and the floor, for the crawler) act throughout; ``fixed`` may hold
+    supports that only the drained problem needs (friction vanishes there).
 
     Raises
     ------
@@ -244,7 +260,8 @@ def initial_state(disc: Discretisation, fixed: np.ndarray, T_K: float, first_ste
         T_next = T + float(np.clip(T_K - T, -step, step))
         guess = U if U_last is None else U + (T_next - T) / (T - T_last) * (U - U_last)
         try:
-            U_new = solve_step(pointwise, guess, U, T_next, np.inf, all_fixed).U
+            U_new = solve_step(pointwise, guess, U, T_next, np.inf, all_fixed, body_force=body_force,
+                               kernels=kernels).U
         except ConvergenceError:
             if step <= min_step_K:
                 raise
@@ -252,9 +269,11 @@ def initial_state(disc: Discretisation, fixed: np.ndarray, T_K: float, first_ste
             continue
         U_last, T_last, U, T = U, T, U_new, T_next
         step *= 1.5
+    if U_last is None:  # no continuation step (T_K is T_cure): settle under the loads once
+        U = solve_step(pointwise, U, U, float(T_K), np.inf, all_fixed, body_force=body_force, kernels=kernels).U
     if disc.mixing != "pointwise":
         try:
-            U = solve_step(disc, U, U, float(T_K), np.inf, all_fixed).U
+            U = solve_step(disc, U, U, float(T_K), np.inf, all_fixed, body_force=body_force, kernels=kernels).U
         except ConvergenceError as exc:
             log.info("drained %s solve at %.2f K did not converge (%s); starting from the pointwise state",
                      disc.mixing, T_K, str(exc)[:120])

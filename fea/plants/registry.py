@@ -67,6 +67,7 @@ class Plant:
 PLANTS: dict[str, Plant] = {
     "swimmer": Plant("swimmer", "fea.plants.swimmer", "SwimmerSettings", "simulate_swimmer"),
     "hydrogel": Plant("hydrogel", "fea.plants.hydrogel", "HydrogelSettings", "simulate_hydrogel"),
+    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler"),
 }
 
 

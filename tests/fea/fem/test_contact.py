@@ -19,7 +19,7 @@ def _block(nx=4, ny=2, length=4e-4, thickness=1e-4):
 
 def test_floor_tangent_matches_finite_differences(rng):
     mesh, disc, _ = _block(nx=2, ny=1)
-    contact = FloorContact(smoothing_m=1e-8, velocity_scale_m_s=1e-10)
+    contact = FloorContact(smoothing_m=1e-8, slip_scale_m=1e-8)
     kernel = floor_kernel(mesh, contact, disc.elem_dofs.shape[1])
     U = np.zeros(disc.n_dof)
     U[1: 2 * mesh.n_nodes: 2] = -2e-8 + 2e-8 * rng.random(mesh.n_nodes)  # around the floor, some penetrating
@@ -47,15 +47,17 @@ def test_floor_tangent_matches_finite_differences(rng):
 def test_tractions_are_coulomb_with_a_drag_above_the_floor_limit():
     contact = FloorContact()
     g = np.array([-1e-9, 0.0, 5e-9])
-    p, *_ = floor_tractions(contact, g, np.zeros(3))
+    p, *_ = floor_tractions(contact, g, np.zeros(3), 1.0)
     assert p[0] == pytest.approx(1e9 * 1e-9, rel=1e-3)  # k_n times the penetration, past the smoothing
     assert p[2] < 1e-20  # 50 smoothing widths above the floor: nothing
-    p, _, t, _, _ = floor_tractions(contact, np.full(3, -1e-9), np.array([1e-9, -1e-9, 1e-6]))
-    # well above v_s = 1e-12 m/s: Coulomb's mu p plus the drag p v / v_d (v_d = 1e-5 m/s)
-    assert t[0] == pytest.approx(-p[0] * (0.1 + 1e-9 / 1e-5), rel=1e-6) and t[1] == pytest.approx(-t[0], rel=1e-12)
-    assert t[2] == pytest.approx(-p[2] * (0.1 + 1e-6 / 1e-5), rel=1e-6)
-    _, _, t_stick, _, _ = floor_tractions(contact, np.array([-1e-9]), np.array([1e-12]))
-    assert t_stick[0] == pytest.approx(-p[0] * 0.1 / np.sqrt(2), rel=1e-5)  # at v = v_s: 1/sqrt(2) of Coulomb
+    p, _, t, _, _ = floor_tractions(contact, np.full(3, -1e-9), np.array([1e-7, -1e-7, 1e-4]), 10.0)
+    # slips far above s_0 = 1e-10 m: Coulomb's mu p plus the drag p v / v_d (v_d = 1e-5 m/s)
+    assert t[0] == pytest.approx(-p[0] * (0.1 + 1e-8 / 1e-5), rel=1e-6) and t[1] == pytest.approx(-t[0], rel=1e-12)
+    assert t[2] == pytest.approx(-p[2] * (0.1 + 1e-5 / 1e-5), rel=1e-6)
+    _, _, t_stick, _, _ = floor_tractions(contact, np.array([-1e-9]), np.array([1e-10]), 1e6)
+    assert t_stick[0] == pytest.approx(-p[0] * 0.1 / np.sqrt(2), rel=1e-5)  # at s = s_0: 1/sqrt(2) of Coulomb
+    _, _, t_drained, _, _ = floor_tractions(contact, np.array([-1e-9]), np.array([1e-6]), np.inf)
+    assert t_drained[0] == 0.0
 
 
 def _pull(b_x, steps, dt):
@@ -75,9 +77,12 @@ def _pull(b_x, steps, dt):
 
 def test_a_block_under_a_pull_below_mu_n_creeps_only_at_the_regularisation_scale():
     ux, stats = _pull(0.5 * 0.1 * RHO_G, steps=10, dt=100.0)
-    # creep speed v_s r / sqrt(1 - r^2) at r = 0.5: 0.58e-12 m/s, 0.58 nm in 1000 s
-    assert 0 < ux[-1] < 2 * 1e-12 * 1000.0
-    assert stats["contact_length_m"] == pytest.approx(4e-4, rel=0.02)
+    # once the elastic shear has settled, the regularised law slips s_0 r / sqrt(1 - r^2) per step at
+    # load ratio r = 0.5: 0.577 s_0 (s_0 = 1e-10 m); the whole motion stays at the regularisation scale
+    s0 = 1e-10
+    assert np.diff(ux)[-1] == pytest.approx(s0 * 0.5 / np.sqrt(0.75), rel=0.01)
+    assert 0 < ux[-1] < 20 * s0
+    assert stats["contact_length_m"] == pytest.approx(4e-4, rel=0.05)  # nodal points: plus the side corners
     assert stats["normal_force_N_per_m"] == pytest.approx(RHO_G * 4e-4 * 1e-4, rel=1e-3)  # it carries the weight
     assert stats["friction_force_N_per_m"] == pytest.approx(-0.5 * 0.1 * RHO_G * 4e-8, rel=1e-3)
     assert stats["sliding_fraction"] == 0.0

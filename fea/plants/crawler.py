@@ -1,0 +1,163 @@
+"""The hydrogel crawler plant: two bilayers and a suspended linker on a frictional floor.
+
+``python -m fea simulate --plant crawler --settings S.yaml --schedule W.json --out R.h5``
+
+The body (:mod:`fea.plants.crawler_geometry`) rests on the rigid floor
+``y = 0`` (:mod:`fea.fem.contact`: penalty contact, regularised Coulomb
+friction ``mu_k = 0.1``) under gravity less buoyancy (``Delta rho g``, 100
+kg/m^3 x 9.81 m/s^2, a dead load per reference volume). Every outer surface,
+the contact surface included, is in the bath (``mu = 0``). Nothing else holds
+it: friction is the only horizontal support during the transient. The
+drained start (:func:`fea.plants.hydrogel.initial_state`, at the schedule's
+first temperature) has no friction, so one floor node of bilayer A is held
+in x for it alone.
+
+Record: ``shape`` = the element-integrated areas of bilayers A and B (m^2);
+``pose`` = the body's centroid x, y (m) and its orientation (rad: the angle of
+the line from A's centroid to B's, zero when cured); ``contours/<segment>``
+the deformed boundary of each segment; solver statistics with the contact
+length, the sliding fraction (from consecutive outputs) and the floor's net
+normal force (N per m of width; it carries the weight) at every output.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fea.core.errors import ConvergenceError
+from fea.core.record import Record
+from fea.core.schedule import Schedule
+from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
+from fea.fem.assembly import deformation_gradient, discretise, inverse_2x2
+from fea.fem.contact import FloorContact, contact_statistics, floor_kernel
+from fea.fem.material import R_GAS, T_CURE_K, collective_diffusivity
+from fea.fem.mesh import boundary_loop_of
+from fea.fem.stepping import C_TO_K, StepControl, integrate
+from fea.plants.crawler_geometry import SEGMENTS, CrawlerGeometry, crawler_mesh
+from fea.plants.hydrogel import GelSolverSettings, initial_state, stability_report
+
+__all__ = ["CrawlerSettings", "simulate_crawler", "GRAVITY_M_S2"]
+
+GRAVITY_M_S2 = 9.81
+
+
+@dataclass(frozen=True)
+class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
+    """Geometry, floor, loads and solver settings of the crawler (SI units)."""
+
+    friction_coefficient: float = bounded(0.1, low=0.0, high=2.0, doc="kinetic Coulomb coefficient mu_k")
+    contact_stiffness_Pa_per_m: float = bounded(1e9, low=0.0, low_open=True, high=1e15,
+                                                doc="floor penalty: normal traction per penetration")
+    contact_smoothing_m: float = bounded(1e-10, low=0.0, low_open=True, high=1e-6,
+                                         doc="width of the smoothed (softplus) penalty")
+    friction_slip_m: float = bounded(1e-10, low=0.0, low_open=True, high=1e-6,
+                                     doc="friction regularisation: the slip per step at mu_k p / sqrt(2)")
+    drag_velocity_m_s: float = bounded(1e-5, low=0.0, low_open=True, high=1.0,
+                                       doc="sliding speed at which the lubrication drag equals the normal traction")
+    net_density_kg_m3: float = bounded(100.0, low=0.0, high=1e4, doc="density less the bath's (gravity less buoyancy)")
+
+    def __post_init__(self) -> None:
+        CrawlerGeometry.__post_init__(self)
+        self.check_solver_settings("crawler")
+
+    def contact(self) -> FloorContact:
+        return FloorContact(self.contact_stiffness_Pa_per_m, self.contact_smoothing_m, self.friction_coefficient,
+                            self.friction_slip_m, self.drag_velocity_m_s)
+
+    @classmethod
+    def from_mapping(cls, mapping: dict | None) -> "CrawlerSettings":
+        return settings_from_mapping(cls, mapping, plant="crawler")
+
+    def to_mapping(self) -> dict:
+        return settings_to_mapping(self)
+
+
+def _first_step(settings: CrawlerSettings, layers) -> float:
+    """``min_dt_fraction h^2 / D_c`` with ``h`` the thinnest element (as for the hydrogel problems)."""
+    h = settings.element_height_m
+    return settings.min_dt_fraction * h**2 / max(collective_diffusivity(T_CURE_K, layer) for layer in layers)
+
+
+def simulate_crawler(schedule: Schedule, settings: CrawlerSettings) -> Record:
+    """Run the crawler over ``schedule`` (see the module docstring)."""
+    mesh = crawler_mesh(settings)
+    layers = settings.layers()
+    disc = discretise(mesh, layers, kinematics=settings.kinematics, mixing=settings.mixing)
+    n = mesh.n_nodes
+    outer = mesh.boundaries["outer"]
+    bath = mesh.vertex_of_node[outer]
+    fixed = np.unique(disc.dofs.mu_dof(bath[bath >= 0]))
+    contact = settings.contact()
+    floor = floor_kernel(mesh, contact, disc.elem_dofs.shape[1])
+    body_force = np.array([0.0, -settings.net_density_kg_m3 * GRAVITY_M_S2])
+    loops = {name: boundary_loop_of(mesh, np.flatnonzero(mesh.segment == k)) for k, name in enumerate(SEGMENTS)}
+    segment_of = [mesh.segment == k for k in range(len(SEGMENTS))]
+    centre = [np.einsum("qa,eai->eqi", disc.N2, mesh.nodes[mesh.elements[sel]]) for sel in segment_of]
+    cured_axis = None
+    previous = {"U": None}
+    contact_log: list[tuple[float, float, float]] = []
+    dt_out = settings.output_dt_s
+
+    def observe(U: np.ndarray, T_K: float) -> tuple:
+        nonlocal cured_axis
+        x = mesh.nodes + U[: 2 * n].reshape(n, 2)
+        dA = inverse_2x2(deformation_gradient(disc, U))[1] * disc.dV
+        areas, centroids = [], []
+        for k, sel in enumerate(segment_of):
+            points = np.einsum("qa,eai->eqi", disc.N2, x[mesh.elements[sel]])
+            areas.append(float(dA[sel].sum()))
+            centroids.append(np.einsum("eq,eqi->i", dA[sel], points) / dA[sel].sum())
+        total = sum(areas)
+        body = sum(a * c for a, c in zip(areas, centroids)) / total
+        axis = centroids[2] - centroids[0]
+        angle = float(np.arctan2(axis[1], axis[0]))
+        if cured_axis is None:
+            cured_axis = float(np.arctan2(*(np.array([c.mean(axis=(0, 1)) for c in centre])[2]
+                                            - np.array([c.mean(axis=(0, 1)) for c in centre])[0])[::-1]))
+        U_before = previous["U"] if previous["U"] is not None else U
+        stats = contact_statistics(mesh, contact, U, U_before, dt_out, floor)
+        contact_log.append((stats["contact_length_m"], stats["sliding_fraction"], stats["normal_force_N_per_m"]))
+        previous["U"] = U.copy()
+        return (np.array([areas[0], areas[2]]), np.array([body[0], body[1], angle - cured_axis]),
+                {name: x[loop] for name, loop in loops.items()}, disc.dofs.stretch_z(U))
+
+    min_dt = _first_step(settings, layers)
+    control = StepControl(initial_dt_s=min_dt, max_dt_s=max(settings.max_dt_s, min_dt), max_dT_K=settings.max_dT_K,
+                          rtol=settings.time_rtol)
+    grid = schedule.output_grid(settings.output_dt_s)
+    error_scale = np.array([settings.element_height_m * settings.elements_per_layer,
+                            0.01 * R_GAS * T_CURE_K, 0.01])[disc.dofs.kind()]
+    # the drained start has no friction: hold one floor node of A in x for it
+    pin = mesh.boundaries["floor"][len(mesh.boundaries["floor"]) // 4]
+    U0 = initial_state(disc, np.union1d(fixed, [2 * pin]), float(schedule.temperature_C[0]) + C_TO_K,
+                       body_force=body_force, kernels=(floor,))
+    try:
+        result = integrate(disc, schedule, U0, fixed, grid, observe, control, error_scale, body_force=body_force,
+                           kernels=(floor,))
+    except ConvergenceError as exc:
+        if getattr(exc, "state", None) is None:
+            raise
+        U, _, T_fail = exc.state
+        raise ConvergenceError(f"{exc}; {stability_report(disc, U, T_fail)}") from None
+    obs, stats = result.observations, result.stats()
+    stats.update({"dof": int(disc.n_dof), "elements": int(len(mesh.elements)),
+                  "stretch_z": [float(o[3]) for o in obs],
+                  "contact_length_m": [c[0] for c in contact_log], "sliding_fraction": [c[1] for c in contact_log],
+                  "floor_normal_force_N_per_m": [c[2] for c in contact_log]})
+    return Record(
+        plant="crawler",
+        time_s=grid,
+        temperature_C=schedule.temperature_at(grid),
+        shape=np.stack([o[0] for o in obs]),
+        shape_names=("area_A_m2", "area_B_m2"),
+        shape_units="m^2",
+        pose=np.stack([o[1] for o in obs]),
+        pose_units="m, m, rad",
+        body_length_m=settings.body_length_m,
+        schedule=schedule,
+        settings=settings.to_mapping(),
+        solver_stats=stats,
+        contours={name: np.stack([o[2][name] for o in obs]) for name in SEGMENTS},
+    )
