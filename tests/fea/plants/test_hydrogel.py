@@ -76,6 +76,9 @@ def test_newton_failure_at_the_minimum_step_leaves_nothing(tmp_path, monkeypatch
     ({"diffusivity_passive_m2_s": -1e-9},
      r"'diffusivity_passive_m2_s' = -1e-09 is out of range; expected a value in \(0.0, inf\]"),
     ({"max_dT_K": 0}, r"'max_dT_K' = 0.0 is out of range"),
+    ({"volume_viscosity_Pa_s": -1.0},
+     r"'volume_viscosity_Pa_s' = -1.0 is out of range; expected a value in \[0.0, 1000000000.0\]"),
+    ({"volume_viscosity_Pa_s": 1e12}, r"'volume_viscosity_Pa_s' = 1000000000000.0 is out of range"),
     ({"colour": "red"}, r"unknown hydrogel setting\(s\) \['colour'\]"),
 ])
 def test_bad_settings(mapping, message):
