@@ -27,7 +27,7 @@ import numpy as np
 
 from analysis.smoothing import lowpass
 
-__all__ = ["PhaseWarning", "protophase", "fourier_correction", "estimate_phase"]
+__all__ = ["PhaseWarning", "analytic_signal", "protophase", "fourier_correction", "estimate_phase"]
 
 
 class PhaseWarning(UserWarning):
@@ -40,10 +40,41 @@ def protophase(x: np.ndarray) -> np.ndarray:
     std = x.std()
     if not np.isfinite(std) or std == 0:
         raise ValueError("a channel is constant or not finite; it has no phase")
-    from scipy.signal import hilbert  # imported here: scipy.signal alone takes about 1 s to import
-
-    z = hilbert((x - x.mean()) / std)
+    z = analytic_signal((x - x.mean()) / std)
     return np.unwrap(np.angle(z))
+
+
+def analytic_signal(x: np.ndarray) -> np.ndarray:
+    """Analytic signal ``x + i H[x]`` of a real signal along axis 0 (``scipy.signal.hilbert``, in NumPy).
+
+    The spectrum's negative frequencies are zeroed and its positive ones
+    doubled. Written with :mod:`numpy.fft` because :mod:`scipy.signal` takes
+    about a second to import in every feature-extraction job; it agrees with
+    SciPy to round-off (the tests compare them).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n, ...)
+        Real samples, n >= 1.
+
+    Returns
+    -------
+    ndarray of complex, same shape as ``x``.
+    """
+    x = np.asarray(x)
+    if np.iscomplexobj(x):
+        raise ValueError(f"the analytic signal needs a real signal, got dtype {x.dtype}")
+    n = x.shape[0]
+    if n < 1:
+        raise ValueError("the analytic signal needs at least 1 sample, got 0")
+    spectrum = np.fft.fft(x, axis=0)
+    if n % 2 == 0:  # the Nyquist bin n / 2 is kept once
+        spectrum[1:n // 2] *= 2.0
+        spectrum[n // 2 + 1:] = 0.0
+    else:
+        spectrum[1:(n + 1) // 2] *= 2.0
+        spectrum[(n + 1) // 2:] = 0.0
+    return np.fft.ifft(spectrum, axis=0)
 
 
 def fourier_correction(theta: np.ndarray, order: int) -> np.ndarray:

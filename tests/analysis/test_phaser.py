@@ -3,7 +3,7 @@ import warnings
 import numpy as np
 import pytest
 
-from analysis.phaser import PhaseWarning, estimate_phase
+from analysis.phaser import PhaseWarning, analytic_signal, estimate_phase
 from analysis.waveforms import build_schedule, input_phase
 from fea.plants.swimmer import simulate_swimmer
 
@@ -66,3 +66,16 @@ def test_agrees_with_input_phase_on_the_swimmer(swimmer_settings):
     d = np.angle(np.exp(1j * (est[keep] - phase[keep])))
     spread = np.abs(np.angle(np.exp(1j * (d - np.angle(np.mean(np.exp(1j * d)))))))
     assert spread.max() < 0.1, spread.max()
+
+
+@pytest.mark.parametrize("n", [1, 16, 17, 1651])
+def test_analytic_signal_matches_scipy_hilbert(n):
+    signal = pytest.importorskip("scipy.signal")
+    x = np.random.default_rng(n).normal(size=(n, 2))
+    np.testing.assert_allclose(analytic_signal(x), signal.hilbert(x, axis=0), rtol=0, atol=1e-12)
+    # a cosine's analytic signal is exp(i w t): its Hilbert transform is the sine
+    t = np.arange(64)
+    np.testing.assert_allclose(analytic_signal(np.cos(2 * np.pi * 4 * t / 64)), np.exp(2j * np.pi * 4 * t / 64),
+                               atol=1e-12)
+    with pytest.raises(ValueError, match="needs a real signal, got dtype complex128"):
+        analytic_signal(x + 1j)
