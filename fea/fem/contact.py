@@ -63,7 +63,7 @@ class FloorContact:
     stiffness_Pa_per_m: float = 1e9
     smoothing_m: float = 1e-10
     friction_coefficient: float = 0.1
-    slip_scale_m: float = 1e-10
+    slip_scale_m: float = 1e-8
     drag_velocity_m_s: float = 1e-5
 
     def __post_init__(self) -> None:

@@ -113,7 +113,8 @@ def _step_limit(schedule: Schedule, t: float, control: StepControl) -> float:
 def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: np.ndarray,
               output_times: np.ndarray, observe: Callable[[np.ndarray, float], object],
               control: StepControl, error_scale: np.ndarray,
-              body_force: np.ndarray | None = None, kernels: tuple = ()) -> IntegrationResult:
+              body_force: np.ndarray | None = None, kernels: tuple = (),
+              on_step: Callable[[np.ndarray, np.ndarray, float, float], None] | None = None) -> IntegrationResult:
     """March from the first breakpoint to the last with error-controlled steps.
 
     Parameters
@@ -134,6 +135,9 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
         Dead load per reference volume, N/m^3.
     kernels : tuple of FormKernel
         Extra residual terms (contact), passed to every Newton solve.
+    on_step : callable, optional
+        ``on_step(U, U_prev, dt_s, t_s)`` after every accepted step (diagnostics
+        that need a real step, not an interpolated state: contact forces).
 
     Returns
     -------
@@ -219,6 +223,8 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
             U_older, dt_older = (U_last, dt_last) if U_last is not None else (None, None)
             U_last, dt_last = U, step
             emit(U, t, res.U, t + step)
+            if on_step is not None:
+                on_step(res.U, U, step, t + step)
             U, t = res.U, t + step
             stats["steps"] += 1
             stats["smallest_step_s"] = min(stats["smallest_step_s"], step)

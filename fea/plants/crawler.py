@@ -15,9 +15,11 @@ in x for it alone.
 Record: ``shape`` = the element-integrated areas of bilayers A and B (m^2);
 ``pose`` = the body's centroid x, y (m) and its orientation (rad: the angle of
 the line from A's centroid to B's, zero when cured); ``contours/<segment>``
-the deformed boundary of each segment; solver statistics with the contact
-length, the sliding fraction (from consecutive outputs) and the floor's net
-normal force (N per m of width; it carries the weight) at every output.
+the deformed boundary of each segment; solver statistics with, at every
+output, the contact length, the sliding fraction and the floor's net normal
+force (N per m of width; it carries the weight) of the time step that ends
+there (outputs interpolate the state between steps, contact forces do not
+interpolate).
 """
 
 from __future__ import annotations
@@ -52,7 +54,9 @@ class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
                                                 doc="floor penalty: normal traction per penetration")
     contact_smoothing_m: float = bounded(1e-10, low=0.0, low_open=True, high=1e-6,
                                          doc="width of the smoothed (softplus) penalty")
-    friction_slip_m: float = bounded(1e-10, low=0.0, low_open=True, high=1e-6,
+    # 1e-8 m: the first cycle's displacement moved by +3.7 % / -0.5 % at half / double (1e-10: -0.2 %),
+    # and the run took 62 s instead of 221 s (Newton resolves a 1e-10 m stick/slip transition poorly)
+    friction_slip_m: float = bounded(1e-8, low=0.0, low_open=True, high=1e-6,
                                      doc="friction regularisation: the slip per step at mu_k p / sqrt(2)")
     drag_velocity_m_s: float = bounded(1e-5, low=0.0, low_open=True, high=1.0,
                                        doc="sliding speed at which the lubrication drag equals the normal traction")
@@ -80,6 +84,14 @@ def _first_step(settings: CrawlerSettings, layers) -> float:
     return settings.min_dt_fraction * h**2 / max(collective_diffusivity(T_CURE_K, layer) for layer in layers)
 
 
+def _contact_on_grid(step_log: list[tuple], grid: np.ndarray) -> dict:
+    """Contact statistics of the step that ends at or after each output time (not of interpolated states)."""
+    times = np.array([row[0] for row in step_log])
+    index = np.minimum(np.searchsorted(times, grid - 1e-9 * np.maximum(1.0, np.abs(grid))), len(times) - 1)
+    keys = ("contact_length_m", "sliding_fraction", "floor_normal_force_N_per_m")
+    return {key: [float(step_log[i][k + 1]) for i in index] for k, key in enumerate(keys)}
+
+
 def simulate_crawler(schedule: Schedule, settings: CrawlerSettings) -> Record:
     """Run the crawler over ``schedule`` (see the module docstring)."""
     mesh = crawler_mesh(settings)
@@ -96,9 +108,11 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings) -> Record:
     segment_of = [mesh.segment == k for k in range(len(SEGMENTS))]
     centre = [np.einsum("qa,eai->eqi", disc.N2, mesh.nodes[mesh.elements[sel]]) for sel in segment_of]
     cured_axis = None
-    previous = {"U": None}
-    contact_log: list[tuple[float, float, float]] = []
-    dt_out = settings.output_dt_s
+    step_log: list[tuple] = []  # (t_s, contact length, sliding fraction, normal force) after every step
+
+    def on_step(U: np.ndarray, U_prev: np.ndarray, dt_s: float, t_s: float) -> None:
+        stats = contact_statistics(mesh, contact, U, U_prev, dt_s, floor)
+        step_log.append((t_s, stats["contact_length_m"], stats["sliding_fraction"], stats["normal_force_N_per_m"]))
 
     def observe(U: np.ndarray, T_K: float) -> tuple:
         nonlocal cured_axis
@@ -116,10 +130,6 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings) -> Record:
         if cured_axis is None:
             cured_axis = float(np.arctan2(*(np.array([c.mean(axis=(0, 1)) for c in centre])[2]
                                             - np.array([c.mean(axis=(0, 1)) for c in centre])[0])[::-1]))
-        U_before = previous["U"] if previous["U"] is not None else U
-        stats = contact_statistics(mesh, contact, U, U_before, dt_out, floor)
-        contact_log.append((stats["contact_length_m"], stats["sliding_fraction"], stats["normal_force_N_per_m"]))
-        previous["U"] = U.copy()
         return (np.array([areas[0], areas[2]]), np.array([body[0], body[1], angle - cured_axis]),
                 {name: x[loop] for name, loop in loops.items()}, disc.dofs.stretch_z(U))
 
@@ -133,9 +143,10 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings) -> Record:
     pin = mesh.boundaries["floor"][len(mesh.boundaries["floor"]) // 4]
     U0 = initial_state(disc, np.union1d(fixed, [2 * pin]), float(schedule.temperature_C[0]) + C_TO_K,
                        body_force=body_force, kernels=(floor,))
+    on_step(U0, U0, np.inf, float(schedule.time_s[0]))
     try:
         result = integrate(disc, schedule, U0, fixed, grid, observe, control, error_scale, body_force=body_force,
-                           kernels=(floor,))
+                           kernels=(floor,), on_step=on_step)
     except ConvergenceError as exc:
         if getattr(exc, "state", None) is None:
             raise
@@ -144,8 +155,7 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings) -> Record:
     obs, stats = result.observations, result.stats()
     stats.update({"dof": int(disc.n_dof), "elements": int(len(mesh.elements)),
                   "stretch_z": [float(o[3]) for o in obs],
-                  "contact_length_m": [c[0] for c in contact_log], "sliding_fraction": [c[1] for c in contact_log],
-                  "floor_normal_force_N_per_m": [c[2] for c in contact_log]})
+                  **_contact_on_grid(step_log, grid)})
     return Record(
         plant="crawler",
         time_s=grid,

@@ -50,11 +50,11 @@ def test_tractions_are_coulomb_with_a_drag_above_the_floor_limit():
     p, *_ = floor_tractions(contact, g, np.zeros(3), 1.0)
     assert p[0] == pytest.approx(1e9 * 1e-9, rel=1e-3)  # k_n times the penetration, past the smoothing
     assert p[2] < 1e-20  # 50 smoothing widths above the floor: nothing
-    p, _, t, _, _ = floor_tractions(contact, np.full(3, -1e-9), np.array([1e-7, -1e-7, 1e-4]), 10.0)
-    # slips far above s_0 = 1e-10 m: Coulomb's mu p plus the drag p v / v_d (v_d = 1e-5 m/s)
-    assert t[0] == pytest.approx(-p[0] * (0.1 + 1e-8 / 1e-5), rel=1e-6) and t[1] == pytest.approx(-t[0], rel=1e-12)
+    p, _, t, _, _ = floor_tractions(contact, np.full(3, -1e-9), np.array([1e-5, -1e-5, 1e-4]), 10.0)
+    # slips far above s_0 = 1e-8 m: Coulomb's mu p plus the drag p v / v_d (v_d = 1e-5 m/s, v = slip / 10 s)
+    assert t[0] == pytest.approx(-p[0] * (0.1 + 1e-6 / 1e-5), rel=1e-6) and t[1] == pytest.approx(-t[0], rel=1e-12)
     assert t[2] == pytest.approx(-p[2] * (0.1 + 1e-5 / 1e-5), rel=1e-6)
-    _, _, t_stick, _, _ = floor_tractions(contact, np.array([-1e-9]), np.array([1e-10]), 1e6)
+    _, _, t_stick, _, _ = floor_tractions(contact, np.array([-1e-9]), np.array([1e-8]), 1e6)
     assert t_stick[0] == pytest.approx(-p[0] * 0.1 / np.sqrt(2), rel=1e-5)  # at s = s_0: 1/sqrt(2) of Coulomb
     _, _, t_drained, _, _ = floor_tractions(contact, np.array([-1e-9]), np.array([1e-6]), np.inf)
     assert t_drained[0] == 0.0
@@ -79,7 +79,7 @@ def test_a_block_under_a_pull_below_mu_n_creeps_only_at_the_regularisation_scale
     ux, stats = _pull(0.5 * 0.1 * RHO_G, steps=10, dt=100.0)
     # once the elastic shear has settled, the regularised law slips s_0 r / sqrt(1 - r^2) per step at
     # load ratio r = 0.5: 0.577 s_0 (s_0 = 1e-10 m); the whole motion stays at the regularisation scale
-    s0 = 1e-10
+    s0 = FloorContact().slip_scale_m
     assert np.diff(ux)[-1] == pytest.approx(s0 * 0.5 / np.sqrt(0.75), rel=0.01)
     assert 0 < ux[-1] < 20 * s0
     assert stats["contact_length_m"] == pytest.approx(4e-4, rel=0.05)  # nodal points: plus the side corners

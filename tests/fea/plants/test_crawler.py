@@ -38,9 +38,8 @@ def test_crawler_record_has_segment_areas_pose_and_contours(short_run):
     # quasi-static vertical balance: the floor carries the weight less buoyancy, Delta rho g A_cured, per width
     weight = 100.0 * 9.81 * (g.length_A_m * g.thickness_A_m + g.length_B_m * g.thickness_B_m
                              + g.linker_length_m * g.linker_thickness_m)
-    # (to 1e-6 at accepted steps; outputs interpolate the state between steps, 0.3 % here)
-    np.testing.assert_allclose(rec.solver_stats["floor_normal_force_N_per_m"], weight, rtol=5e-3)
-    assert abs(rec.solver_stats["floor_normal_force_N_per_m"][0] / weight - 1) < 1e-6
+    # at every step, to Newton's force tolerance (1e-8 G L per node, 2e-4 of the weight summed over the nodes)
+    np.testing.assert_allclose(rec.solver_stats["floor_normal_force_N_per_m"], weight, rtol=1e-3)
 
 
 def test_crawler_is_a_plant_with_named_setting_errors():
