@@ -1,4 +1,11 @@
-"""Command line: ``python -m analysis {schedule,features,check-config,schema}``."""
+"""Command line: ``python -m analysis {schedule,features,simulation-job,check-config,schema}``.
+
+Every simulation job of the workflow runs ``simulation-job`` (the schedule,
+``python -m fea simulate`` and the features in one process), so this module
+imports only what the job commands need; the config checker (jsonschema and the
+plant registry) is imported by ``check-config`` and ``schema`` alone, and the
+step functions by the command that calls them.
+"""
 
 from __future__ import annotations
 
@@ -7,10 +14,6 @@ import json
 import logging
 from pathlib import Path
 
-import yaml
-
-from analysis.config import ConfigError, load_config_files, load_schema, resolve_runs
-from analysis.steps import write_record_features, write_sim_schedule
 from analysis.waveforms import build_schedule, cycle_time_h, parameter_names
 from fea.core.clitools import base_parser, configure_logging
 from fea.core.atomic import write_json_atomic
@@ -36,27 +39,45 @@ def _parser() -> argparse.ArgumentParser:
     feat.add_argument("--record", type=Path, required=True)
     feat.add_argument("--out", type=Path, required=True)
     feat.add_argument("--sim-id", default="")
-    feat.add_argument("--warmup-cycles", type=int, default=0)
-    feat.add_argument("--cutoff-harmonics", type=float, default=48.0,
-                      help="low-pass cutoff, harmonics of the shortest cycle")
-    feat.add_argument("--filter-order", type=int, default=4)
-    feat.add_argument("--phase", choices=["input", "phaser"], default="input")
-    feat.add_argument("--phaser-order", type=int, default=10)
+    _feature_options(feat)
+    job = sub.add_parser("simulation-job", help="one workflow simulation job in one process: (schedule,) "
+                                                "python -m fea simulate, features")
+    job.add_argument("--schedule", type=Path, required=True,
+                     help="the W.json to simulate; written first when --samples is given")
+    job.add_argument("--samples", type=Path, help="a samples.json to write --schedule from (with --sim-id)")
+    job.add_argument("--sim-id", required=True, help="simulation id, e.g. train03")
+    for option in ("--plant", "--settings", "--cache", "--provenance"):
+        job.add_argument(option, required=True, help=f"passed to python -m fea simulate {option}")
+    job.add_argument("--record", type=Path, required=True, help="the record (python -m fea simulate --out)")
+    job.add_argument("--features", type=Path, required=True, help="the features file to write")
+    _feature_options(job)
     chk = sub.add_parser("check-config", help="validate config files and print the resolved runs")
     chk.add_argument("configfiles", type=Path, nargs="+", help="merged left to right, like snakemake")
     sub.add_parser("schema", help="print the config schema, with the plant sections generated from the plants")
     return parser
 
 
+def _feature_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--warmup-cycles", type=int, default=0)
+    parser.add_argument("--cutoff-harmonics", type=float, default=48.0,
+                        help="low-pass cutoff, harmonics of the shortest cycle")
+    parser.add_argument("--filter-order", type=int, default=4)
+    parser.add_argument("--phase", choices=["input", "phaser"], default="input")
+    parser.add_argument("--phaser-order", type=int, default=10)
+
+
 def _run(args: argparse.Namespace) -> int:
     if getattr(args, "out", None) is not None:
         check_output_file(args.out, "--out")
-    for option in ("samples", "record"):
+    inputs = ("samples",) if args.command == "simulation-job" else ("samples", "record")  # its --record is written
+    for option in inputs:
         if getattr(args, option, None) is not None:
             check_input_file(getattr(args, option), f"--{option}")
     if args.command == "schedule" and args.samples is not None:
         if not args.sim:
             raise ValueError("--samples needs --sim, the simulation id to extract")
+        from analysis.steps import write_sim_schedule
+
         write_sim_schedule(args.samples, args.sim, args.out)
     elif args.command == "schedule":
         names = parameter_names(args.parameterisation)
@@ -74,15 +95,36 @@ def _run(args: argparse.Namespace) -> int:
         write_json_atomic(args.out, schedule.to_json_dict(), indent=None, sort_keys=False)
         log.info("wrote %s: %d cycles, %.2f h", args.out, args.cycles, schedule.duration_s / 3600)
     elif args.command == "features":
+        from analysis.steps import write_record_features
+
         features = write_record_features(args.record, args.out, args.sim_id, args.warmup_cycles,
                                          cutoff_harmonics=args.cutoff_harmonics, filter_order=args.filter_order,
                                          phase=args.phase, phaser_order=args.phaser_order)
         log.info("%s: displacement per cycle (%% body length): %s", args.record,
                  " ".join(f"{v:.4f}" for v in features.dx_percent))
+    elif args.command == "simulation-job":
+        from analysis.steps import simulation_job
+
+        check_output_file(args.features, "--features")
+        if args.samples is None:
+            check_input_file(args.schedule, "--schedule")
+        else:
+            check_output_file(args.schedule, "--schedule")
+        return simulation_job(args.schedule, plant=args.plant, settings=args.settings, cache=args.cache,
+                              record=args.record, note=args.provenance, features=args.features, sim_id=args.sim_id,
+                              warmup_cycles=args.warmup_cycles, samples=args.samples,
+                              cutoff_harmonics=args.cutoff_harmonics, filter_order=args.filter_order,
+                              phase=args.phase, phaser_order=args.phaser_order)
     elif args.command == "check-config":
+        from analysis.config import load_config_files, resolve_runs
+
         runs = resolve_runs(load_config_files(args.configfiles))
         print(json.dumps(runs, indent=2, sort_keys=True, allow_nan=False))
     elif args.command == "schema":
+        import yaml
+
+        from analysis.config import load_schema
+
         print(yaml.safe_dump(load_schema(), sort_keys=False, width=110), end="")
     return 0
 
@@ -92,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
     configure_logging(args.verbose)
     try:
         return _run(args)
-    except (ConfigError, ValueError, KeyError) as exc:
+    except (ValueError, KeyError) as exc:  # analysis.config.ConfigError is a ValueError
         log.error("bad input: %s", exc)
         return 2
     except OSError as exc:

@@ -19,7 +19,6 @@ import numpy as np
 import yaml
 
 from analysis.box import Box
-from analysis.config import full_box, initial_box
 from analysis.features import Features, extract_features, read_features, write_features
 from analysis.objective import Objective
 from analysis.plan import plan_iteration, schedule_from_samples, write_plan
@@ -30,9 +29,9 @@ from fea.core.atomic import read_json, write_json_atomic, write_text_atomic
 from fea.core.record import read_record
 
 __all__ = ["log_to", "write_iteration_box", "write_samples", "write_plant_settings", "write_sim_schedule",
-           "write_record_features", "fit_iteration", "sampled_objective", "write_optimum", "write_periodic_schedule",
-           "write_verification", "progress_line", "write_run_summary", "write_sweep_summary", "write_report_front",
-           "write_plots"]
+           "write_record_features", "simulation_job", "fit_iteration", "sampled_objective", "write_optimum",
+           "write_periodic_schedule", "write_verification", "progress_line", "write_run_summary",
+           "write_sweep_summary", "write_report_front", "write_plots"]
 
 log = logging.getLogger(__name__)
 
@@ -51,6 +50,8 @@ def write_iteration_box(waveform: dict, iteration: int, out: str | Path, previou
                         previous_optimum: str | None = None, shrink_factor: float | None = None) -> None:
     """Write ``box.json``: at iteration 0 the configured initial box, later the previous box shrunk around its
     optimum."""
+    from analysis.config import full_box, initial_box  # jsonschema and the plant registry: only this step
+
     if iteration == 0:
         box = initial_box(waveform)
     else:
@@ -104,6 +105,35 @@ def write_record_features(record_path: str | Path, out: str | Path, sim_id: str,
     features = extract_features(read_record(record_path), sim_id=sim_id, warmup_cycles=warmup_cycles, **options)
     write_features(out, features)
     return features
+
+
+def simulation_job(schedule: str | Path, *, plant: str, settings: str | Path, cache: str | Path, record: str | Path,
+                   note: str | Path, features: str | Path, sim_id: str, warmup_cycles: int,
+                   samples: str | Path | None = None, **options) -> int:
+    """One simulation job in one process: (the schedule,) the simulation, the features.
+
+    The three steps of the simulate rules, which would otherwise start three
+    Python processes (most of a cached rerun's time): with ``samples``, write
+    ``schedule`` for ``sim_id`` from ``samples.json``; then run ``python -m fea
+    simulate`` in this process (:func:`fea.cli.main`: the same checks, cache,
+    provenance note and exit codes); then extract and write the features.
+
+    Returns
+    -------
+    int
+        0, or the simulator's exit code (1: solver failure, 2: bad input), in which case no features are written.
+    """
+    from fea.cli import main as fea_main
+
+    if samples is not None:
+        write_sim_schedule(samples, sim_id, schedule)
+    code = fea_main(["simulate", "--plant", plant, "--settings", str(settings), "--schedule", str(schedule),
+                     "--out", str(record), "--cache", str(cache), "--provenance", str(note)])
+    if code != 0:
+        return code
+    result = write_record_features(record, features, sim_id, warmup_cycles, **options)
+    log.info("%s: displacement per cycle (%% body length): %s", record, " ".join(f"{v:.4f}" for v in result.dx_percent))
+    return 0
 
 
 # --- fit.smk ---------------------------------------------------------------------------------------------

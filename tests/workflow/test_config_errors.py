@@ -32,3 +32,54 @@ def test_snakemake_stops_on_one_line(tmp_path, text, message):
     assert len(lines) == 1 and message in lines[0], out.stderr
     assert "Traceback" not in out.stderr and 'File "' not in out.stderr
     assert not (tmp_path / "results").exists()
+
+
+def _workflow_copy(tmp_path):
+    for name in ("Snakefile", "workflow", "config"):
+        src = REPO / name
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
+
+
+def test_a_failing_job_names_its_rule_log_and_error(tmp_path):
+    # the quiet profile hides Snakemake's "Error in rule" block; common.smk's JobErrorLines prints its gist
+    _workflow_copy(tmp_path)
+    (tmp_path / "afile").write_text("not a folder\n")
+    (tmp_path / "bad.yaml").write_text("cache_dir: afile/cache\n")  # valid config, every simulation exits 2
+    out = subprocess.run([sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default",
+                          "--configfile", "config/test.yaml", "bad.yaml"], cwd=tmp_path, capture_output=True,
+                         text=True)
+    assert out.returncode != 0
+    lines = out.stderr.splitlines()
+    errors = [i for i, line in enumerate(lines) if line.startswith("Error in rule ")]
+    assert errors, out.stderr
+    i = errors[0]
+    assert lines[i].startswith(("Error in rule simulate (jobid ", "Error in rule simulate_check (jobid ")), lines[i]
+    assert lines[i].endswith((".json", ".h5")), lines[i]
+    assert lines[i + 1].startswith("    log: logs/main/iter0/") and "simulate_" in lines[i + 1], lines[i + 1]
+    assert "/simulate_" in lines[i + 2] and lines[i + 2].endswith(".log, last lines:"), lines[i + 2]
+    assert "ERROR fea: bad input: --cache afile/cache: afile is a file, not a folder" in lines[i + 3], lines[i + 3]
+    # every failed simulation gets its block, and nothing after the simulations ran
+    assert len(errors) == sum("CalledProcessError" in line for line in lines)
+    assert not (tmp_path / "results/main/iter0/model.h5").exists()
+
+
+@pytest.mark.parametrize("content, last_line", [
+    (None, "No such file or directory: 'missing.yaml'"),
+    (b"\x7fELF\x02\x01\x01\x00\xd0\xff\x00\x80\x81", "UnicodeDecodeError: 'utf-8' codec can't decode byte"),
+])
+def test_an_unreadable_configfile_ends_snakemake_before_the_snakefile(tmp_path, content, last_line):
+    # Snakemake reads --configfile files before it runs the Snakefile, so this stays its own traceback
+    # (README, "Config"); `python -m analysis check-config` reports the same file on one line.
+    _workflow_copy(tmp_path)
+    if content is not None:
+        (tmp_path / "missing.yaml").write_bytes(content)
+    out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--configfile", "missing.yaml"], cwd=tmp_path,
+                         capture_output=True, text=True)
+    assert out.returncode == 1
+    console = (out.stdout + out.stderr).strip().splitlines()
+    assert console and last_line in console[-1], console
+    assert not (tmp_path / "results").exists()
+    check = subprocess.run([sys.executable, "-m", "analysis", "check-config", "config/config.yaml", "missing.yaml"],
+                           cwd=tmp_path, capture_output=True, text=True)
+    assert check.returncode == 2
+    assert len(check.stderr.strip().splitlines()) == 1 and "missing.yaml" in check.stderr, check.stderr

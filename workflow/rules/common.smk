@@ -1,6 +1,51 @@
-# Shared wildcards and input functions.
+# Shared wildcards and input functions, and the console's lines for a failed job.
+import logging
+from pathlib import Path
+
 from analysis.objective import Objective
 from analysis.plan import simulation_ids
+from snakemake_interface_logger_plugins.common import LogEvent
+from snakemake.settings.enums import Quietness
+
+
+class JobErrorLines(logging.Handler):
+    """Print a failed job's rule, output and logs when ``quiet: [rules]`` hides Snakemake's "Error in rule" block.
+
+    The default profile's ``quiet: rules`` filters Snakemake's job-error records
+    out together with the per-job blocks. This handler, on Snakemake's logger,
+    prints for each failed job the rule, its job id, its first output, its log
+    files and the last ``tail`` lines of each non-empty log.
+    """
+
+    def __init__(self, tail=3):
+        super().__init__(level=logging.ERROR)
+        self.tail = tail
+
+    def emit(self, record):
+        if getattr(record, "event", None) != LogEvent.JOB_ERROR:
+            return
+        try:
+            lines = [f"Error in rule {record.rule_name} (jobid {record.jobid}): {(record.output or ['no output'])[0]}"]
+            if record.log:
+                lines.append(f"    log: {', '.join(record.log)}")
+            for path in record.log:
+                text = Path(path).read_text(errors="replace").splitlines() if Path(path).is_file() else []
+                if text:
+                    lines.append(f"    {path}, last lines:")
+                    lines.extend(f"        {line}" for line in text[-self.tail:])
+            sys.stderr.write("\n".join(lines) + "\n")
+        except Exception:  # a console helper must never end the run
+            self.handleError(record)
+
+
+def report_failed_jobs(workflow):
+    """Add :class:`JobErrorLines` to Snakemake's logger if the run hides its job-error blocks (``quiet: rules``)."""
+    quiet = workflow.output_settings.quiet or set()
+    if Quietness.RULES in quiet or Quietness.ALL in quiet:
+        logging.getLogger("snakemake.logging").addHandler(JobErrorLines())
+
+
+report_failed_jobs(workflow)
 
 
 wildcard_constraints:
@@ -85,12 +130,14 @@ def _features_cmd(wildcards):
             f" --phase {f['phase']} --phaser-order {f['phaser_order']}")
 
 
-def _simulate_cmd(schedule):
-    """Shell command: simulate ``schedule`` (a placeholder such as ``{input.schedule:q}``), then extract features."""
+def _simulate_cmd(schedule, samples=""):
+    """Shell command of one simulation job, in one process (``python -m analysis simulation-job``): write
+    ``schedule`` from ``samples`` if given (placeholders such as ``{output.schedule:q}``), run ``python -m fea
+    simulate`` on it through the cache, extract the features."""
     return (
-        "{params.python:q} -m fea simulate --plant {params.plant} --settings {input.settings:q}"
-        f" --schedule {schedule} --out {{output.record:q}} --cache {{params.cache:q}}"
-        " --provenance {output.note:q} 2> {log.simulate:q}"
-        " && {params.python:q} -m analysis features --record {output.record:q} --out {output.features:q}"
-        " --sim-id {wildcards.sim} {params.features} 2> {log.features:q}"
+        "{params.python:q} -m analysis simulation-job"
+        + (f" --samples {samples}" if samples else "")
+        + f" --schedule {schedule} --sim-id {{wildcards.sim}} --plant {{params.plant}} --settings {{input.settings:q}}"
+        " --cache {params.cache:q} --record {output.record:q} --provenance {output.note:q}"
+        " --features {output.features:q} {params.features} 2> {log:q}"
     )

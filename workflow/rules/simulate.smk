@@ -1,6 +1,7 @@
 # One job per simulation: (sampled simulations: write the schedule,) simulate through the
-# package CLI and the shared cache, extract the features. Three cheap steps in one job
-# keep a fully cached rerun fast (one Snakemake job instead of three) and the console short.
+# package CLI and the shared cache, extract the features. Three cheap steps in one job and
+# one Python process (python -m analysis simulation-job) keep a fully cached rerun fast
+# and the console short.
 # The run's plant settings file, which every simulation reads, is written here too.
 
 
@@ -34,16 +35,12 @@ rule simulate:
         cache=lambda w: run_cfg(w)["cache_dir"],
         features=_features_cmd,
     log:
-        schedule="logs/{run}/iter{iter}/schedule_{sim}.log",
-        simulate="logs/{run}/iter{iter}/simulate_{sim}.log",
-        features="logs/{run}/iter{iter}/features_{sim}.log",
+        "logs/{run}/iter{iter}/simulate_{sim}.log",
     threads: 1
     resources:
         mem_mb=500,
     shell:
-        "{params.python:q} -m analysis schedule --samples {input.samples:q} --sim {wildcards.sim}"
-        " --out {output.schedule:q} 2> {log.schedule:q} && "
-        + _simulate_cmd("{output.schedule:q}")
+        _simulate_cmd("{output.schedule:q}", samples="{input.samples:q}")
 
 
 rule simulate_check:
@@ -62,8 +59,7 @@ rule simulate_check:
         cache=lambda w: run_cfg(w)["cache_dir"],
         features=_features_cmd,
     log:
-        simulate="logs/{run}/iter{iter}/simulate_{sim}.log",
-        features="logs/{run}/iter{iter}/features_{sim}.log",
+        "logs/{run}/iter{iter}/simulate_{sim}.log",
     threads: 1
     resources:
         mem_mb=500,
