@@ -9,7 +9,6 @@ because the machine is shared and noisy. Nothing here is a test.
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import statistics
 import subprocess
@@ -23,6 +22,7 @@ import numpy as np
 from analysis.box import Box, sample_cycles
 from analysis.waveforms import DEFAULT_FULL_RANGES, build_schedule
 from fea.cache import SimulationCache, cache_key, simulate_cached
+from fea.core.atomic import write_json_atomic
 from fea.plants.registry import get_plant
 from fea.plants.swimmer import SwimmerSettings, simulate_swimmer
 from timing import timed
@@ -83,13 +83,13 @@ def main() -> None:
     print(f"{'workflow_tiny':22s} {w['median_wall_s']:.2f} s for {w['jobs']} jobs on 1 core: "
           f"{w['median_s_per_job'] * 1e3:.0f} ms per job")
     if args.json:
-        args.json.write_text(json.dumps(results, indent=2) + "\n")
+        write_json_atomic(args.json, results, sort_keys=False)
 
 
 def _write_schedule(tmp: str, schedule) -> str:
     path = Path(tmp) / "W.json"
     if not path.exists():
-        path.write_text(json.dumps(schedule.to_json_dict()))
+        write_json_atomic(path, schedule.to_json_dict(), indent=None, sort_keys=False)
     return str(path)
 
 

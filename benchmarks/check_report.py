@@ -39,6 +39,7 @@ from pathlib import Path
 from urllib.parse import unquote_to_bytes
 
 from analysis.summary import Table, final_table, run_tables
+from fea.core.atomic import atomic_path, write_text_atomic
 
 CHROMIUM_CANDIDATES = ("chromium", "chromium-browser", "/usr/bin/chromium")
 CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -157,7 +158,7 @@ def check_summary_in_report(chromium: str, report_html: str, key: str, entry: di
     patched = report_html[:end] + _OPEN_ENTRY.format(key=json.dumps(key)) + report_html[end:]
     with tempfile.TemporaryDirectory(prefix="gc_report_") as tmp:
         page = Path(tmp) / "report.html"
-        page.write_text(patched)
+        write_text_atomic(page, patched)
         dom = run_chromium(chromium, page.as_uri(), "--dump-dom")
         frames = re.findall(r'<iframe[^>]*src="([^"]*)"', dom)
         if entry["data_uri"] not in [f.replace("&amp;", "&") for f in frames]:
@@ -184,7 +185,8 @@ def check_summary_page(chromium: str, entry: dict, summary: dict, screenshot: Pa
     """
     with tempfile.TemporaryDirectory(prefix="gc_summary_") as tmp:
         page = Path(tmp) / "summary.html"
-        page.write_bytes(_data(entry["data_uri"]))
+        with atomic_path(page) as tmp:
+            tmp.write_bytes(_data(entry["data_uri"]))
         dom = run_chromium(chromium, page.as_uri(), "--dump-dom")
         tables = run_tables(summary)
         for table in tables:

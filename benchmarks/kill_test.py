@@ -45,6 +45,8 @@ from pathlib import Path
 import yaml
 from workdir import copy_workflow
 
+from fea.core.atomic import write_json_atomic
+
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default"]
 
@@ -198,8 +200,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"trials {len(rows)}, identical {counts['identical']}, corrupt {counts['corrupt']}, "
           f"failed {counts['failed']}", flush=True)
     if args.json is not None:
-        args.json.write_text(json.dumps({"trials": len(rows), **counts, "clean_run_s": reference_s,
-                                         "configfiles": configfiles, "rows": rows}, indent=1) + "\n")
+        write_json_atomic(args.json, {"trials": len(rows), **counts, "clean_run_s": reference_s,
+                                      "configfiles": configfiles, "rows": rows}, indent=1, sort_keys=False)
     return 0 if counts["identical"] == len(rows) else 1
 
 

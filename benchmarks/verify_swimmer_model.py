@@ -14,7 +14,6 @@ displacement, and the free-running error on the held-out cycles.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import matplotlib
@@ -30,6 +29,7 @@ from analysis.metrics import evaluate_model  # noqa: E402
 from analysis.plan import plan_iteration  # noqa: E402
 from analysis.samples import PhaseSamples  # noqa: E402
 from analysis.waveforms import DEFAULT_FULL_RANGES, build_schedule  # noqa: E402
+from fea.core.atomic import atomic_path, write_json_atomic  # noqa: E402
 from fea.plants.swimmer import SwimmerSettings, local_connection, simulate_swimmer  # noqa: E402
 
 
@@ -86,8 +86,8 @@ def plot_connection(model: ChainedModel, path: Path) -> None:
     axes[0, 0].legend(fontsize=8)
     fig.suptitle("Swimmer: fitted local connection against the truth on the limit cycle")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, format=path.suffix.lstrip(".") or "png")
     plt.close(fig)
 
 
@@ -110,7 +110,7 @@ def main() -> None:
               f"{res['nominal_dx_true_percent']:.4f} %BL ({100 * res['nominal_dx_rel_error']:.1f} %), "
               f"free-run {100 * res['free_run_rel_error']:.1f} %")
     if args.json:
-        args.json.write_text(json.dumps(results, indent=2) + "\n")
+        write_json_atomic(args.json, results, sort_keys=False)
 
 
 if __name__ == "__main__":

@@ -9,8 +9,8 @@ import pytest
 from fea.core.atomic import atomic_path, read_json, write_json_atomic, write_text_atomic
 
 REPO = Path(__file__).resolve().parents[3]
-# Everything that writes result files: the packages and the workflow's scripts.
-SCANNED = ("analysis", "fea", "workflow/scripts")
+# Everything that writes result files: the packages, the workflow's scripts and the benchmarks.
+SCANNED = ("analysis", "fea", "workflow/scripts", "benchmarks")
 HELPER = REPO / "fea/core/atomic.py"
 WRITE_METHODS = {"write_text", "write_bytes", "savefig"}
 DUMPERS = {("json", "dump"), ("yaml", "dump"), ("yaml", "safe_dump"), ("np", "save"), ("np", "savez"),
@@ -87,6 +87,7 @@ def non_atomic_writes(source: str, filename: str = "<string>") -> list[str]:
 def test_every_project_write_is_atomic():
     files = [p for d in SCANNED for p in sorted((REPO / d).rglob("*.py")) if p != HELPER]
     assert len(files) > 40  # the scan sees the packages
+    assert {"bench_rerun.py", "kill_test.py", "check_report.py"} <= {p.name for p in files}  # and the benchmarks
     offending = [hit for p in files for hit in non_atomic_writes(p.read_text(), str(p.relative_to(REPO)))]
     assert offending == [], "\n".join(offending)
 
