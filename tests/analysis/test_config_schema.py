@@ -9,6 +9,7 @@ import yaml
 
 from analysis.config import DEFAULT_SCHEMA, ConfigError, load_schema, resolve_runs
 from fea.core.settings import bounded
+from fea.plants.crawler import CrawlerSettings
 from fea.plants.hydrogel import HydrogelSettings
 from fea.plants.registry import PLANTS, Plant
 from fea.plants.swimmer import SwimmerSettings
@@ -24,8 +25,9 @@ WIDER_REGISTRY = {**PLANTS, "swimmer": Plant("swimmer", __name__, "WiderSwimmerS
 def test_plant_enum_and_sections_come_from_the_registry():
     schema = load_schema()
     props = schema["properties"]
-    assert props["plant"]["enum"] == sorted(PLANTS) == ["hydrogel", "swimmer"]
-    for name, settings in (("swimmer", SwimmerSettings()), ("hydrogel", HydrogelSettings())):
+    assert props["plant"]["enum"] == sorted(PLANTS) == ["crawler", "hydrogel", "swimmer"]
+    for name, settings in (("swimmer", SwimmerSettings()), ("hydrogel", HydrogelSettings()),
+                           ("crawler", CrawlerSettings())):
         section = props[name]
         assert section["additionalProperties"] is False
         assert {k: v["default"] for k, v in section["properties"].items()} == settings.to_mapping()
@@ -35,7 +37,8 @@ def test_plant_enum_and_sections_come_from_the_registry():
     assert swimmer["joint_rate_per_h"]["minItems"] == swimmer["joint_rate_per_h"]["maxItems"] == 2
     assert swimmer["substeps"]["type"] == "integer"
     assert props["hydrogel"]["properties"]["problem"] == {
-        "type": "string", "description": "free_block, substrate_layer or bilayer", "default": "free_block"}
+        "type": "string", "enum": ["free_block", "substrate_layer", "bilayer"],
+        "description": "the test problem; one of free_block, substrate_layer, bilayer", "default": "free_block"}
 
 
 def test_a_new_setting_is_rejected_until_the_plant_has_it():
@@ -69,9 +72,10 @@ def test_hydrogel_runs_validate_their_section():
     assert run["hydrogel"]["problem"] == "bilayer" and run["hydrogel"]["ny_active"] == 4
     with pytest.raises(ConfigError, match=r"config key 'hydrogel.nx': 0 is less than the minimum of 1"):
         resolve_runs({"plant": "hydrogel", "hydrogel": {"nx": 0}})
-    with pytest.raises(ConfigError, match=r"runs.main: hydrogel: hydrogel setting 'problem' = 'crawler'"):
+    with pytest.raises(ConfigError, match=r"config key 'hydrogel.problem': 'crawler' is not one of "
+                                          r"\['free_block', 'substrate_layer', 'bilayer'\]"):
         resolve_runs({"plant": "hydrogel", "hydrogel": {"problem": "crawler"}})
-    with pytest.raises(ConfigError, match=r"'plant': 'fem' is not one of \['hydrogel', 'swimmer'\]"):
+    with pytest.raises(ConfigError, match=r"'plant': 'fem' is not one of \['crawler', 'hydrogel', 'swimmer'\]"):
         resolve_runs({"plant": "fem"})
 
 
