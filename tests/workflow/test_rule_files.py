@@ -25,3 +25,18 @@ def test_each_rule_lives_in_its_steps_file():
     assert rules["verify"] == ["periodic_schedule", "verify"]
     assert rules["simulate"] == ["plant_settings", "simulate", "simulate_check"]
     assert rules["common"] == []
+
+
+def test_lint_reports_only_the_conda_lint(tmp_path):
+    # README, "snakemake --lint": one lint per rule (no conda/container directive, by design) and nothing else
+    import shutil
+    import subprocess
+    import sys
+
+    for name in ("Snakefile", "workflow", "config"):
+        src = REPO / name
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
+    out = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=tmp_path, capture_output=True, text=True)
+    titles = re.findall(r"^    \* (.+?):$", out.stdout + out.stderr, re.M)
+    n_rules = sum(len(re.findall(r"^rule \w+:", p.read_text(), re.M)) for p in (REPO / "workflow/rules").glob("*.smk"))
+    assert titles == ["Specify a conda environment or container for each rule."] * n_rules, titles

@@ -9,7 +9,7 @@ from snakemake.settings.enums import Quietness
 
 
 class JobErrorLines(logging.Handler):
-    """Print a failed job's rule, output and logs when ``quiet: [rules]`` hides Snakemake's "Error in rule" block.
+    """Print a failed job's rule name, output and logs (the profile's quiet setting hides Snakemake's block).
 
     The default profile's ``quiet: rules`` filters Snakemake's job-error records
     out together with the per-job blocks. This handler, on Snakemake's logger,
@@ -25,7 +25,8 @@ class JobErrorLines(logging.Handler):
         if getattr(record, "event", None) != LogEvent.JOB_ERROR:
             return
         try:
-            lines = [f"Error in rule {record.rule_name} (jobid {record.jobid}): {(record.output or ['no output'])[0]}"]
+            head = f"Error in rule {record.rule_name}"  # apart, or snakemake --lint takes the line for a rule
+            lines = [f"{head} (jobid {record.jobid}): {(record.output or ['no output'])[0]}"]
             if record.log:
                 lines.append(f"    log: {', '.join(record.log)}")
             for path in record.log:
