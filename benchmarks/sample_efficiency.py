@@ -718,9 +718,9 @@ def render_table(summary: dict) -> str:
                              f"{r['seeds'] - r['seeds_with_result']} of {r['seeds']} seeds | - |")
                 continue
             win = " **(best)**" if summary["winners"].get(str(b), {}).get("winner") == m else ""
-            regret = "-" if r["regret_median"] is None else f"{r['regret_median']:.4f}"
-            lines.append(f"| {b} | {LABELS[m]}{win} | {r['cycles_used_max']} | {r['F_median']:.4f} "
-                         f"[{r['F_q25']:.4f}, {r['F_q75']:.4f}] | {regret} |")
+            regret = "-" if r["regret_median"] is None else f"{r['regret_median']:.5f}"
+            lines.append(f"| {b} | {LABELS[m]}{win} | {r['cycles_used_max']} | {r['F_median']:.5f} "
+                         f"[{r['F_q25']:.5f}, {r['F_q75']:.5f}] | {regret} |")
     return "\n".join(lines) + "\n"
 
 
