@@ -319,14 +319,26 @@ def _to_box(bench: Bench, u) -> np.ndarray:
 
 
 def run_random(ev: PeriodicEvaluator, seed: int) -> None:
-    """Uniform points in the full box until the budget is spent."""
+    """Random search: uniform points in the full box until the budget is spent.
+
+    Parameters
+    ----------
+    ev : PeriodicEvaluator
+        Scores (and charges) each point; every peer runs as many evaluations as ``ev`` affords.
+    seed : int
+        Seeds ``numpy.random.default_rng([seed, 1])``.
+    """
     rng = np.random.default_rng([int(seed), 1])
     while ev.affordable:
         ev(_to_box(ev.bench, rng.uniform(size=len(ev.bench.box.names))))
 
 
 def run_bo(ev: PeriodicEvaluator, seed: int) -> None:
-    """``bayes_opt.BayesianOptimization`` (its default GP and acquisition, 5 random initial points)."""
+    """GP Bayesian optimisation: ``bayes_opt.BayesianOptimization`` on the unit cube.
+
+    Its default GP (scikit-learn, Matern 5/2) and acquisition (UCB), 5 random initial points, then one
+    suggestion per evaluation; ``seed`` is its ``random_state``. See :func:`run_random` for ``ev``.
+    """
     from bayes_opt import BayesianOptimization
 
     names = ev.bench.box.names
@@ -338,6 +350,7 @@ def run_bo(ev: PeriodicEvaluator, seed: int) -> None:
 
 
 def _optuna(ev: PeriodicEvaluator, sampler) -> None:
+    """One Optuna study maximising ``F`` on the unit cube with ``sampler``, as many trials as ``ev`` affords."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -348,14 +361,15 @@ def _optuna(ev: PeriodicEvaluator, sampler) -> None:
 
 
 def run_tpe(ev: PeriodicEvaluator, seed: int) -> None:
-    """Optuna's ``TPESampler`` with its defaults."""
+    """Optuna's ``TPESampler(seed=seed)`` with its defaults (see :func:`run_random` for ``ev``)."""
     import optuna
 
     _optuna(ev, optuna.samplers.TPESampler(seed=int(seed)))
 
 
 def run_cmaes(ev: PeriodicEvaluator, seed: int) -> None:
-    """Optuna's ``CmaEsSampler`` with its defaults (it needs the ``cmaes`` package)."""
+    """Optuna's ``CmaEsSampler(seed=seed)`` with its defaults (it needs the ``cmaes`` package; see
+    :func:`run_random` for ``ev``)."""
     import optuna
 
     _optuna(ev, optuna.samplers.CmaEsSampler(seed=int(seed)))
@@ -365,7 +379,18 @@ def run_cmaes(ev: PeriodicEvaluator, seed: int) -> None:
 
 
 def loop_cost(run: dict) -> list[int]:
-    """Cycles the loop simulates in each iteration (sampled simulations, then the verification runs)."""
+    """Cycles the loop simulates in each iteration (sampled simulations, then the verification runs).
+
+    Parameters
+    ----------
+    run : dict
+        A resolved run config.
+
+    Returns
+    -------
+    list of int
+        One entry per configured iteration; ``[140, 136, 136, 136]`` for the default config.
+    """
     s = run["sampling"]
     sampled = (s["train_simulations"] + s["test_simulations"]) * (s["warmup_cycles"] + s["cycles_per_simulation"])
     verify = s["warmup_cycles"] + run["optimisation"]["verify_cycles"]
@@ -382,6 +407,23 @@ def run_loop(bench: Bench, seed: int, budget: int, folder: Path) -> list[dict]:
 
     It runs as many of its configured iterations as the budget pays for in full, each through the
     steps the workflow's rule scripts call, in the rules' order.
+
+    Parameters
+    ----------
+    bench : Bench
+    seed : int
+        The run seed (the sampling plan's and the optimiser's).
+    budget : int
+        Cycles the loop may simulate.
+    folder : Path
+        Where its files go.
+
+    Returns
+    -------
+    list of dict
+        One event per simulation in the order simulated: ``sim``, ``kind`` (train, test or verify),
+        ``record`` (relative to ``folder``), ``cycles``, ``cumulative_cycles``, ``F`` (verification
+        runs only, else None) and, for verification runs, ``params``.
 
     Raises
     ------
@@ -451,6 +493,17 @@ PEERS: dict[str, Callable[[PeriodicEvaluator, int], None]] = {
 
 def run_method(bench: Bench, method: str, seed: int, budget: int, rerun: bool = False) -> dict:
     """Run one method with one seed (or reuse its finished trace) and write ``trace.json``.
+
+    Parameters
+    ----------
+    bench : Bench
+    method : str
+        One of :data:`METHODS`.
+    seed : int
+    budget : int
+        Cycles the method may simulate.
+    rerun : bool
+        Recompute a finished trace (through the cache) instead of reusing it.
 
     Returns
     -------
@@ -607,7 +660,19 @@ def true_optimum(bench: Bench, configfiles: tuple[str, ...] = (), grid_points: i
 
 
 def best_curve(events: list[dict], cycles: np.ndarray) -> np.ndarray:
-    """Best verified F known after each number of simulated cycles in ``cycles`` (NaN before the first)."""
+    """Best verified F known after each number of simulated cycles in ``cycles`` (NaN before the first).
+
+    Parameters
+    ----------
+    events : list of dict
+        A trace's events (``cumulative_cycles`` and ``F``, None for a non-verification run).
+    cycles : ndarray of int
+
+    Returns
+    -------
+    ndarray
+        Same shape as ``cycles``.
+    """
     out = np.full(len(cycles), np.nan)
     best, done = -np.inf, []
     for e in events:
@@ -620,7 +685,27 @@ def best_curve(events: list[dict], cycles: np.ndarray) -> np.ndarray:
 
 
 def summarise(traces: list[dict], F_star: float | None, budget: int, table_budgets=TABLE_BUDGETS) -> dict:
-    """Median and quartiles per method of the best verified F (and the regret, if ``F_star`` is known)."""
+    """Median and quartiles per method of the best verified F (and the regret, if ``F_star`` is known).
+
+    Parameters
+    ----------
+    traces : list of dict
+        :func:`run_method` results, any methods and seeds.
+    F_star : float or None
+        The true optimum (None: no regret).
+    budget : int
+        The curves run from 0 to ``budget`` cycles.
+    table_budgets : tuple of int
+        The table's budgets (those above ``budget`` are left out).
+
+    Returns
+    -------
+    dict
+        ``cycles``, ``curves`` (per method ``q25``, ``median``, ``q75``), ``table`` (per method and
+        budget: seeds, cycles used, median and quartiles of the best F, median regret, F per seed),
+        ``winners`` (per budget: the method with the highest median, the runner-up and the margin)
+        and ``methods``.
+    """
     cycles = np.arange(budget + 1)
     methods = [m for m in METHODS if any(t["method"] == m for t in traces)]
     curves, table = {}, {}
