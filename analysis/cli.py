@@ -58,6 +58,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _feature_options(parser: argparse.ArgumentParser) -> None:
+    """Add the feature-extraction options shared by ``features`` and ``simulation-job``."""
     parser.add_argument("--warmup-cycles", type=int, default=0)
     parser.add_argument("--cutoff-harmonics", type=float, default=48.0,
                         help="low-pass cutoff, harmonics of the shortest cycle")
