@@ -41,7 +41,7 @@ class JobErrorLines(logging.Handler):
 
 def report_failed_jobs(workflow):
     """Add :class:`JobErrorLines` to Snakemake's logger if the run hides its job-error blocks (``quiet: rules``)."""
-    quiet = workflow.output_settings.quiet or set()
+    quiet = getattr(getattr(workflow, "output_settings", None), "quiet", None) or set()  # absent: add nothing
     if Quietness.RULES in quiet or Quietness.ALL in quiet:
         logging.getLogger("snakemake.logging").addHandler(JobErrorLines())
 
