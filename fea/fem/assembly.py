@@ -40,7 +40,6 @@ from functools import cached_property
 from typing import Callable
 
 import numpy as np
-import scipy.sparse as sp
 
 from fea.fem import material as gel
 from fea.fem.elements import gauss_2d, geometry, q1_shape, q2_shape
@@ -349,7 +348,7 @@ FormKernel = Callable[[Discretisation, np.ndarray, np.ndarray, float, float, boo
 def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
              body_force: np.ndarray | None = None, timings: dict | None = None,
              solvent_source: np.ndarray | None = None, tangent: bool = True,
-             kernels: tuple = (), bulk: FormKernel | None = None) -> tuple[np.ndarray, sp.csr_matrix | None]:
+             kernels: tuple = (), bulk: FormKernel | None = None) -> tuple[np.ndarray, "scipy.sparse.csr_matrix | None"]:
     """Residual (n_dof,) and tangent (CSR) at ``U`` after a step ``dt_s`` from ``U_prev``.
 
     The sum of form kernels over the fixed scatter: the gel's bulk terms
@@ -402,6 +401,8 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     K = None
     if tangent:
         data = np.bincount(disc.scatter, weights=K_e.ravel(), minlength=len(disc.indices))
+        import scipy.sparse as sp  # lazy: importing the plants (for the config schema) needs no SciPy
+
         K = sp.csr_matrix((data, disc.indices, disc.indptr), shape=(n, n))
     if timings is not None:
         timings["element_s"] = mid - start

@@ -58,7 +58,6 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.optimize import brentq
 
 from fea.fem.tensors import inverse_transpose_2x2
 
@@ -112,6 +111,8 @@ class GelLayer:
     @cached_property
     def phi0(self) -> float:
         """Reference polymer fraction: the stress-free bath equilibrium at ``T_CURE_K``."""
+        from scipy.optimize import brentq  # lazy: the config schema imports this module's plants
+
         chi = float(self.chi(T_CURE_K))
         return brentq(lambda p: np.log1p(-p) + p + chi * p * p, 1e-9, 1 - 1e-12, xtol=1e-15, rtol=1e-15)
 
@@ -279,6 +280,8 @@ def free_swelling_J(T_K: float, layer: GelLayer, plane_strain: bool = True, mu: 
     ``Pi(J) - mu/Omega + G (1 - 1/J) = 0``; unconstrained 3-D swelling:
     ``Pi(J) - mu/Omega + G (J^(-1/3) - 1/J) = 0``.
     """
+    from scipy.optimize import brentq
+
     G = layer.shear_modulus_Pa
 
     def residual(J):
@@ -296,6 +299,8 @@ def confined_swelling_stretch(T_K: float, layer: GelLayer, mu: float = 0.0) -> f
     With ``F = diag(1, lambda)`` and a traction-free top, ``P_yy = 0`` gives the root of
     ``G (lambda - 1/lambda) + Pi(lambda) - mu / Omega = 0``.
     """
+    from scipy.optimize import brentq
+
     G = layer.shear_modulus_Pa
 
     def residual(lam):

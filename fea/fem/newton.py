@@ -50,8 +50,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from fea.core.errors import ConvergenceError
 from fea.fem import material as gel
@@ -162,7 +160,7 @@ def _bordered_layout(block: tuple, n: int) -> tuple:
     return inner_pos, sub_cols[inner], indptr, col_pos, sub_rows[col_pos], row_pos, sub_cols[row_pos], corner
 
 
-def _factorise(K: sp.csr_matrix, block: tuple, rows: np.ndarray, cols: np.ndarray, layout: tuple | None = None):
+def _factorise(K, block: tuple, rows: np.ndarray, cols: np.ndarray, layout: tuple | None = None):
     """LU of the scaled free block; returns a solver of ``K_ff x = b`` in the scaled variables.
 
     With a bordered ``layout`` (:func:`_bordered_layout`), the last free unknown
@@ -171,11 +169,15 @@ def _factorise(K: sp.csr_matrix, block: tuple, rows: np.ndarray, cols: np.ndarra
     factorisation several times slower. The CSR arrays of a block read as CSC
     are its transpose: that is what is factorised, and solved transposed.
     """
+    import scipy.sparse as sp  # lazy: importing the plants (for the config schema) needs no SciPy
+    import scipy.sparse.linalg as spla
+
     keep, sub_rows, sub_cols, indptr = block
     data = K.data[keep] * rows[sub_rows] * cols[sub_cols]
     n = rows.size
     if layout is None:
-        lu = spla.splu(sp.csc_matrix((data, sub_cols, indptr), shape=(n, n)), permc_spec="COLAMD", diag_pivot_thresh=PIVOT_THRESHOLD)
+        lu = spla.splu(sp.csc_matrix((data, sub_cols, indptr), shape=(n, n)), permc_spec="COLAMD",
+                       diag_pivot_thresh=PIVOT_THRESHOLD)
         return lambda b: lu.solve(b, trans="T")
     inner_pos, inner_cols, inner_indptr, col_pos, col_rows, row_pos, row_cols, corner_pos = layout
     lu = spla.splu(sp.csc_matrix((data[inner_pos], inner_cols, inner_indptr), shape=(n - 1, n - 1)),

@@ -53,3 +53,14 @@ def test_crawler_is_a_plant_with_named_setting_errors():
         CrawlerSettings(linker_height_m=0.0)
     schema = plant.config_section()["properties"]
     assert schema["friction_coefficient"]["default"] == 0.1 and "linker_height_m" in schema
+
+
+def test_the_config_schema_imports_the_plants_without_scipy():
+    # every snakemake start generates the schema from the plants' settings: keep that import light
+    import subprocess
+    import sys
+
+    code = ("import sys; from fea.plants.registry import PLANTS; [p.config_section() for p in PLANTS.values()]; "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('scipy', 'numba')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
