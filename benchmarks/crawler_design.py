@@ -35,6 +35,9 @@ VARIANTS = {
     "thin_B_active_down": {"passive_B_m": 5e-5, "active_B_m": 5e-5, "linker_height_m": 2e-5,
                            "linker_thickness_m": 3e-5, "floor_layer": "active"},
     "long_A": {"length_A_m": 1.6e-3, "length_B_m": 0.6e-3},
+    "active_down_thin_A": {"passive_A_m": 5e-5, "active_A_m": 5e-5, "linker_height_m": 2e-5,
+                           "linker_thickness_m": 3e-5, "floor_layer": "active"},
+    "active_down_long_A": {"length_A_m": 1.6e-3, "length_B_m": 0.6e-3, "floor_layer": "active"},
 }
 
 
