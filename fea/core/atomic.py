@@ -2,7 +2,8 @@
 
 Every result file (JSON, YAML, text, HDF5) is written through
 :func:`atomic_path`: a temporary file beside the target, fsynced, then renamed
-over it. A reader never sees a half-written file under the target's name:
+over it, with the mode an ordinary ``open()`` would give (0666 less the umask).
+A reader never sees a half-written file under the target's name:
 either the old file (or none) or the complete new one. :func:`write_text_atomic`
 and :func:`write_json_atomic` are the text and JSON forms; HDF5 writers open
 the temporary path that :func:`atomic_path` yields. ``tests/fea/core/test_atomic.py``
@@ -37,6 +38,9 @@ def atomic_path(target: str | Path) -> Iterator[Path]:
         yield tmp
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
+        # mkstemp makes the file owner-only (0600); give it the mode a plain open() would (0666 less the
+        # umask), so results on a shared (cluster) file system are readable by the group as usual
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, target)
         dir_fd = os.open(target.parent, os.O_RDONLY)
         try:
@@ -45,6 +49,13 @@ def atomic_path(target: str | Path) -> Iterator[Path]:
             os.close(dir_fd)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def _umask() -> int:
+    """The process's umask (read by setting and restoring it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def write_text_atomic(path: str | Path, text: str) -> None:

@@ -130,3 +130,19 @@ def test_a_failed_write_leaves_the_old_file(tmp_path):
             raise RuntimeError("killed mid-write")
     assert target.read_text() == "old\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["doc.json"]  # no temporary file left
+
+
+def test_atomic_files_get_the_mode_of_an_ordinary_write(tmp_path):
+    import os
+    import stat
+
+    from fea.core.atomic import write_json_atomic
+
+    old = os.umask(0o022)
+    try:
+        write_json_atomic(tmp_path / "a.json", {"x": 1})
+        (tmp_path / "plain.txt").write_text("x")
+    finally:
+        os.umask(old)
+    mode = stat.S_IMODE((tmp_path / "a.json").stat().st_mode)
+    assert mode == stat.S_IMODE((tmp_path / "plain.txt").stat().st_mode) == 0o644  # not mkstemp's 0600
