@@ -31,6 +31,21 @@ def _mixing(J, phi0, chi, scale):
 
 
 @njit(cache=True)
+def _project(values, N1, dV, M_inv, out):
+    """Element-wise L2 projection onto Q1 of ``values`` at the quadrature points, evaluated there, into ``out``."""
+    rhs = np.zeros(4)
+    for q in range(len(values)):
+        for a in range(4):
+            rhs[a] += N1[q, a] * values[q] * dV[q]
+    coef = M_inv @ rhs
+    for q in range(len(values)):
+        s = 0.0
+        for a in range(4):
+            s += N1[q, a] * coef[a]
+        out[q] = s
+
+
+@njit(cache=True)
 def _kernel(B, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e, phi0_e, chi_e, D_e, eta_e,
             T_K, rate, omega, r_gas, projected, gps, tangent, R_e, K_e):
     n_el, n_q = dV.shape
@@ -84,16 +99,7 @@ def _kernel(B, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e, phi0
             Finv[q, 1, 1] = F[q, 0] / det
         # the mixing energy sees J, or its element-wise Q1 projection
         if projected:
-            rhs = np.zeros(4)
-            for q in range(n_q):
-                for a in range(4):
-                    rhs[a] += N1[q, a] * J[q] * dV[e, q]
-            coef = M_inv[e] @ rhs
-            for q in range(n_q):
-                s = 0.0
-                for a in range(4):
-                    s += N1[q, a] * coef[a]
-                J_bar[q] = s
+            _project(J, N1, dV[e], M_inv[e], J_bar)
         else:
             for q in range(n_q):
                 J_bar[q] = J[q]
@@ -103,18 +109,9 @@ def _kernel(B, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e, phi0
         for q in range(n_q):
             Pi[q], dPi[q] = _mixing(J_bar[q], phi0, chi, scale)
         if projected:
-            rhs = np.zeros(4)
-            for q in range(n_q):
-                for a in range(4):
-                    rhs[a] += N1[q, a] * Pi[q] * dV[e, q]
-            coef = M_inv[e] @ rhs
             dPi_bar[:] = dPi
-            for q in range(n_q):
-                s = 0.0
-                for a in range(4):
-                    s += N1[q, a] * coef[a]
-                Pi[q] = s
-                dPi[q] = 0.0
+            _project(Pi.copy(), N1, dV[e], M_inv[e], Pi)
+            dPi[:] = 0.0
         for a in range(n_e):
             R_e[e, a] = 0.0
             if tangent:

@@ -28,7 +28,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fea.core.errors import ConvergenceError
 from fea.core.record import Record
 from fea.core.schedule import Schedule
 from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
@@ -36,9 +35,9 @@ from fea.fem.assembly import deformation_gradient, discretise, inverse_2x2
 from fea.fem.contact import FloorContact, contact_statistics, floor_kernel
 from fea.fem.material import R_GAS, T_CURE_K, collective_diffusivity
 from fea.fem.mesh import boundary_loop_of
-from fea.fem.stepping import C_TO_K, StepControl, integrate
+from fea.fem.stepping import C_TO_K, StepControl
 from fea.plants.crawler_geometry import SEGMENTS, CrawlerGeometry, crawler_mesh
-from fea.plants.hydrogel import GelSolverSettings, initial_state, stability_report
+from fea.plants.hydrogel import GelSolverSettings, initial_state, integrate_reporting_spinodal
 
 __all__ = ["CrawlerSettings", "simulate_crawler", "GRAVITY_M_S2"]
 
@@ -144,14 +143,8 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings) -> Record:
     U0 = initial_state(disc, np.union1d(fixed, [2 * pin]), float(schedule.temperature_C[0]) + C_TO_K,
                        body_force=body_force, kernels=(floor,))
     on_step(U0, U0, np.inf, float(schedule.time_s[0]))
-    try:
-        result = integrate(disc, schedule, U0, fixed, grid, observe, control, error_scale, body_force=body_force,
-                           kernels=(floor,), on_step=on_step)
-    except ConvergenceError as exc:
-        if getattr(exc, "state", None) is None:
-            raise
-        U, _, T_fail = exc.state
-        raise ConvergenceError(f"{exc}; {stability_report(disc, U, T_fail)}") from None
+    result = integrate_reporting_spinodal(disc, schedule, U0, fixed, grid, observe, control, error_scale,
+                                          body_force=body_force, kernels=(floor,), on_step=on_step)
     obs, stats = result.observations, result.stats()
     stats.update({"dof": int(disc.n_dof), "elements": int(len(mesh.elements)),
                   "stretch_z": [float(o[3]) for o in obs],

@@ -52,7 +52,7 @@ from fea.core.settings import bounded, settings_from_mapping, settings_to_mappin
 from fea.fem.newton import solve_step
 from fea.fem.stepping import C_TO_K, StepControl, integrate
 
-__all__ = ["GelSolverSettings", "HydrogelSettings", "PROBLEMS", "simulate_hydrogel", "boundary_loop", "fit_curvature", "minimum_step"]
+__all__ = ["GelSolverSettings", "HydrogelSettings", "integrate_reporting_spinodal", "PROBLEMS", "simulate_hydrogel", "boundary_loop", "fit_curvature", "minimum_step"]
 
 PROBLEMS = ("free_block", "substrate_layer", "bilayer")
 log = logging.getLogger(__name__)
@@ -300,6 +300,17 @@ def stability_report(disc: Discretisation, U: np.ndarray, T_K: float) -> str:
     return f"last accepted state at {T_K - C_TO_K:.2f} C: " + "; ".join(parts)
 
 
+def integrate_reporting_spinodal(disc: Discretisation, *args, **kwargs):
+    """:func:`fea.fem.stepping.integrate`, with a failure's message extended by :func:`stability_report`."""
+    try:
+        return integrate(disc, *args, **kwargs)
+    except ConvergenceError as exc:
+        if getattr(exc, "state", None) is None:
+            raise
+        U, _, T_fail = exc.state
+        raise ConvergenceError(f"{exc}; {stability_report(disc, U, T_fail)}") from None
+
+
 def simulate_hydrogel(schedule: Schedule, settings: HydrogelSettings) -> Record:
     """Run one test problem over the schedule and return its record (see module docstring)."""
     problem = build_problem(settings)
@@ -328,13 +339,7 @@ def simulate_hydrogel(schedule: Schedule, settings: HydrogelSettings) -> Record:
     # local error scales: the thinnest layer, R T / 100 for mu, 1 % for the stretch
     error_scale = np.array([thinnest, 0.01 * gel.R_GAS * gel.T_CURE_K, 0.01])[disc.dofs.kind()]
     U0 = initial_state(disc, fixed, float(schedule.temperature_C[0]) + C_TO_K)
-    try:
-        result = integrate(disc, schedule, U0, fixed, grid, observe, control, error_scale)
-    except ConvergenceError as exc:
-        if getattr(exc, "state", None) is None:
-            raise
-        U, _, T_fail = exc.state
-        raise ConvergenceError(f"{exc}; {stability_report(disc, U, T_fail)}") from None
+    result = integrate_reporting_spinodal(disc, schedule, U0, fixed, grid, observe, control, error_scale)
     names = (("area_active_m2", "area_passive_m2", "curvature_1_per_m") if settings.problem == "bilayer"
              else ("area_m2",))
     obs, stats = result.observations, result.stats()

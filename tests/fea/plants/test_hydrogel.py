@@ -192,11 +192,11 @@ def test_projected_mixing_survives_the_fastest_heating_and_ends_at_free_swelling
     assert rec.solver_stats["stretch_z"][-1] == pytest.approx(1 - 0.014149, rel=1e-4)
 
 
-@pytest.mark.xfail(raises=ConvergenceError, strict=True,
-                   reason="fast heating drives pNIPAM past its spinodal; the pointwise form stalls even with the "
-                          "volume viscosity (sub-element volume modes, docs/fea.md)")
-def test_pointwise_mixing_on_the_fastest_heating():
-    _fastest_cycle_block("pointwise")
+def test_pointwise_mixing_stalls_on_the_fastest_heating_and_says_why():
+    # fast heating drives pNIPAM past its spinodal; the pointwise form stalls even with the volume
+    # viscosity (sub-element volume modes, docs/fea.md), and the error names the spinodal
+    with pytest.raises(ConvergenceError, match=r"pNIPAM: [1-9][0-9]* of [0-9]+ points past the spinodal"):
+        _fastest_cycle_block("pointwise")
 
 
 def _free_swelling_stretch_3d(T_K: float) -> float:
