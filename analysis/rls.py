@@ -1,0 +1,123 @@
+"""Recursive least squares with exponential forgetting, in a numerically symmetric (Joseph) form.
+
+One filter estimates ``y ~ x . w`` from a stream of regressors ``x`` (n,) and
+targets ``y`` (q,); the ``q`` outputs of one filter share the regressor and
+the forgetting factor, so they share one covariance ``P`` (n, n), and the
+result is exactly that of ``q`` independent single-output filters. For each
+sample, with forgetting factor ``lam`` in (0, 1]:
+
+* a-priori error ``e = y - w^T x``;
+* gain ``k = P x / (lam + x^T P x)``;
+* weights ``w <- w + k e^T``;
+* covariance, Joseph form: ``P <- (I - k x^T) (P / lam) (I - k x^T)^T + k k^T``.
+
+The Joseph form equals the textbook ``(P - k x^T P) / lam`` in exact
+arithmetic, but it is a sum of two positive semi-definite terms, so round-off
+cannot make ``P`` indefinite; the result is also symmetrised. Forgetting
+inflates ``P`` by ``1 / lam`` along directions the regressors do not excite
+(covariance wind-up: a phase window with collinear regressors would overflow
+within a few thousand samples at ``lam = 0.7``). So ``P`` is bounded: when
+``trace(P)`` exceeds ``n delta`` (``delta`` the initial covariance
+``P_0 = delta I``), its eigenvalues are clipped to at most ``delta``, i.e. no
+direction is ever less certain than the prior. The bound never acts on a
+persistently exciting stream with slow forgetting, where the update is the
+plain RLS recursion (the tests compare it with ``padasip.filters.FilterRLS``
+to 1e-10).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["RLSError", "check_forgetting", "rls_update", "RLSBank"]
+
+
+class RLSError(ValueError):
+    """An RLS setting or input is invalid; the message names it and its value."""
+
+
+def check_forgetting(name: str, value: float) -> float:
+    """``value`` as a float if it is a forgetting factor in (0, 1], else an :class:`RLSError` naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) or not 0.0 < value <= 1.0:
+        raise RLSError(f"{name} must be a forgetting factor in (0, 1], got {value!r}")
+    return float(value)
+
+
+def rls_update(w: np.ndarray, P: np.ndarray, x: np.ndarray, y: np.ndarray, lam: float,
+               delta: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One RLS step (see the module docstring); returns new arrays.
+
+    Parameters
+    ----------
+    w : ndarray, shape (n, q)
+        Weights.
+    P : ndarray, shape (n, n)
+        Covariance, symmetric positive definite.
+    x : ndarray, shape (n,)
+        Regressor.
+    y : ndarray, shape (q,)
+        Target.
+    lam : float
+        Forgetting factor in (0, 1].
+    delta : float
+        Initial covariance scale; the bound on ``P`` (``trace(P) <= n delta``, then eigenvalues ``<= delta``).
+
+    Returns
+    -------
+    w, P : ndarray
+        Updated weights (n, q) and covariance (n, n).
+    e : ndarray, shape (q,)
+        The a-priori error ``y - w^T x`` (old weights).
+    """
+    e = y - x @ w
+    Px = P @ x
+    k = Px / (lam + x @ Px)
+    w = w + np.outer(k, e)
+    A = np.eye(len(x)) - np.outer(k, x)
+    P = A @ (P / lam) @ A.T + np.outer(k, k)
+    P = 0.5 * (P + P.T)
+    if np.trace(P) > len(x) * delta:
+        vals, vecs = np.linalg.eigh(P)
+        P = (vecs * np.minimum(vals, delta)) @ vecs.T
+        P = 0.5 * (P + P.T)
+    return w, P, e
+
+
+class RLSBank:
+    """``M`` independent RLS filters (one per phase window), each with ``q`` outputs.
+
+    Parameters
+    ----------
+    n_filters : int
+        Number of filters ``M``.
+    n_regressors : int
+        Regressor dimension ``n``.
+    n_outputs : int
+        Outputs ``q`` per filter.
+    lam : float
+        Forgetting factor in (0, 1].
+    delta : float
+        Initial covariance ``P_0 = delta I`` (> 0); large means a weak prior towards zero weights.
+
+    Attributes
+    ----------
+    w : ndarray, shape (M, n, q)
+    P : ndarray, shape (M, n, n)
+    updates : ndarray of int, shape (M,)
+        Samples each filter has seen.
+    """
+
+    def __init__(self, n_filters: int, n_regressors: int, n_outputs: int, lam: float, delta: float):
+        self.lam = check_forgetting("lambda_rls", lam)
+        if isinstance(delta, bool) or not np.isfinite(delta) or delta <= 0:
+            raise RLSError(f"initial_covariance must be a finite number > 0, got {delta!r}")
+        self.delta = float(delta)
+        self.w = np.zeros((n_filters, n_regressors, n_outputs))
+        self.P = np.tile(self.delta * np.eye(n_regressors), (n_filters, 1, 1))
+        self.updates = np.zeros(n_filters, dtype=np.int64)
+
+    def update(self, m: int, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Update filter ``m`` with regressor ``x`` (n,) and target ``y`` (q,); return the a-priori error (q,)."""
+        self.w[m], self.P[m], e = rls_update(self.w[m], self.P[m], x, y, self.lam, self.delta)
+        self.updates[m] += 1
+        return e
