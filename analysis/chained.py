@@ -164,6 +164,25 @@ class ChainedModel(BaseEstimator):
         self.body_length_m_ = float(samples.body_length_m)
         return self
 
+    def partial_fit(self, samples: PhaseSamples, y=None) -> "ChainedModel":
+        """Continue the stream of adaptive parts (:mod:`analysis.adaptive`); fit if unfitted.
+
+        The limit cycle stays (move it with :func:`analysis.adaptive.rebase_chained`).
+
+        Raises
+        ------
+        ValueError
+            If a local model is a batch model, which is refitted rather than updated.
+        """
+        if not hasattr(self, "limit_cycle_"):
+            return self.fit(samples)
+        for part in (self.actuator_, self.locomotion_):
+            if not hasattr(part, "partial_fit"):
+                raise ValueError(f"the {part.name} is a batch model: it is refitted (fit), not updated "
+                                 f"(partial_fit); use model.estimator: rls for an adaptive model")
+            part.partial_fit(samples)
+        return self
+
     def predict_rates(self, samples: PhaseSamples) -> tuple[np.ndarray, np.ndarray]:
         """One-step chained predictions from measured shape, input and phase.
 
@@ -243,12 +262,26 @@ class ChainedModel(BaseEstimator):
 def chained_model_from_config(model: dict) -> ChainedModel:
     """The chained model of a config's ``model`` section (validated; ``phase_bins`` is the metrics').
 
-    Both local models get the section's window, smoothing and ridge settings; the
-    locomotion model's form is :func:`analysis.forms.form_named` of ``locomotion_form``.
+    ``estimator: batch``: both local models get the section's window, smoothing and ridge settings;
+    the locomotion model's form is :func:`analysis.forms.form_named` of ``locomotion_form``.
+    ``estimator: rls``: the adaptive models of :mod:`analysis.adaptive` with the window and smoothing
+    settings and ``lambda_rls``, ``lambda_gamma``, ``initial_covariance`` (the ridge settings and the
+    form are the batch model's only).
     """
-    local = {"n_windows": model["n_windows"], "window_width": model["window_width"],
-             "coefficient_order": model["coefficient_order"], "alphas": tuple(model["alphas"]),
-             "cv_folds": model["cv_folds"]}
-    return ChainedModel(limit_cycle=LimitCycle(model["limit_cycle_order"]), actuator=ActuatorModel(**local),
-                        locomotion=LocomotionModel(**local, form=form_named(model["locomotion_form"])),
+    windows = {"n_windows": model["n_windows"], "window_width": model["window_width"],
+               "coefficient_order": model["coefficient_order"]}
+    estimator = model.get("estimator", "batch")
+    if estimator == "rls":
+        from analysis.adaptive import AdaptiveActuatorModel, AdaptiveLocomotionModel
+
+        rls = {**windows, "lambda_rls": model["lambda_rls"], "lambda_gamma": model["lambda_gamma"],
+               "initial_covariance": model["initial_covariance"]}
+        actuator, locomotion = AdaptiveActuatorModel(**rls), AdaptiveLocomotionModel(**rls)
+    elif estimator == "batch":
+        local = {**windows, "alphas": tuple(model["alphas"]), "cv_folds": model["cv_folds"]}
+        actuator = ActuatorModel(**local)
+        locomotion = LocomotionModel(**local, form=form_named(model["locomotion_form"]))
+    else:
+        raise ValueError(f"model.estimator must be 'batch' or 'rls', got {estimator!r}")
+    return ChainedModel(limit_cycle=LimitCycle(model["limit_cycle_order"]), actuator=actuator, locomotion=locomotion,
                         steps_per_cycle=model["steps_per_cycle"])

@@ -137,9 +137,14 @@ def _allowed(sub: dict) -> str:
     kind = sub.get("type")
     if "enum" in sub:
         return f"one of {sub['enum']}"
+    nullable = isinstance(kind, list) and "null" in kind and len(kind) == 2
+    if nullable:
+        kind = next(k for k in kind if k != "null")
     if kind not in ("number", "integer"):
         return "" if kind is None else f"a value of type {kind}"
     noun = "an integer" if kind == "integer" else "a finite number"
+    if nullable:
+        noun = f"null or {noun}"
     low, high = sub.get("exclusiveMinimum", sub.get("minimum")), sub.get("exclusiveMaximum", sub.get("maximum"))
     if low is None and high is None:
         return noun
@@ -360,8 +365,14 @@ def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -
                             model["alphas"], model["cv_folds"])
     except ValueError as exc:
         raise ConfigError(f"{where}: {exc}") from None
+    if sampling["stop_at_gamma"] is not None and model["estimator"] != "rls":
+        raise ConfigError(
+            f"{where}: config key 'sampling.stop_at_gamma' = {sampling['stop_at_gamma']!r} gates sampling on the "
+            f"online Gamma of the adaptive models, but 'model.estimator' = {model['estimator']!r}; expected "
+            f"model.estimator: rls (or sampling.stop_at_gamma: null)"
+        )
     cycles = sampling["train_simulations"] * sampling["cycles_per_simulation"]
-    if model["cv_folds"] > cycles:
+    if model["estimator"] == "batch" and model["cv_folds"] > cycles:
         raise ConfigError(
             f"{where}: model.cv_folds = {model['cv_folds']} needs at least as many training cycles, but sampling "
             f"gives {sampling['train_simulations']} x {sampling['cycles_per_simulation']} = {cycles}"

@@ -26,6 +26,7 @@ from typing import Any
 import h5py
 import numpy as np
 
+from analysis.adaptive import AdaptiveActuatorModel, AdaptiveLocomotionModel
 from analysis.chained import ChainedModel
 from analysis.forms import FreeForm, KinematicForm
 from analysis.models import ActuatorModel, LimitCycle, LocomotionModel
@@ -35,7 +36,7 @@ __all__ = ["MODEL_FORMAT", "describe", "build", "save_model", "load_model"]
 
 MODEL_FORMAT = "gelcrawl-model/2"
 _CLASSES = {cls.__name__: cls for cls in (ChainedModel, LimitCycle, ActuatorModel, LocomotionModel, KinematicForm,
-                                          FreeForm)}
+                                          FreeForm, AdaptiveActuatorModel, AdaptiveLocomotionModel)}
 _PARTS = ("limit_cycle", "actuator", "locomotion")
 
 

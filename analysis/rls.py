@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["RLSError", "check_forgetting", "rls_update", "RLSBank"]
+__all__ = ["RLSError", "check_forgetting", "check_covariance", "rls_update"]
 
 
 class RLSError(ValueError):
@@ -83,41 +83,9 @@ def rls_update(w: np.ndarray, P: np.ndarray, x: np.ndarray, y: np.ndarray, lam: 
     return w, P, e
 
 
-class RLSBank:
-    """``M`` independent RLS filters (one per phase window), each with ``q`` outputs.
-
-    Parameters
-    ----------
-    n_filters : int
-        Number of filters ``M``.
-    n_regressors : int
-        Regressor dimension ``n``.
-    n_outputs : int
-        Outputs ``q`` per filter.
-    lam : float
-        Forgetting factor in (0, 1].
-    delta : float
-        Initial covariance ``P_0 = delta I`` (> 0); large means a weak prior towards zero weights.
-
-    Attributes
-    ----------
-    w : ndarray, shape (M, n, q)
-    P : ndarray, shape (M, n, n)
-    updates : ndarray of int, shape (M,)
-        Samples each filter has seen.
-    """
-
-    def __init__(self, n_filters: int, n_regressors: int, n_outputs: int, lam: float, delta: float):
-        self.lam = check_forgetting("lambda_rls", lam)
-        if isinstance(delta, bool) or not np.isfinite(delta) or delta <= 0:
-            raise RLSError(f"initial_covariance must be a finite number > 0, got {delta!r}")
-        self.delta = float(delta)
-        self.w = np.zeros((n_filters, n_regressors, n_outputs))
-        self.P = np.tile(self.delta * np.eye(n_regressors), (n_filters, 1, 1))
-        self.updates = np.zeros(n_filters, dtype=np.int64)
-
-    def update(self, m: int, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Update filter ``m`` with regressor ``x`` (n,) and target ``y`` (q,); return the a-priori error (q,)."""
-        self.w[m], self.P[m], e = rls_update(self.w[m], self.P[m], x, y, self.lam, self.delta)
-        self.updates[m] += 1
-        return e
+def check_covariance(value: float) -> float:
+    """``value`` as a float if it is a finite initial covariance > 0, else an :class:`RLSError`."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) or not np.isfinite(value) \
+            or value <= 0:
+        raise RLSError(f"initial_covariance must be a finite number > 0, got {value!r}")
+    return float(value)

@@ -159,8 +159,8 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
         "fit_time_s": fit_s,
         "train_simulations": len(train_f),
         "train_cycles": int(sum(f.cycle_params.shape[0] - f.warmup_cycles for f in train_f)),
-        "alpha_actuator": model.actuator_.alpha_,
-        "alpha_locomotion": model.locomotion_.alpha_,
+        "alpha_actuator": getattr(model.actuator_, "alpha_", None),  # None for the adaptive (rls) models
+        "alpha_locomotion": getattr(model.locomotion_, "alpha_", None),
         "model_params": describe(model),
     })
     save_model(model, out_model)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["DEFAULT_ALPHAS", "window_centres", "window_members", "check_window_params"]
+__all__ = ["DEFAULT_ALPHAS", "window_centres", "window_members", "check_windows", "check_window_params"]
 
 DEFAULT_ALPHAS = (1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0)
 """Ridge penalties tried by grouped cross-validation (on standardised regressors)."""
@@ -50,6 +50,16 @@ def check_window_params(name: str, n_windows: int, window_width: float, coeffici
     cv_folds : int
         At least 2.
     """
+    check_windows(name, n_windows, window_width, coefficient_order)
+    a = np.asarray(alphas, dtype=float)
+    if a.ndim != 1 or a.size == 0 or np.any(a < 0):
+        raise ValueError(f"{name}: alphas must be a non-empty list of penalties >= 0, got {alphas!r}")
+    if int(cv_folds) != cv_folds or cv_folds < 2:
+        raise ValueError(f"{name}: cv_folds must be an integer >= 2, got {cv_folds!r}")
+
+
+def check_windows(name: str, n_windows: int, window_width: float, coefficient_order: int) -> None:
+    """The window checks of :func:`check_window_params` (also those of the adaptive models, which have no ridge)."""
     M, K = n_windows, coefficient_order
     if int(M) != M or M < 3:
         raise ValueError(f"{name}: n_windows must be an integer >= 3, got {M!r}")
@@ -58,8 +68,3 @@ def check_window_params(name: str, n_windows: int, window_width: float, coeffici
     if int(K) != K or not 0 <= K <= (M - 1) // 2:
         raise ValueError(f"{name}: coefficient_order must be an integer in [0, {(M - 1) // 2}] "
                          f"for {M} windows, got {K!r}")
-    a = np.asarray(alphas, dtype=float)
-    if a.ndim != 1 or a.size == 0 or np.any(a < 0):
-        raise ValueError(f"{name}: alphas must be a non-empty list of penalties >= 0, got {alphas!r}")
-    if int(cv_folds) != cv_folds or cv_folds < 2:
-        raise ValueError(f"{name}: cv_folds must be an integer >= 2, got {cv_folds!r}")

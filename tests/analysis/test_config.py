@@ -7,7 +7,7 @@ def test_defaults_fill_every_key():
     runs = resolve_runs({})
     run = runs["main"]
     assert run["sampling"] == {"train_simulations": 10, "test_simulations": 2, "cycles_per_simulation": 10,
-                               "warmup_cycles": 1}
+                               "warmup_cycles": 1, "stop_at_gamma": None, "gate_min_cycles": 5}
     assert run["swimmer"]["joint_rate_per_h"] == [4.0, 1.0]
     assert run["cache_dir"] == "cache" and run["run"] == "main"
     box = initial_box(run["waveform"])

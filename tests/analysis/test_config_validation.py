@@ -124,3 +124,38 @@ def test_check_config_prints_strict_json(tmp_path, capsys):
     text = capsys.readouterr().out
     runs = json.loads(text, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c}"))
     assert runs["main"]["seed"] == 3
+
+
+@pytest.mark.parametrize("override, message", [
+    ({"model": {"estimator": "kalman"}}, "config key 'model.estimator': 'kalman' is not one of ['batch', 'rls']"),
+    ({"model": {"lambda_rls": 1.5}},
+     "config key 'model.lambda_rls': 1.5 is greater than the maximum of 1; expected a finite number in (0, 1]"),
+    ({"model": {"lambda_rls": 0}},
+     "config key 'model.lambda_rls': 0 is less than or equal to the minimum of 0; expected a finite number in (0, 1]"),
+    ({"model": {"lambda_gamma": 1.01}}, "config key 'model.lambda_gamma': 1.01 is greater than the maximum of 1"),
+    ({"model": {"initial_covariance": 0}}, "config key 'model.initial_covariance': 0 is less than or equal to the "
+                                           "minimum of 0; expected a finite number in (0, inf)"),
+    ({"model": {"rebase": "first"}}, "config key 'model.rebase': 'first' is not one of ['exact', 'zeroth', 'none']"),
+    ({"sampling": {"stop_at_gamma": 1.5}, "model": {"estimator": "rls"}},
+     "config key 'sampling.stop_at_gamma': 1.5 is greater than the maximum of 1; expected null or a finite number"),
+    ({"sampling": {"stop_at_gamma": 0.5}},
+     "config key 'sampling.stop_at_gamma' = 0.5 gates sampling on the online Gamma of the adaptive models, but "
+     "'model.estimator' = 'batch'; expected model.estimator: rls"),
+    ({"runs": {"fast": {"model": {"lambda_rls": -0.5}}}}, "config key 'runs.fast.model.lambda_rls': -0.5"),
+])
+def test_adaptive_model_keys_out_of_range_are_named(override, message):
+    with pytest.raises(ConfigError) as err:
+        resolve_runs(override)
+    assert message in str(err.value)
+
+
+def test_adaptive_model_keys_have_defaults_and_build_the_rls_models():
+    from analysis.adaptive import AdaptiveActuatorModel, AdaptiveLocomotionModel
+    from analysis.chained import chained_model_from_config
+
+    run = resolve_runs({})["main"]
+    assert run["model"]["estimator"] == "batch" and run["sampling"]["stop_at_gamma"] is None
+    run = resolve_runs({"model": {"estimator": "rls", "lambda_rls": 0.7}})["main"]
+    model = chained_model_from_config(run["model"])
+    assert isinstance(model.actuator, AdaptiveActuatorModel) and isinstance(model.locomotion, AdaptiveLocomotionModel)
+    assert model.locomotion.lambda_rls == 0.7 and model.actuator.initial_covariance == 100.0

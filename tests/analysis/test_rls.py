@@ -5,7 +5,18 @@ import pytest
 
 padasip = pytest.importorskip("padasip")
 
-from analysis.rls import RLSBank, RLSError, check_forgetting, rls_update  # noqa: E402
+from analysis.rls import RLSError, check_covariance, check_forgetting, rls_update  # noqa: E402
+
+
+class Filter:
+    """A filter of ``q`` outputs started from zero weights and ``P_0 = delta I``."""
+
+    def __init__(self, n, q, lam, delta):
+        self.w, self.P, self.lam, self.delta = np.zeros((n, q)), delta * np.eye(n), lam, delta
+
+    def update(self, x, y):
+        self.w, self.P, e = rls_update(self.w, self.P, x, y, self.lam, self.delta)
+        return e
 
 
 def _stream(n_samples, n, q, seed):
@@ -22,25 +33,25 @@ def test_single_filter_matches_padasip(lam):
     X, Y = _stream(3000, 9, 1, seed=1)
     delta = 10.0
     oracle = padasip.filters.FilterRLS(9, mu=lam, eps=1.0 / delta, w="zeros")
-    bank = RLSBank(1, 9, 1, lam, delta)
+    bank = Filter(9, 1, lam, delta)
     worst = 0.0
     for x, y in zip(X, Y):
         oracle.adapt(y[0], x)
-        bank.update(0, x, y)
-        worst = max(worst, float(np.max(np.abs(bank.w[0, :, 0] - oracle.w))))
+        bank.update(x, y)
+        worst = max(worst, float(np.max(np.abs(bank.w[:, 0] - oracle.w))))
     assert worst < 1e-10
-    assert np.max(np.abs(bank.P[0] - oracle.R)) < 1e-10 * max(1.0, np.max(np.abs(oracle.R)))
+    assert np.max(np.abs(bank.P - oracle.R)) < 1e-10 * max(1.0, np.max(np.abs(oracle.R)))
 
 
 def test_outputs_share_a_covariance_but_equal_independent_filters():
     X, Y = _stream(1000, 6, 3, seed=2)
-    bank = RLSBank(1, 6, 3, 0.97, 100.0)
+    bank = Filter(6, 3, 0.97, 100.0)
     oracles = [padasip.filters.FilterRLS(6, mu=0.97, eps=0.01, w="zeros") for _ in range(3)]
     for x, y in zip(X, Y):
-        bank.update(0, x, y)
+        bank.update(x, y)
         for j, o in enumerate(oracles):
             o.adapt(y[j], x)
-    np.testing.assert_allclose(bank.w[0], np.column_stack([o.w for o in oracles]), rtol=0, atol=1e-10)
+    np.testing.assert_allclose(bank.w, np.column_stack([o.w for o in oracles]), rtol=0, atol=1e-10)
 
 
 @pytest.mark.parametrize("lam", [1.0, 0.95])
@@ -48,16 +59,15 @@ def test_weights_are_the_exponentially_weighted_ridge_solution(lam):
     """Closed form: w_N = (sum lam^(N-i) x x^T + lam^N I / delta)^-1 sum lam^(N-i) x y^T."""
     X, Y = _stream(400, 5, 2, seed=3)
     delta = 3.0
-    bank = RLSBank(2, 5, 2, lam, delta)
+    bank = Filter(5, 2, lam, delta)
     for x, y in zip(X, Y):
-        bank.update(1, x, y)
+        bank.update(x, y)
     N = len(X)
     weights = lam ** (N - 1 - np.arange(N))
     A = (X * weights[:, None]).T @ X + lam**N * np.eye(5) / delta
     b = (X * weights[:, None]).T @ Y
-    np.testing.assert_allclose(bank.w[1], np.linalg.solve(A, b), rtol=1e-9, atol=1e-12)
-    np.testing.assert_allclose(bank.P[1], np.linalg.inv(A), rtol=1e-8, atol=1e-14)
-    assert np.all(bank.w[0] == 0) and bank.updates.tolist() == [0, N]
+    np.testing.assert_allclose(bank.w, np.linalg.solve(A, b), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(bank.P, np.linalg.inv(A), rtol=1e-8, atol=1e-14)
 
 
 @pytest.mark.parametrize("lam,collinear", [(0.7, False), (0.7, True), (0.99, True)])
@@ -110,4 +120,4 @@ def test_forgetting_factor_out_of_range_is_named(bad):
 @pytest.mark.parametrize("bad", [0.0, -1.0, float("inf")])
 def test_initial_covariance_must_be_positive(bad):
     with pytest.raises(RLSError, match="initial_covariance must be a finite number > 0"):
-        RLSBank(2, 3, 1, 0.9, bad)
+        check_covariance(bad)

@@ -18,6 +18,11 @@ pytestmark = pytest.mark.workflow
          "config error: config key 'optimisation.lambda_percent_per_h' = nan is not finite"),
         ("swimmer:\n  output_dt_s: 7200\n", "model.limit_cycle_order = 10 needs at least 2 * 10 + 1 = 21 samples"),
         ("features:\n  cutoff_harmonics: 1.0e6\n", "'1.0e6' is a string in YAML 1.1; write 1.0e+6"),
+        ("model:\n  estimator: kalman\n", "config error: config key 'model.estimator': 'kalman' is not one of"),
+        ("model:\n  estimator: rls\n  lambda_rls: 1.2\n",
+         "config error: config key 'model.lambda_rls': 1.2 is greater than the maximum of 1"),
+        ("model:\n  estimator: rls\nsampling:\n  stop_at_gamma: 0.5\n",
+         "config error: sampling.stop_at_gamma is set in run(s) ['main']"),
     ],
 )
 def test_snakemake_stops_on_one_line(tmp_path, text, message):

@@ -49,6 +49,16 @@ def report_failed_jobs(workflow):
 report_failed_jobs(workflow)
 
 
+# Gamma-gated sampling decides the number of training simulations while the iteration runs, which
+# these rules (a fixed set of simulations per iteration) cannot express; such runs go through
+# `python -m analysis gated-loop` (README, "Gamma-gated sampling"). Stop here, before any job.
+_GATED = sorted(name for name, cfg in RUNS.items() if cfg["sampling"]["stop_at_gamma"] is not None)
+if _GATED:
+    sys.exit(f"config error: sampling.stop_at_gamma is set in run(s) {_GATED}; the Snakemake rules sample a fixed "
+             f"plan. Run a gated run with: python -m analysis gated-loop config/config.yaml <your configfiles> "
+             f"--run <name> --out results/<name> (or set sampling.stop_at_gamma: null)")
+
+
 wildcard_constraints:
     run="[A-Za-z0-9][A-Za-z0-9_-]*",
     iter="[0-9]+",

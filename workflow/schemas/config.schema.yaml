@@ -123,6 +123,23 @@ properties:
         minimum: 0
         maximum: 100
         default: 1
+      stop_at_gamma:
+        description: >
+          Gamma-gated sampling (off when null): an iteration simulates its planned training
+          simulations in order and plans no more once the online Gamma (eq. 2.6) of both adaptive
+          models, over the iteration's cycles so far, reaches this value, after at least
+          gate_min_cycles cycles. Needs model.estimator rls. Runs in analysis/gated.py (python -m
+          analysis gated-loop), not in the Snakemake rules (README, "Gamma-gated sampling").
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        maximum: 1
+        default: null
+      gate_min_cycles:
+        description: Fewest training cycles (after the warm-ups) an iteration samples before the Gamma gate may stop it.
+        type: integer
+        minimum: 1
+        maximum: 100000
+        default: 5
   features:
     description: Feature extraction from each record (analysis/features.py, analysis/smoothing.py).
     type: object
@@ -203,6 +220,33 @@ properties:
         maximum: 100000
         multipleOf: 2
         default: 120
+      estimator:
+        description: "batch (ridge fit per phase window, analysis/models.py) or rls (one recursive least-squares filter per phase window and output, updated with every sample, analysis/adaptive.py)."
+        type: string
+        enum: [batch, rls]
+        default: batch
+      lambda_rls:
+        description: "rls: forgetting factor of every filter, in (0, 1]; 1 never forgets, 0.99 weighs a sample 100 window visits old by 1/e."
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.99
+      lambda_gamma:
+        description: "rls: forgetting factor of the online Gamma (eq. 2.6), per sample, in (0, 1]."
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.999
+      rebase:
+        description: "rls, between iterations (analysis/gated.py): move each window's expansion to the nominal gait the model predicts for the new box centre: exact (re-expand the polynomial, predictions unchanged), zeroth (eq. 2.8: only the intercept; on the swimmer it raised the free-run displacement error from 1 % to 42 %, docs/adaptive.md) or none (keep the first nominal gait)."
+        type: string
+        enum: [exact, zeroth, none]
+        default: exact
+      initial_covariance:
+        description: "rls: delta of the initial covariance delta I, on regressors and targets scaled to unit RMS (> 0; 1 / delta acts as a ridge penalty)."
+        type: number
+        exclusiveMinimum: 0
+        default: 100.0
       phase_bins:
         description: Phase bins of the per-phase error report.
         type: integer

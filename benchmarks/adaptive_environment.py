@@ -1,0 +1,142 @@
+"""Adaptation to a changed environment on the swimmer (issue 12; the dissertation's figure 2-2).
+
+For each seed ``s``: three trials of 40 perturbed cycles each (the loop's
+iteration-0 box, plan seeds ``2000 + 10 s + e``), simulated at the swimmer's
+``drag_ratio`` setting 2, 3 and 4 (environments 1, 2, 3), joined into one
+stream of 120 cycles. The batch model is fitted on environment 1 and frozen.
+The two RLS models (``lambda_rls`` 0.99 and 0.7) start from no history and
+stream every cycle. The error of cycle ``c`` is the mean over its samples of
+``||xi_pred - xi||`` (body velocity from the measured shape rate, the
+locomotion model; m/s) with the model as it stands *before* the cycle
+updates it (a-priori; the batch model's environment-1 errors are in-sample).
+The first cycle has no RLS prediction.
+
+Recovery after a change: the pre-change error is the median over the 10
+cycles before the change; the model has recovered at the first cycle after
+the change whose error is below twice that.
+
+Run (one process, about 3 minutes)::
+
+    python benchmarks/adaptive_environment.py --seeds 10 --out docs/adaptive_environment.json \\
+        --figure docs/figures/adaptive_environment.png
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+
+from adaptive_common import default_run, machine, model_for, trial, write_json
+from analysis.samples import PhaseSamples
+
+DRAG_RATIOS = (2.0, 3.0, 4.0)
+CYCLES = 40
+LAMBDAS = (0.99, 0.7)
+log = logging.getLogger("adaptive_environment")
+
+
+def _cycle_error(model, s: PhaseSamples) -> float:
+    return float(np.mean(np.linalg.norm(model.locomotion_.predict(s) - s.xi, axis=1)))
+
+
+def one_seed(run: dict, seed: int) -> dict:
+    """Per-cycle errors of the frozen batch model and the RLS models over the three environments."""
+    envs = [PhaseSamples.from_features([trial(run, 2000 + 10 * seed + e, CYCLES, drag_ratio=dr)])
+            for e, dr in enumerate(DRAG_RATIOS)]
+    cycles = [env.subset(env.group == g) for env in envs for g in np.unique(env.group)]
+    batch = model_for(run, "batch", CYCLES).fit(envs[0])
+    out = {"seed": seed, "batch": [_cycle_error(batch, c) for c in cycles]}
+    for lam in LAMBDAS:
+        model = model_for(run, "rls", CYCLES, lambda_rls=lam).fit(cycles[0])
+        errors = [float("nan")]
+        for c in cycles[1:]:
+            errors.append(_cycle_error(model, c))
+            model.partial_fit(c)
+        out[f"rls_{lam:g}"] = errors
+    return out
+
+
+def recovery(errors: np.ndarray, change: int, before: int = 10, horizon: int = CYCLES) -> dict:
+    """Pre-change error (median of ``before`` cycles) and the cycles until the error is below twice it."""
+    pre = float(np.nanmedian(errors[change - before:change]))
+    after = errors[change:change + horizon]
+    below = np.flatnonzero(after < 2 * pre)
+    return {"pre_change_error": pre, "cycles_to_recover": int(below[0]) + 1 if below.size else None,
+            "peak_error": float(np.nanmax(after))}
+
+
+def summarise(seeds: list[dict]) -> dict:
+    out = {}
+    for change in (CYCLES, 2 * CYCLES):
+        label = f"drag {DRAG_RATIOS[change // CYCLES - 1]:g} -> {DRAG_RATIOS[change // CYCLES]:g}"
+        rows = {}
+        for key in [f"rls_{lam:g}" for lam in LAMBDAS]:
+            rec = [recovery(np.array(s[key]), change) for s in seeds]
+            cyc = [r["cycles_to_recover"] for r in rec]
+            rows[key] = {"cycles_to_recover": cyc,
+                         "recovered_within_15": int(sum(c is not None and c <= 15 for c in cyc)),
+                         "median_cycles_to_recover": float(np.median([c if c is not None else np.inf for c in cyc]))}
+        ratio = [np.array(s["batch"][change:change + CYCLES]) / np.array(s["rls_0.99"][change:change + CYCLES])
+                 for s in seeds]
+        after15 = np.concatenate([r[15:] for r in ratio])
+        rows["batch_over_rls_0.99"] = {"median_ratio_cycles_16_40": float(np.median(after15)),
+                                       "fraction_batch_above_cycles_16_40": float(np.mean(after15 > 1))}
+        out[label] = rows
+    return out
+
+
+def plot(seeds: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    x = np.arange(1, 3 * CYCLES + 1)
+    for key, label, colour in (("batch", "batch (frozen after env 1)", "tab:green"),
+                               ("rls_0.99", "RLS, lambda 0.99", "tab:blue"),
+                               ("rls_0.7", "RLS, lambda 0.7", "tab:orange")):
+        a = np.log10(np.array([s[key] for s in seeds]))
+        ax.plot(x, np.nanmedian(a, axis=0), color=colour, label=label)
+        ax.fill_between(x, np.nanpercentile(a, 25, axis=0), np.nanpercentile(a, 75, axis=0), color=colour,
+                        alpha=0.2, lw=0)
+    for e, dr in enumerate(DRAG_RATIOS):
+        ax.axvline(e * CYCLES + 0.5, color="grey", lw=0.8)
+        ax.text(e * CYCLES + 2, ax.get_ylim()[1], f"env {e + 1}: drag ratio {dr:g}", va="top", fontsize=9)
+    ax.set_xlabel("cycle")
+    ax.set_ylabel("log10 mean |xi_pred - xi| per cycle (m/s)")
+    ax.set_title(f"Swimmer, drag ratio 2 -> 3 -> 4: median over {len(seeds)} seeds, band 25-75 %")
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--out", type=Path, default=Path("docs/adaptive_environment.json"))
+    parser.add_argument("--figure", type=Path, default=Path("docs/figures/adaptive_environment.png"))
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
+    run = default_run()
+    start = time.perf_counter()
+    seeds = []
+    for s in range(args.seeds):
+        seeds.append(one_seed(run, s))
+        log.info("seed %d done", s)
+    doc = {"drag_ratios": list(DRAG_RATIOS), "cycles_per_environment": CYCLES, "seeds": seeds,
+           "summary": summarise(seeds), "wall_time_s": time.perf_counter() - start, "machine": machine()}
+    write_json(args.out, doc)
+    plot(seeds, args.figure)
+    for label, rows in doc["summary"].items():
+        log.info("%s: %s", label, rows)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
