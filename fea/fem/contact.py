@@ -1,30 +1,50 @@
-"""A rigid flat floor: smoothed penalty contact and regularised Coulomb friction, as a form kernel.
+"""A rigid flat floor: smoothed penalty contact and elastoplastic Coulomb friction, as a form kernel.
 
 The floor is ``y = 0``. On every outer boundary edge of the body, at its three
-nodes (3-point Gauss-Lobatto, Simpson's weights, reference length ``dS``), with the gap ``g = y`` (the
-current height) and the slip of the step ``s = u_x - u_x,prev`` (so ``v = s / dt``)::
+nodes (3-point Gauss-Lobatto, Simpson's weights, reference length ``dS``), with
+the gap ``g = y`` (the current height)::
 
     normal traction      p(g) = k_n g_s softplus(-g / g_s)            (>= 0, pushes up)
-    tangential traction  t(g, s) = -p(g) [mu_k s / sqrt(s^2 + s_0^2) + s / (v_d dt)]
 
-and the residual gets ``R_u[a, y] -= int p N_a dS`` and
-``R_u[a, x] -= int t N_a dS``. The softplus is a C-infinity penalty: it equals
-``k_n (-g)`` once the penetration exceeds a few ``g_s`` and decays like
-``exp(-g / g_s)`` above the floor, so Newton never sees an active-set jump
-and needs no frozen set. Friction is Coulomb's, regularised in the slip
-increment (a length ``s_0``, so the stick stiffness ``mu_k p / s_0`` does not
-grow when the stepper cuts ``dt``): below ``mu_k p`` a contact point slips by
-at most ``s_0 r / sqrt(1 - r^2)`` per step at load ratio ``r`` (the "stick"
-error), above it a drag proportional to the contact pressure (a lubricated
-contact) sets the sliding speed, ``v = v_d (t / p - mu_k)``.
-Rate-independent Coulomb friction has no speed for a pull above ``mu_k p``;
-the drag supplies it, and ``v_d`` must be large enough that ``v / v_d`` is
-negligible against ``mu_k`` at the speeds of the motion studied. With
-``dt = inf`` (a drained solve) friction vanishes.
+The softplus is a C-infinity penalty: it equals ``k_n (-g)`` once the
+penetration exceeds a few ``g_s`` and decays like ``exp(-g / g_s)`` above the
+floor, so Newton never sees an active-set jump in the normal direction.
 
-The kernel is unsymmetric (friction depends on ``p``); its tangent is exact.
-The floor does not change the solvent problem: the contact surface is in the
-bath (``mu = 0``) like every other outer surface.
+Friction is Coulomb's (``mu_k``) in the incremental, elastoplastic form of
+a return mapping. Each contact point carries an anchor ``a`` (its x where the
+floor holds it, the law's history variable), joined to the point by a stick
+spring ``mu_k p / s_e`` in series with a slider. With the trial elastic slip
+``e = u_x - a_prev``:
+
+* stick, ``|e| <= s_e``: resistance ``tau = mu_k p e / s_e``, the anchor stays;
+* slip: the anchor moves by ``dgamma = mu_k (|e| - s_e) / (mu_k + c s_e)`` in
+  the direction of ``e``, with ``c = 1 / (v_d dt)``, and
+  ``tau = sign(e) p (mu_k + c dgamma)``.
+
+So ``tau = p g(e)``: the resistance per unit pressure depends on the elastic
+slip alone. The traction on the body is ``t = -tau``; the residual gets
+``R_u[a, y] -= int p N_a dS`` and ``R_u[a, x] -= int t N_a dS``. A sticking
+point is held elastically: its slip stays below ``s_e`` and is recovered
+when the load is removed, so it does not creep step after step as a
+slip-rate regularisation does (``s_0 r / sqrt(1 - r^2)`` per step, which made
+the crawler's displacement depend on the number of steps). ``s_e`` (50 nm by
+default, 4e-4 of the crawler's element length; commercial codes default to
+5e-3 of it) is the law's regularisation: with a much stiffer stick spring
+the stick-slip kink lies far below the size of Newton's corrections, and
+Newton cycles between stick and slip. Rate-independent Coulomb friction has
+no speed for a pull above ``mu_k p``; the drag ``c`` (a lubricated contact,
+proportional to the pressure) supplies it: ``v = v_d (tau / p - mu_k)``, and
+``v_d`` must be large enough that ``v / v_d`` is negligible against ``mu_k``
+at the speeds of the motion studied. A point above the floor (``p ~ 0``)
+transmits nothing and its anchor follows it, so it touches down without a
+stored force. With ``dt = inf`` (a drained solve) friction vanishes.
+
+The stick-slip transition is rounded (:func:`friction_resistance`) so the
+tangent is continuous; the kernel's tangent is exact. It is unsymmetric
+(friction depends on ``p``). The anchors are the kernel's
+state: :meth:`reset` sets them, :meth:`accept` advances them after an
+accepted step. The floor does not change the solvent problem: the contact
+surface is in the bath (``mu = 0``) like every other outer surface.
 """
 
 from __future__ import annotations
@@ -35,7 +55,8 @@ import numpy as np
 
 from fea.fem.mesh import Mesh
 
-__all__ = ["FloorContact", "floor_kernel", "floor_tractions", "contact_statistics"]
+__all__ = ["FloorContact", "FloorKernel", "floor_kernel", "normal_traction", "friction_resistance",
+           "rigid_balance_shift"]
 
 #: Element edges as (corner, mid-side, corner) positions in the element, counter-clockwise (fea.fem.mesh).
 _EDGES = np.array([[0, 4, 1], [1, 5, 2], [2, 6, 3], [3, 7, 0]])
@@ -48,32 +69,35 @@ class FloorContact:
     Attributes
     ----------
     stiffness_Pa_per_m : float
-        Penalty ``k_n``: traction per penetration, Pa/m.
+        Normal penalty ``k_n``: traction per penetration, Pa/m.
     smoothing_m : float
         Softplus width ``g_s``, m.
     friction_coefficient : float
         Kinetic Coulomb coefficient ``mu_k``.
-    slip_scale_m : float
-        Friction regularisation ``s_0``: the slip per step at which friction reaches
-        ``mu_k p / sqrt(2)``, m.
+    stick_slip_m : float
+        Elastic slip ``s_e`` at the friction limit (the stick spring is
+        ``mu_k p / s_e``), m.
     drag_velocity_m_s : float
         Sliding speed ``v_d`` at which the drag equals the normal traction, m/s.
+    stick_smoothing : float
+        Half-width ``d`` of the rounded stick-slip transition, as a fraction of
+        the friction limit (:func:`friction_resistance`).
     """
 
     stiffness_Pa_per_m: float = 1e9
     smoothing_m: float = 1e-10
     friction_coefficient: float = 0.1
-    slip_scale_m: float = 1e-8
+    stick_slip_m: float = 5e-8
     drag_velocity_m_s: float = 1e-5
+    stick_smoothing: float = 0.1
 
     def __post_init__(self) -> None:
-        for key in ("stiffness_Pa_per_m", "smoothing_m", "slip_scale_m", "drag_velocity_m_s"):
+        for key in ("stiffness_Pa_per_m", "smoothing_m", "friction_coefficient", "stick_slip_m", "drag_velocity_m_s"):
             value = getattr(self, key)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"floor contact {key} must be positive and finite, got {value!r}")
-        if not (np.isfinite(self.friction_coefficient) and self.friction_coefficient >= 0):
-            raise ValueError(f"floor contact friction_coefficient must be >= 0 and finite, "
-                             f"got {self.friction_coefficient!r}")
+        if not 0 < self.stick_smoothing < 1:
+            raise ValueError(f"floor contact stick_smoothing must be in (0, 1), got {self.stick_smoothing!r}")
 
 
 @dataclass(frozen=True)
@@ -100,32 +124,61 @@ def _outer_edges(mesh: Mesh) -> _Edges:
     return _Edges(element, _EDGES[which], flat[outer], N, 0.5 * length[:, None] * w[None, :])
 
 
-def floor_tractions(contact: FloorContact, gap: np.ndarray, slip: np.ndarray, dt_s: float) -> tuple:
-    """Tractions and their derivatives at contact points, for a step of ``dt_s`` (s; ``inf``: no friction).
-
-    Returns
-    -------
-    p, dp_dg, t, dt_dg, dt_ds : ndarray
-        Normal traction (Pa, upwards on the body), its derivative in the gap,
-        the tangential traction (Pa, along x) and its derivatives in the gap
-        and in the slip of the step.
-    """
+def normal_traction(contact: FloorContact, gap: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The penalty ``p(g)`` (Pa, upwards on the body) and ``dp/dg`` at gaps ``gap`` (m)."""
     s = contact.smoothing_m
     z = -gap / s
     p = contact.stiffness_Pa_per_m * s * np.logaddexp(0.0, z)
     dp_dg = -contact.stiffness_Pa_per_m * 0.5 * (1.0 + np.tanh(0.5 * z))  # the logistic function, overflow-free
+    return p, dp_dg
+
+
+def friction_resistance(contact: FloorContact, p: np.ndarray, elastic_slip: np.ndarray, dt_s: float) -> tuple:
+    """Return mapping of the friction law (module docstring) at contact points: ``tau = p g(e)``.
+
+    With ``x = |e| / s_e``: stick below ``x = 1 - d``, slip above ``1 + d``,
+    and between them the quadratic fillet that joins the two branches with a
+    continuous slope (``d`` is ``FloorContact.stick_smoothing``): without it
+    Newton can cycle between a point's stick and slip states. In the fillet
+    the resistance is at most ``mu_k p d / 4`` below the sharp law.
+
+    Parameters
+    ----------
+    p : ndarray, shape (k,)
+        Normal traction, Pa.
+    elastic_slip : ndarray, shape (k,)
+        Trial elastic slip ``e = u_x - a_prev``, m.
+    dt_s : float
+        Step, s (``inf``: no friction).
+
+    Returns
+    -------
+    tau, dtau_de, dtau_dp, anchor_move : ndarray, shape (k,)
+        Resistance (Pa, along +x against a positive slip), its derivatives in
+        ``e`` and in ``p``, and the anchor's move (m).
+    """
+    zero = np.zeros_like(elastic_slip)
     if np.isinf(dt_s):
-        zero = np.zeros_like(p)
-        return p, dp_dg, zero, zero, zero
-    root = np.sqrt(slip**2 + contact.slip_scale_m**2)
-    mu, drag = contact.friction_coefficient, 1.0 / (contact.drag_velocity_m_s * dt_s)
-    resistance = mu * slip / root + drag * slip
-    d_resistance = mu * contact.slip_scale_m**2 / root**3 + drag
-    return p, dp_dg, -p * resistance, -dp_dg * resistance, -p * d_resistance
+        return zero, zero, zero, zero
+    mu, s_e, d = contact.friction_coefficient, contact.stick_slip_m, contact.stick_smoothing
+    beta = 1.0 / (contact.drag_velocity_m_s * dt_s)
+    gamma = beta * s_e / (mu + beta * s_e)  # slope of the slip branch against the stick branch's
+    x = np.abs(elastic_slip) / s_e
+    stick, slip = x <= 1.0 - d, x >= 1.0 + d
+    q = x - 1.0 + d
+    f = np.where(stick, x, np.where(slip, 1.0 + gamma * (x - 1.0), x - q**2 * (1.0 - gamma) / (4.0 * d)))
+    f_x = np.where(stick, 1.0, np.where(slip, gamma, 1.0 - q * (1.0 - gamma) / (2.0 * d)))
+    g = np.sign(elastic_slip) * mu * f  # the resistance per unit normal traction
+    anchor_move = np.where(stick, 0.0, elastic_slip - g * s_e / mu)  # what is not elastic slip
+    return p * g, p * mu * f_x / s_e, g, anchor_move
 
 
-def floor_kernel(mesh: Mesh, contact: FloorContact, n_element_dofs: int):
-    """The floor as a :data:`fea.fem.assembly.FormKernel` for ``assemble(..., kernels=(...))``.
+class FloorKernel:
+    """The floor as a :data:`fea.fem.assembly.FormKernel` for ``assemble(..., kernels=(...))``, with its state.
+
+    The state is the friction anchors (one per contact point, m): set them with
+    :meth:`reset` before the first step with friction, advance them with
+    :meth:`accept` after every accepted step (the return mapping's update).
 
     Parameters
     ----------
@@ -135,29 +188,59 @@ def floor_kernel(mesh: Mesh, contact: FloorContact, n_element_dofs: int):
         Width of the element layout (``Discretisation.elem_dofs.shape[1]``); the
         displacements are its first 18 entries.
     """
-    edges = _outer_edges(mesh)
-    X = mesh.nodes[edges.nodes]  # (m, 3, 2)
-    cols = 2 * edges.local  # (m, 3): x entry of each edge node in the element layout
 
-    def kernel(disc, U, U_prev, T_K, dt_s, tangent):
-        n_el = len(mesh.elements)
-        u = U[2 * edges.nodes[..., None] + np.arange(2)]  # (m, 3, 2)
-        u_prev = U_prev[2 * edges.nodes[..., None] + np.arange(2)]
-        y = (X[..., 1] + u[..., 1]) @ edges.N.T  # (m, g)
-        slip = (u[..., 0] - u_prev[..., 0]) @ edges.N.T
-        p, dp_dg, t, dt_dg, dt_ds = floor_tractions(contact, y, slip, dt_s)
-        R_e = np.zeros((n_el, n_element_dofs))
+    def __init__(self, mesh: Mesh, contact: FloorContact, n_element_dofs: int) -> None:
+        self.mesh = mesh
+        self.contact = contact
+        self.n_element_dofs = n_element_dofs
+        self.edges = _outer_edges(mesh)
+        self._X = mesh.nodes[self.edges.nodes]  # (m, 3, 2)
+        self._cols = 2 * self.edges.local  # (m, 3): x entry of each edge node in the element layout
+        self.anchor: np.ndarray | None = None  # (m, g), m
+
+    def _points(self, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Height and x displacement (m) of every contact point, shape (m, g) each."""
+        u = U[2 * self.edges.nodes[..., None] + np.arange(2)]  # (m, 3, 2)
+        return (self._X[..., 1] + u[..., 1]) @ self.edges.N.T, u[..., 0] @ self.edges.N.T
+
+    def _elastic_slip(self, ux: np.ndarray, dt_s: float) -> np.ndarray:
+        if self.anchor is None:
+            if np.isinf(dt_s):
+                return np.zeros_like(ux)  # a drained solve has no friction
+            raise RuntimeError("FloorKernel.reset(U) must set the friction anchors before a step with friction")
+        return ux - self.anchor
+
+    def reset(self, U: np.ndarray) -> None:
+        """Anchor every contact point where it is in ``U`` (no friction force stored)."""
+        self.anchor = self._points(U)[1]
+
+    def accept(self, U: np.ndarray, dt_s: float) -> None:
+        """Advance the anchors to the accepted state ``U`` of a step of ``dt_s`` (s)."""
+        y, ux = self._points(U)
+        if np.isinf(dt_s):
+            self.anchor = ux
+            return
+        p, _ = normal_traction(self.contact, y)
+        self.anchor = self.anchor + friction_resistance(self.contact, p, self._elastic_slip(ux, dt_s), dt_s)[3]
+
+    def __call__(self, disc, U, U_prev, T_K, dt_s, tangent):
+        edges, cols = self.edges, self._cols
+        n_el = len(self.mesh.elements)
+        y, ux = self._points(U)
+        p, dp_dg = normal_traction(self.contact, y)
+        tau, dtau_de, dtau_dp, _ = friction_resistance(self.contact, p, self._elastic_slip(ux, dt_s), dt_s)
+        R_e = np.zeros((n_el, self.n_element_dofs))
         fy = -(p * edges.dS) @ edges.N  # (m, 3)
-        fx = -(t * edges.dS) @ edges.N
+        fx = (tau * edges.dS) @ edges.N
         np.add.at(R_e, (edges.element[:, None], cols + 1), fy)
         np.add.at(R_e, (edges.element[:, None], cols), fx)
         if not tangent:
             return R_e, None
-        K_e = np.zeros((n_el, n_element_dofs, n_element_dofs))
+        K_e = np.zeros((n_el, self.n_element_dofs, self.n_element_dofs))
         NN = edges.N[:, :, None] * edges.N[:, None, :]  # (g, 3, 3)
         kyy = -np.einsum("mg,gab->mab", dp_dg * edges.dS, NN)
-        kxy = -np.einsum("mg,gab->mab", dt_dg * edges.dS, NN)
-        kxx = -np.einsum("mg,gab->mab", dt_ds * edges.dS, NN)
+        kxy = np.einsum("mg,gab->mab", dtau_dp * dp_dg * edges.dS, NN)
+        kxx = np.einsum("mg,gab->mab", dtau_de * edges.dS, NN)
         rows, colsb = cols[:, :, None], cols[:, None, :]
         e3 = edges.element[:, None, None]
         np.add.at(K_e, (e3, rows + 1, colsb + 1), kyy)
@@ -165,33 +248,125 @@ def floor_kernel(mesh: Mesh, contact: FloorContact, n_element_dofs: int):
         np.add.at(K_e, (e3, rows, colsb), kxx)
         return R_e, K_e
 
-    kernel.edges = edges  # for contact_statistics
-    return kernel
+    def balance(self, U: np.ndarray, U_prev: np.ndarray, dt_s: float, applied_force: np.ndarray) -> np.ndarray:
+        """``U`` shifted rigidly in x so that friction balances ``applied_force[0]`` (N/m); see
+        :func:`rigid_balance_shift` (for Newton's rigid-mode balance, :func:`fea.fem.newton.solve_step`)."""
+        if np.isinf(dt_s):
+            return U
+        y, ux = self._points(U)
+        p, _ = normal_traction(self.contact, y)
+        shift = rigid_balance_shift(self.contact, p.ravel(), self._elastic_slip(ux, dt_s).ravel(),
+                                    self.edges.dS.ravel(), dt_s, float(applied_force[0]))
+        V = U.copy()
+        V[0: 2 * self.mesh.n_nodes: 2] += shift
+        return V
+
+    def statistics(self, U: np.ndarray, dt_s: float) -> dict:
+        """Contact length, sliding fraction and net floor forces of the step of ``dt_s`` ending at ``U``
+        (call before :meth:`accept`).
+
+        Returns
+        -------
+        dict
+            ``contact_length_m`` (reference length where ``p`` exceeds 1 % of its
+            largest value), ``sliding_fraction`` (the part of it at the friction
+            limit, where the return mapping slips), ``normal_force_N_per_m`` and
+            ``friction_force_N_per_m`` (on the body, per unit width).
+        """
+        y, ux = self._points(U)
+        p, _ = normal_traction(self.contact, y)
+        tau, _, _, move = friction_resistance(self.contact, p, self._elastic_slip(ux, dt_s), dt_s)
+        touching = p > 0.01 * max(float(p.max()), 1e-300)
+        sliding = touching & (move != 0)
+        dS = self.edges.dS
+        length = float((dS * touching).sum())
+        return {"contact_length_m": length,
+                "sliding_fraction": float((dS * sliding).sum()) / length if length else 0.0,
+                "normal_force_N_per_m": float((p * dS).sum()),
+                "friction_force_N_per_m": -float((tau * dS).sum())}
 
 
-def contact_statistics(mesh: Mesh, contact: FloorContact, U: np.ndarray, U_prev: np.ndarray,
-                       dt_s: float, kernel=None) -> dict:
-    """Contact length, sliding fraction and net floor forces of a step from ``U_prev`` to ``U``.
+def floor_kernel(mesh: Mesh, contact: FloorContact, n_element_dofs: int) -> FloorKernel:
+    """The floor of ``mesh``'s outer boundary as a form kernel (:class:`FloorKernel`)."""
+    return FloorKernel(mesh, contact, n_element_dofs)
+
+
+def _monotone_root(f, lo: float, hi: float, tol: float, max_iterations: int = 200) -> float:
+    """Root of a continuous increasing scalar ``f`` (returning value and slope) bracketed by ``[lo, hi]``.
+
+    Newton's steps where they stay inside the bracket, bisection otherwise
+    (the bracket shrinks every iteration).
+    """
+    x = 0.5 * (lo + hi)
+    for _ in range(max_iterations):
+        value, slope = f(x)
+        if value > 0:
+            hi = x
+        else:
+            lo = x
+        step = value / slope if slope > 0 else np.inf
+        if abs(step) <= tol:
+            return x - step
+        trial = x - step
+        x = trial if lo < trial < hi else 0.5 * (lo + hi)
+        if hi - lo <= tol:
+            return x
+    return x
+
+
+def rigid_balance_shift(contact: FloorContact, p: np.ndarray, elastic_slip: np.ndarray, weight_m: np.ndarray,
+                        dt_s: float, pull_N_per_m: float) -> float:
+    """The horizontal rigid translation (m) after which the floor's friction balances the applied pull.
+
+    A rigid translation of the whole body leaves the bulk residual unchanged
+    (its internal forces sum to zero and the dead load does not move), so the
+    sum of the residual's x rows is the floor's net resistance less the pull,
+    and under a horizontal translation ``dx`` it depends on ``dx`` alone,
+    through the elastic slips of the contact points. It is increasing in
+    ``dx`` (every point's resistance increases with its slip), so the balance
+    has one root, found by a safeguarded Newton method.
+
+    This is the nonlinearity Newton handles worst: where the contact points
+    slide, the body's horizontal rigid mode is held only by the drag, whose
+    stiffness ``p / (v_d dt)`` is tiny, and a Newton correction can translate
+    the body by tens of micrometres. (The vertical balance, a rigid lift that
+    makes the normal force carry the weight, is not made: it lifts the body
+    onto the deepest points of an iterate, a load distribution Newton then
+    has to undo, and on the crawler's hardest steps it made Newton fail
+    where it converged without it.)
+
+    Parameters
+    ----------
+    contact : FloorContact
+    p, elastic_slip, weight_m : ndarray, shape (k,)
+        Normal traction (Pa), trial elastic slip (m) and quadrature weight (m)
+        of every contact point.
+    dt_s : float
+        Step, s (``inf``: no friction, no shift).
+    pull_N_per_m : float
+        Net applied horizontal force on the body, N per m of width.
 
     Returns
     -------
-    dict
-        ``contact_length_m`` (reference length where ``p`` exceeds 1 % of its
-        largest value), ``sliding_fraction`` (the part of it sliding faster than
-        ``10 v_s``, where friction is within 0.5 % of ``mu_k p``),
-        ``normal_force_N_per_m`` and ``friction_force_N_per_m`` (per unit width).
+    float
     """
-    edges = kernel.edges if kernel is not None else _outer_edges(mesh)
-    X = mesh.nodes[edges.nodes]
-    u = U[2 * edges.nodes[..., None] + np.arange(2)]
-    u_prev = U_prev[2 * edges.nodes[..., None] + np.arange(2)]
-    y = (X[..., 1] + u[..., 1]) @ edges.N.T
-    slip = (u[..., 0] - u_prev[..., 0]) @ edges.N.T
-    p, _, t, _, _ = floor_tractions(contact, y, slip, dt_s)
-    touching = p > 0.01 * max(float(p.max()), 1e-300)
-    sliding = touching & (np.abs(slip) > 10 * contact.slip_scale_m)
-    length = float((edges.dS * touching).sum())
-    return {"contact_length_m": length,
-            "sliding_fraction": float((edges.dS * sliding).sum()) / length if length else 0.0,
-            "normal_force_N_per_m": float((p * edges.dS).sum()),
-            "friction_force_N_per_m": float((t * edges.dS).sum())}
+    if np.isinf(dt_s):
+        return 0.0
+    mu, s_e = contact.friction_coefficient, contact.stick_slip_m
+    beta = 1.0 / (contact.drag_velocity_m_s * dt_s)
+    # every point resists at least p mu gamma / s_e per unit elastic slip (the slip branch's slope)
+    floor_stiffness = float(weight_m @ p) * mu * beta / (mu + beta * s_e)
+    if not floor_stiffness > 0:
+        return 0.0
+
+    def excess(dx):
+        tau, dtau_de, _, _ = friction_resistance(contact, p, elastic_slip + dx, dt_s)
+        return float(weight_m @ tau) - pull_N_per_m, float(weight_m @ dtau_de)
+
+    # bracket: below -max(e) every point resists backwards, above -min(e) forwards; the pull widens it
+    extra = abs(pull_N_per_m) / floor_stiffness
+    scale = float(np.abs(elastic_slip).max()) + extra
+    return _monotone_root(excess, -float(elastic_slip.max()) - extra, -float(elastic_slip.min()) + extra,
+                          tol=1e-12 * max(scale, 1e-12))
+
+

@@ -148,6 +148,14 @@ def increment_scales(disc: Discretisation, L: float, T_K: float) -> np.ndarray:
     return np.array([L, gel.R_GAS * T_K, 1.0])[disc.dofs.kind()]
 
 
+def _applied_force(disc: Discretisation, body_force: np.ndarray | None) -> np.ndarray:
+    """Net dead load on the body, N per m of width: ``int b dV`` (shape (2,))."""
+    if body_force is None:
+        return np.zeros(2)
+    b = np.asarray(body_force, dtype=float)
+    return b * float(disc.dV.sum()) if b.ndim == 1 else np.einsum("eqi,eq->i", b, disc.dV)
+
+
 def _bordered_layout(block: tuple, n: int) -> tuple:
     """Positions, within the free block's data, of its leading (n-1) x (n-1) block, last column, last row and corner."""
     _, sub_rows, sub_cols, _ = block
@@ -247,12 +255,31 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         return assemble(disc, V, U_prev, T_K, dt_s, body_force, solvent_source=solvent_source, tangent=tangent,
                         kernels=kernels)
 
+    # kernels that hold the body's rigid modes (the floor) re-balance every iterate by a rigid shift, which
+    # leaves the bulk residual unchanged (only when no displacement is prescribed); corrections are then
+    # measured after the shift, so a near-singular rigid mode that the shift removes does not count
+    balancers = [k.balance for k in kernels if hasattr(k, "balance")]
+    if not balancers or np.any(np.asarray(fixed) < 2 * disc.mesh.n_nodes):
+        balancers = []
+    applied = _applied_force(disc, body_force) if balancers else None
+
+    def correct(V, d):
+        """``V + d`` on the free dofs, re-balanced, and the correction actually made."""
+        trial = V.copy()
+        trial[free] += d
+        if not balancers:
+            return trial, d
+        for balance in balancers:
+            trial = balance(trial, U_prev, dt_s, applied)
+        return trial, (trial - V)[free]
+
     # a factorisation from a step of similar length may serve for chord iterations
     reusable = (cache.lu is not None and cache.lu_dt is not None and np.isfinite(dt_s) and np.isfinite(cache.lu_dt)
                 and max(dt_s / cache.lu_dt, cache.lu_dt / dt_s) <= reuse_dt_ratio)
     solve = cache.lu if reusable else None
     try_chord = chord and solve is not None
     K = None  # the tangent at U, when already assembled
+    U, _ = correct(U, 0.0)
     try:
         R, _ = residual(U, tangent=False)
     except ValueError:  # the predictor left the admissible set: start from the last state instead
@@ -266,10 +293,8 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     last_size = None  # size of the last correction, in the increment scales
     for it in range(1, max_iterations + 1):
         if try_chord:  # chord iteration with a factorisation from an earlier state
-            dU = -cols * solve(rows * R[free])
+            trial, dU = correct(U, -cols * solve(rows * R[free]))
             size = float(np.abs(dU / cols).max())
-            trial = U.copy()
-            trial[free] += dU
             try:
                 R_t, _ = residual(trial, tangent=False)
                 r_t = norm(R_t)
@@ -300,14 +325,16 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         cache.lu, cache.lu_dt = solve, dt_s
         dU = -cols * solve(rows * R[free])
         step = 1.0
-        size = float(np.linalg.norm(dU / cols))
+        size = float(np.linalg.norm((correct(U, dU)[1] if balancers else dU) / cols))
         for _ in range(max_backtracks + 1):
-            trial = U.copy()
-            trial[free] += step * dU
+            trial, made = correct(U, step * dU)
             try:
                 R_t, _ = residual(trial, tangent=False)  # the tangent only if a full iteration follows
                 # natural monotonicity test: the simplified Newton correction must shrink
-                simplified = float(np.linalg.norm(solve(rows * R_t[free])))
+                if balancers:
+                    simplified = float(np.linalg.norm(correct(trial, -cols * solve(rows * R_t[free]))[1] / cols))
+                else:
+                    simplified = float(np.linalg.norm(solve(rows * R_t[free])))
                 monotone = simplified <= (1.0 - 0.5 * step) * size
                 if monotone or norm(R_t) < (1.0 - 1e-4 * step) * history[-1] or history[-1] < tol_residual:
                     break
@@ -320,7 +347,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         U, R, K = trial, R_t, None
         steps.append(step)
         history.append(norm(R))
-        last_size = float(np.abs(step * dU / cols).max())
+        last_size = float(np.abs((made if balancers else step * dU) / cols).max())
         if history[-1] <= tol_residual and last_size <= tol_increment:
             return NewtonResult(U, history, it, steps, factorisations)
         # in the fast (quadratic) phase the factorisation just made serves as a chord

@@ -32,7 +32,7 @@ from fea.core.record import Record
 from fea.core.schedule import Schedule
 from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
 from fea.fem.assembly import deformation_gradient, discretise, inverse_2x2
-from fea.fem.contact import FloorContact, contact_statistics, floor_kernel
+from fea.fem.contact import FloorContact, floor_kernel
 from fea.fem.material import R_GAS, T_CURE_K, collective_diffusivity
 from fea.fem.mesh import boundary_loop_of
 from fea.fem.stepping import C_TO_K, StepControl
@@ -48,15 +48,15 @@ GRAVITY_M_S2 = 9.81
 class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
     """Geometry, floor, loads and solver settings of the crawler (SI units)."""
 
-    friction_coefficient: float = bounded(0.1, low=0.0, high=2.0, doc="kinetic Coulomb coefficient mu_k")
+    friction_coefficient: float = bounded(0.1, low=0.0, low_open=True, high=2.0,
+                                          doc="kinetic Coulomb coefficient mu_k (the only horizontal support)")
     contact_stiffness_Pa_per_m: float = bounded(1e9, low=0.0, low_open=True, high=1e15,
                                                 doc="floor penalty: normal traction per penetration")
     contact_smoothing_m: float = bounded(1e-10, low=0.0, low_open=True, high=1e-6,
                                          doc="width of the smoothed (softplus) penalty")
-    # 1e-8 m: the first cycle's displacement moved by +3.7 % / -0.5 % at half / double (1e-10: -0.2 %),
-    # and the run took 62 s instead of 221 s (Newton resolves a 1e-10 m stick/slip transition poorly)
-    friction_slip_m: float = bounded(1e-8, low=0.0, low_open=True, high=1e-6,
-                                     doc="friction regularisation: the slip per step at mu_k p / sqrt(2)")
+    friction_stick_slip_m: float = bounded(5e-8, low=0.0, low_open=True, high=1e-5,
+                                           doc="elastic slip of a contact point at the friction limit (the "
+                                               "friction law's regularisation: the stick spring is mu_k p / s_e)")
     drag_velocity_m_s: float = bounded(1e-5, low=0.0, low_open=True, high=1.0,
                                        doc="sliding speed at which the lubrication drag equals the normal traction")
     net_density_kg_m3: float = bounded(100.0, low=0.0, high=1e4, doc="density less the bath's (gravity less buoyancy)")
@@ -67,7 +67,7 @@ class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
 
     def contact(self) -> FloorContact:
         return FloorContact(self.contact_stiffness_Pa_per_m, self.contact_smoothing_m, self.friction_coefficient,
-                            self.friction_slip_m, self.drag_velocity_m_s)
+                            self.friction_stick_slip_m, self.drag_velocity_m_s)
 
     @classmethod
     def from_mapping(cls, mapping: dict | None) -> "CrawlerSettings":
@@ -110,7 +110,8 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings) -> Record:
     step_log: list[tuple] = []  # (t_s, contact length, sliding fraction, normal force) after every step
 
     def on_step(U: np.ndarray, U_prev: np.ndarray, dt_s: float, t_s: float) -> None:
-        stats = contact_statistics(mesh, contact, U, U_prev, dt_s, floor)
+        stats = floor.statistics(U, dt_s)
+        floor.accept(U, dt_s)  # the friction anchors follow the accepted step
         step_log.append((t_s, stats["contact_length_m"], stats["sliding_fraction"], stats["normal_force_N_per_m"]))
 
     def observe(U: np.ndarray, T_K: float) -> tuple:
@@ -142,6 +143,7 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings) -> Record:
     pin = mesh.boundaries["floor"][len(mesh.boundaries["floor"]) // 4]
     U0 = initial_state(disc, np.union1d(fixed, [2 * pin]), float(schedule.temperature_C[0]) + C_TO_K,
                        body_force=body_force, kernels=(floor,))
+    floor.reset(U0)
     on_step(U0, U0, np.inf, float(schedule.time_s[0]))
     result = integrate_reporting_spinodal(disc, schedule, U0, fixed, grid, observe, control, error_scale,
                                           body_force=body_force, kernels=(floor,), on_step=on_step)

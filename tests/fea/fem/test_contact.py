@@ -2,7 +2,8 @@ import numpy as np
 import pytest
 
 from fea.fem.assembly import assemble, discretise
-from fea.fem.contact import FloorContact, contact_statistics, floor_kernel, floor_tractions
+from fea.fem.contact import (FloorContact, floor_kernel, friction_resistance, normal_traction,
+                              rigid_balance_shift)
 from fea.fem.material import PNIPAM, T_CURE_K
 from fea.fem.mesh import layered_rectangle
 from fea.fem.newton import solve_step
@@ -19,13 +20,16 @@ def _block(nx=4, ny=2, length=4e-4, thickness=1e-4):
 
 def test_floor_tangent_matches_finite_differences(rng):
     mesh, disc, _ = _block(nx=2, ny=1)
-    contact = FloorContact(smoothing_m=1e-8, slip_scale_m=1e-8)
+    contact = FloorContact(smoothing_m=1e-8)
     kernel = floor_kernel(mesh, contact, disc.elem_dofs.shape[1])
+    U_prev = np.zeros(disc.n_dof)
+    U_prev[0: 2 * mesh.n_nodes: 2] = 1e-7 * rng.normal(size=mesh.n_nodes)  # around the stick limit s_e = 5e-8 m
+    kernel.reset(U_prev)
     U = np.zeros(disc.n_dof)
     U[1: 2 * mesh.n_nodes: 2] = -2e-8 + 2e-8 * rng.random(mesh.n_nodes)  # around the floor, some penetrating
-    U_prev = U.copy()
-    U_prev[0: 2 * mesh.n_nodes: 2] = 3e-8 * rng.normal(size=mesh.n_nodes)  # slips of both signs
     dt = 100.0
+    stats = kernel.statistics(U, dt)
+    assert 0 < stats["sliding_fraction"] < 1  # elastic slips of both signs, some at the limit, some below
 
     def floor_part(V, tangent=False):  # the floor's share of the assembled residual and tangent
         R1, K1 = assemble(disc, V, U_prev, T_CURE_K, dt, kernels=(kernel,), tangent=tangent)
@@ -33,31 +37,37 @@ def test_floor_tangent_matches_finite_differences(rng):
         return R1 - R0, (K1 - K0).toarray() if tangent else None
 
     _, K = floor_part(U, tangent=True)
-    h = 1e-11
+    h = 1e-12
     columns = 2 * mesh.boundaries["bottom"][:, None] + np.array([0, 1])
     for j in columns.ravel():
         dU = np.zeros_like(U)
         dU[j] = h
         fd = (floor_part(U + dU)[0] - floor_part(U - dU)[0]) / (2 * h)
-        assert np.abs(fd - K[:, j]).max() <= 1e-6 * np.abs(K).max(), j
+        assert np.abs(fd - K[:, j]).max() <= 1e-5 * np.abs(K).max(), j
     assert np.abs(K[np.ix_(columns[:, 0], columns[:, 1])]).max() > 0  # friction depends on the normal traction
     assert not np.allclose(K, K.T, atol=1e-6 * np.abs(K).max())  # ... so the floor's tangent is unsymmetric
 
 
-def test_tractions_are_coulomb_with_a_drag_above_the_floor_limit():
+def test_normal_penalty_and_the_friction_return_mapping():
     contact = FloorContact()
-    g = np.array([-1e-9, 0.0, 5e-9])
-    p, *_ = floor_tractions(contact, g, np.zeros(3), 1.0)
+    p, _ = normal_traction(contact, np.array([-1e-9, 0.0, 5e-9]))
     assert p[0] == pytest.approx(1e9 * 1e-9, rel=1e-3)  # k_n times the penetration, past the smoothing
     assert p[2] < 1e-20  # 50 smoothing widths above the floor: nothing
-    p, _, t, _, _ = floor_tractions(contact, np.full(3, -1e-9), np.array([1e-5, -1e-5, 1e-4]), 10.0)
-    # slips far above s_0 = 1e-8 m: Coulomb's mu p plus the drag p v / v_d (v_d = 1e-5 m/s, v = slip / 10 s)
-    assert t[0] == pytest.approx(-p[0] * (0.1 + 1e-6 / 1e-5), rel=1e-6) and t[1] == pytest.approx(-t[0], rel=1e-12)
-    assert t[2] == pytest.approx(-p[2] * (0.1 + 1e-5 / 1e-5), rel=1e-6)
-    _, _, t_stick, _, _ = floor_tractions(contact, np.array([-1e-9]), np.array([1e-8]), 1e6)
-    assert t_stick[0] == pytest.approx(-p[0] * 0.1 / np.sqrt(2), rel=1e-5)  # at s = s_0: 1/sqrt(2) of Coulomb
-    _, _, t_drained, _, _ = floor_tractions(contact, np.array([-1e-9]), np.array([1e-6]), np.inf)
-    assert t_drained[0] == 0.0
+    mu, s_e, dt = 0.1, 5e-8, 10.0
+    c = 1 / (1e-5 * dt)  # 1 / (v_d dt)
+    p = np.full(4, 2.0)
+    e = np.array([2e-8, -2e-8, 1e-6, -1e-6])  # below the stick limit s_e, and far above
+    tau, _, _, move = friction_resistance(contact, p, e, dt)
+    np.testing.assert_allclose(tau[:2], mu * p[:2] * e[:2] / s_e, rtol=1e-14)  # stick: a spring, no anchor move
+    np.testing.assert_array_equal(move[:2], 0.0)
+    gamma = mu * (1e-6 - s_e) / (mu + c * s_e)  # slip: the anchor moves, tau = p (mu + c dgamma)
+    np.testing.assert_allclose(move[2:], [gamma, -gamma], rtol=1e-12)
+    np.testing.assert_allclose(tau[2:], [2.0 * (mu + c * gamma), -2.0 * (mu + c * gamma)], rtol=1e-12)
+    # the rounded transition (d = 0.1): at the limit, d (1 - g) / 4 below it; its ends join the branches
+    g = c * s_e / (mu + c * s_e)
+    at = friction_resistance(contact, np.full(3, 2.0), s_e * np.array([0.9, 1.0, 1.1]), dt)[0]
+    np.testing.assert_allclose(at, mu * 2.0 * np.array([0.9, 1 - 0.1 * (1 - g) / 4, 1 + g * 0.1]), rtol=1e-12)
+    assert not friction_resistance(contact, p, e, np.inf)[0].any()
 
 
 def _pull(b_x, steps, dt):
@@ -66,26 +76,27 @@ def _pull(b_x, steps, dt):
     kernel = floor_kernel(mesh, contact, disc.elem_dofs.shape[1])
     body = np.array([b_x, -RHO_G])
     U = np.zeros(disc.n_dof)
+    kernel.reset(U)
     history = [U]
     for _ in range(steps):
         U = solve_step(disc, U, U, T_CURE_K, dt, fixed, body_force=body, kernels=(kernel,)).U
+        stats = kernel.statistics(U, dt)
+        kernel.accept(U, dt)
         history.append(U)
-    ux = np.array([h[0: 2 * mesh.n_nodes: 2].mean() for h in history])
-    stats = contact_statistics(mesh, contact, history[-1], history[-2], dt, kernel)
-    return ux, stats
+    bottom = 2 * mesh.boundaries["bottom"]
+    return np.array([h[bottom].mean() for h in history]), stats
 
 
-def test_a_block_under_a_pull_below_mu_n_creeps_only_at_the_regularisation_scale():
+def test_a_block_under_a_pull_below_mu_n_settles_and_does_not_creep():
     ux, stats = _pull(0.5 * 0.1 * RHO_G, steps=10, dt=100.0)
-    # once the elastic shear has settled, the regularised law slips s_0 r / sqrt(1 - r^2) per step at
-    # load ratio r = 0.5: 0.577 s_0 (s_0 = 1e-10 m); the whole motion stays at the regularisation scale
-    s0 = FloorContact().slip_scale_m
-    assert np.diff(ux)[-1] == pytest.approx(s0 * 0.5 / np.sqrt(0.75), rel=0.01)
-    assert 0 < ux[-1] < 20 * s0
+    # the bottom shears elastically on its stick springs (slip below s_e) and then holds: no creep, where
+    # a slip-rate regularisation creeps 0.58 s_0 per step at this load (5.8 nm at s_0 = 1e-8 m)
+    s_e = FloorContact().stick_slip_m
+    assert 0.3 * s_e < ux[1] < s_e  # half the limit on average, with the Poisson spread of the bottom
+    assert np.abs(np.diff(ux[1:])).max() <= 1e-6 * s_e
     assert stats["contact_length_m"] == pytest.approx(4e-4, rel=0.05)  # nodal points: plus the side corners
     assert stats["normal_force_N_per_m"] == pytest.approx(RHO_G * 4e-4 * 1e-4, rel=1e-3)  # it carries the weight
     assert stats["friction_force_N_per_m"] == pytest.approx(-0.5 * 0.1 * RHO_G * 4e-8, rel=1e-3)
-    assert stats["sliding_fraction"] == 0.0
 
 
 def test_a_block_under_a_pull_above_mu_n_slides_at_the_speed_of_the_force_balance():
@@ -95,3 +106,76 @@ def test_a_block_under_a_pull_above_mu_n_slides_at_the_speed_of_the_force_balanc
     v = np.diff(ux[1:]) / dt
     np.testing.assert_allclose(v, speed, rtol=1e-3)
     assert stats["sliding_fraction"] == 1.0
+
+
+def test_rigid_balance_shift_solves_the_net_friction_balance(rng):
+    from scipy.optimize import brentq
+
+    contact = FloorContact()
+    p = 2.0 * rng.random(30)
+    e = 6e-8 * rng.normal(size=30)  # elastic slips around the stick limit s_e = 5e-8 m
+    weight = 1e-5 * (1 + rng.random(30))
+    dt = 50.0
+    mu, s_e, c = 0.1, 5e-8, 1.0 / (1e-5 * dt)
+
+    def resistance(dx):  # the law written out here: the lower of the stick and slip lines, rounded
+        total = 0.0
+        for p_i, e_i, w_i in zip(p, e + dx, weight):
+            x, g = abs(e_i) / s_e, c * s_e / (mu + c * s_e)  # elastic slip ratio, slip-line slope
+            if x <= 0.9:
+                f = x
+            elif x >= 1.1:
+                f = 1 + g * (x - 1)
+            else:  # the quadratic joining x at 0.9 and 1 + g (x - 1) at 1.1 with their slopes
+                f = x - (x - 0.9) ** 2 * (1 - g) / 0.4
+            total += w_i * np.sign(e_i) * mu * p_i * f
+        return total
+
+    for pull in (0.0, 0.3 * mu * float(weight @ p), -2.0 * mu * float(weight @ p)):
+        dx = rigid_balance_shift(contact, p, e, weight, dt, pull)
+        reference = brentq(lambda d: resistance(d) - pull, -1e-3, 1e-3, xtol=1e-22, rtol=1e-15)
+        assert dx == pytest.approx(reference, abs=1e-14)
+    assert rigid_balance_shift(contact, p, e, weight, np.inf, 0.0) == 0.0  # no friction in a drained solve
+    assert rigid_balance_shift(contact, np.zeros(30), e, weight, dt, 0.0) == 0.0  # nothing touches
+
+
+def test_the_floor_kernel_balance_zeroes_the_net_horizontal_residual(rng):
+    mesh, disc, _ = _block(nx=3, ny=1)
+    kernel = floor_kernel(mesh, FloorContact(), disc.elem_dofs.shape[1])
+    U = np.zeros(disc.n_dof)
+    U[1: 2 * mesh.n_nodes: 2] = -1e-9 * rng.random(mesh.n_nodes)
+    U_prev = U.copy()
+    kernel.reset(U_prev)
+    U[0: 2 * mesh.n_nodes: 2] = 5e-8 * rng.normal(size=mesh.n_nodes)
+    pull = 0.02 * RHO_G * 4e-8  # N/m: a fifth of mu N on the block (4e-4 m x 1e-4 m)
+    V = kernel.balance(U, U_prev, 20.0, np.array([pull, -RHO_G * 4e-8]))
+    shift = V[0: 2 * mesh.n_nodes: 2] - U[0: 2 * mesh.n_nodes: 2]
+    assert np.ptp(shift) <= 1e-12 * np.abs(shift).max()  # rigid
+    np.testing.assert_array_equal(V[1: 2 * mesh.n_nodes: 2], U[1: 2 * mesh.n_nodes: 2])  # in x only
+    R, _ = assemble(disc, V, U_prev, T_CURE_K, 20.0, kernels=(kernel,), tangent=False)
+    R0, _ = assemble(disc, V, U_prev, T_CURE_K, 20.0, tangent=False)
+    resistance = (R - R0)[0: 2 * mesh.n_nodes: 2].sum()  # the floor's rows: minus the net friction force
+    assert resistance == pytest.approx(pull, rel=1e-8)  # ... which the dead load's rows (-pull) cancel
+
+
+def test_a_step_with_friction_needs_the_anchors():
+    mesh, disc, _ = _block(nx=1, ny=1)
+    kernel = floor_kernel(mesh, FloorContact(), disc.elem_dofs.shape[1])
+    U = np.zeros(disc.n_dof)
+    kernel(disc, U, U, T_CURE_K, np.inf, False)  # a drained solve has no friction: no anchors needed
+    with pytest.raises(RuntimeError, match=r"reset\(U\) must set the friction anchors"):
+        kernel(disc, U, U, T_CURE_K, 10.0, False)
+
+
+def test_friction_derivatives_match_finite_differences_in_every_regime():
+    contact = FloorContact()
+    p = np.full(7, 2.0)
+    ratio = np.array([0.5, 0.92, 0.99, 1.0, 1.05, 1.09, 3.0])  # stick, the rounded transition, slip
+    e = ratio * 5e-8 * np.array([1, -1, 1, -1, 1, -1, 1])
+    dt = 30.0
+    tau, dtau_de, dtau_dp, _ = friction_resistance(contact, p, e, dt)
+    he, hp = 1e-6 * np.abs(e), 1e-7 * p
+    fd_e = (friction_resistance(contact, p, e + he, dt)[0] - friction_resistance(contact, p, e - he, dt)[0]) / (2 * he)
+    fd_p = (friction_resistance(contact, p + hp, e, dt)[0] - friction_resistance(contact, p - hp, e, dt)[0]) / (2 * hp)
+    np.testing.assert_allclose(dtau_de, fd_e, rtol=1e-5)
+    np.testing.assert_allclose(dtau_dp, fd_p, rtol=1e-5)
