@@ -5,15 +5,17 @@ iteration-0 box, plan seeds ``2000 + 10 s + e``), simulated at the swimmer's
 ``drag_ratio`` setting 2, 3 and 4 (environments 1, 2, 3), joined into one
 stream of 120 cycles. The batch model is fitted on environment 1 and frozen.
 The two RLS models (``lambda_rls`` 0.99 and 0.7) start from no history and
-stream every cycle. The error of cycle ``c`` is the mean over its samples of
-``||xi_pred - xi||`` (body velocity from the measured shape rate, the
-locomotion model; m/s) with the model as it stands *before* the cycle
-updates it (a-priori; the batch model's environment-1 errors are in-sample).
-The first cycle has no RLS prediction.
+stream every cycle. The error of cycle ``c`` is the relative error
+``sum ||xi_pred - xi|| / sum ||xi||`` over its samples (body velocity from the
+measured shape rate, the locomotion model) with the model as it stands
+*before* the cycle updates it (a-priori; the batch model's environment-1
+errors are in-sample). The first cycle has no RLS prediction. (Relative, so
+that cycles of different amplitude, drawn from the whole box, compare.)
 
 Recovery after a change: the pre-change error is the median over the 10
-cycles before the change; the model has recovered at the first cycle after
-the change whose error is below twice that.
+cycles before the change; the model has recovered at the first cycle ``c``
+after the change from which the median error of cycles ``c .. c + 4`` is
+below twice that (a rolling median, so one lucky cycle does not count).
 
 Run (one process, about 3 minutes)::
 
@@ -40,7 +42,9 @@ log = logging.getLogger("adaptive_environment")
 
 
 def _cycle_error(model, s: PhaseSamples) -> float:
-    return float(np.mean(np.linalg.norm(model.locomotion_.predict(s) - s.xi, axis=1)))
+    """Relative error of one cycle: ``sum ||xi_pred - xi|| / sum ||xi||`` over its samples."""
+    return float(np.sum(np.linalg.norm(model.locomotion_.predict(s) - s.xi, axis=1))
+                 / np.sum(np.linalg.norm(s.xi, axis=1)))
 
 
 def one_seed(run: dict, seed: int) -> dict:
@@ -64,7 +68,8 @@ def recovery(errors: np.ndarray, change: int, before: int = 10, horizon: int = C
     """Pre-change error (median of ``before`` cycles) and the cycles until the error is below twice it."""
     pre = float(np.nanmedian(errors[change - before:change]))
     after = errors[change:change + horizon]
-    below = np.flatnonzero(after < 2 * pre)
+    rolling = np.array([np.median(after[c:c + 5]) for c in range(len(after) - 4)])
+    below = np.flatnonzero(rolling < 2 * pre)
     return {"pre_change_error": pre, "cycles_to_recover": int(below[0]) + 1 if below.size else None,
             "peak_error": float(np.nanmax(after))}
 
@@ -108,7 +113,7 @@ def plot(seeds: list[dict], path: Path) -> None:
         ax.axvline(e * CYCLES + 0.5, color="grey", lw=0.8)
         ax.text(e * CYCLES + 2, ax.get_ylim()[1], f"env {e + 1}: drag ratio {dr:g}", va="top", fontsize=9)
     ax.set_xlabel("cycle")
-    ax.set_ylabel("log10 mean |xi_pred - xi| per cycle (m/s)")
+    ax.set_ylabel("log10 relative error of xi per cycle")
     ax.set_title(f"Swimmer, drag ratio 2 -> 3 -> 4: median over {len(seeds)} seeds, band 25-75 %")
     ax.legend(loc="lower right")
     fig.tight_layout()

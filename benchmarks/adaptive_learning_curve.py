@@ -20,6 +20,7 @@ Run (one process, about 5 minutes for 20 pairs)::
 from __future__ import annotations
 
 import argparse
+import json
 import logging
 import time
 from pathlib import Path
@@ -93,18 +94,19 @@ def plot(pairs: list[dict], path: Path) -> None:
     for ax, metric, title in ((axes[0], "gamma_xi", "body velocity (measured shape rate)"),
                               (axes[1], "gamma_r_dot", "shape rate (actuator model)")):
         for j, (key, label, colour) in enumerate(keys):
-            data = [np.array([p[key][metric][s] for p in pairs]) for s in range(len(SIZES))]
+            data = [1.0 - np.array([p[key][metric][s] for p in pairs]) for s in range(len(SIZES))]
             pos = np.array(SIZES) + (j - 1) * 1.3
             ax.boxplot(data, positions=pos, widths=1.1, whis=(5, 95), showfliers=False, patch_artist=True,
                        boxprops={"facecolor": colour, "alpha": 0.6}, medianprops={"color": "k"})
             ax.plot([], [], color=colour, lw=6, alpha=0.6, label=label)
-        ax.axhline(0.4, color="grey", ls=":", lw=1)
+        ax.axhline(0.6, color="grey", ls=":", lw=1)
+        ax.text(SIZES[-1], 0.6, "Gamma = 0.4", va="bottom", ha="right", fontsize=8, color="grey")
+        ax.set_yscale("log")
         ax.set_xticks(SIZES, [str(s) for s in SIZES])
         ax.set_xlabel("training cycles")
-        ax.set_ylabel("held-out Gamma (40 cycles)")
+        ax.set_ylabel("1 - held-out Gamma (40 cycles), log scale")
         ax.set_title(f"Gamma of the {title}")
-        ax.set_ylim(min(0.0, ax.get_ylim()[0]), 1.0)
-        ax.legend(loc="lower right")
+        ax.legend(loc="upper right", bbox_to_anchor=(1.0, 0.88))
     fig.suptitle(f"Swimmer learning curve, {len(pairs)} seed pairs (boxes 25-75 %, whiskers 5-95 %)")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -116,8 +118,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--pairs", type=int, default=20)
     parser.add_argument("--out", type=Path, default=Path("docs/adaptive_learning_curve.json"))
     parser.add_argument("--figure", type=Path, default=Path("docs/figures/adaptive_learning_curve.png"))
+    parser.add_argument("--plot-only", action="store_true", help="redraw the figure from --out")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
+    if args.plot_only:
+        plot(json.loads(args.out.read_text())["pairs"], args.figure)
+        return 0
     run = default_run()
     start = time.perf_counter()
     pairs = [one_pair(run, i) for i in range(args.pairs)]

@@ -173,3 +173,26 @@ def test_rls_model_on_the_swimmer_matches_the_batch_model_and_composes(swimmer_d
 def test_bad_hyperparameters_are_named(swimmer_dataset, key, value, match):
     with pytest.raises(ValueError, match=match):
         AdaptiveLocomotionModel(**{key: value}).fit(swimmer_dataset["test_samples"])
+
+
+def test_the_fit_step_fits_and_saves_the_rls_model(swimmer_dataset, tmp_path):
+    """model.estimator: rls through the workflow's fit step (analysis.steps.fit_iteration)."""
+    from analysis.config import resolve_runs
+    from analysis.features import write_features
+    from analysis.model_io import load_model
+    from analysis.steps import fit_iteration
+
+    paths = {}
+    for role in ("train", "test"):
+        paths[role] = []
+        for f in swimmer_dataset[role][:3]:
+            path = tmp_path / f"{f.sim_id}.h5"
+            write_features(path, f)
+            paths[role].append(str(path))
+    model_config = resolve_runs({"model": {"estimator": "rls", "lambda_rls": 0.98}})["main"]["model"]
+    metrics = fit_iteration(paths["train"], paths["test"], model_config, tmp_path / "model.h5",
+                            tmp_path / "metrics.json")
+    model = load_model(tmp_path / "model.h5")
+    assert isinstance(model.locomotion_, AdaptiveLocomotionModel) and model.locomotion_.lambda_rls == 0.98
+    assert metrics["alpha_actuator"] is None and metrics["gamma_xi"] > 0.9
+    assert metrics["gamma_xi"] == pytest.approx(model.score(PhaseSamples.from_features(swimmer_dataset["test"][:3])))

@@ -1,0 +1,159 @@
+"""Sample efficiency of Gamma-gated sampling in the loop, on the swimmer (issue 12; the dissertation's section 2.6).
+
+Three arms, each the default config (``config/config.yaml``: 4 iterations, 10
+training and 2 test simulations of 1 + 10 cycles per iteration, periodic
+verification of every optimum) run by :func:`analysis.gated.run_gated_loop`
+(the workflow's step functions in the rules' order, every simulation through
+the cache):
+
+``batch``
+    the default loop (``model.estimator: batch``), every planned simulation;
+``rls``
+    ``model.estimator: rls`` (carried across iterations, exact rebase), every planned simulation;
+``rls_gated``
+    as ``rls`` with ``sampling.stop_at_gamma: 0.5`` (``gate_min_cycles`` 5);
+``rls_gated_zeroth`` (only with ``--arms``)
+    as ``rls_gated`` with ``model.rebase: zeroth`` (eq. 2.8: only the intercepts move).
+
+Each arm is charged every cycle it simulates (warm-ups, training, test and
+verification). Reported per seed: the cycles, the final verified F (the
+last iteration's optimum, the loop's answer) and the best verified F of any
+iteration. Seeds ``20261214 + i``.
+
+Run (one process; about 3.5 minutes per seed)::
+
+    python benchmarks/adaptive_gated_loop.py --seeds 10 --out results/adaptive_gated \\
+        --json docs/adaptive_gated_loop.json --figure docs/figures/adaptive_gated_loop.png
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+
+from adaptive_common import REPO, machine, write_json
+from analysis.config import deep_merge, load_config_files, resolve_runs
+from analysis.gated import run_gated_loop
+from fea.core.atomic import read_json
+
+ARMS = {"batch": {}, "rls": {"model": {"estimator": "rls"}},
+        "rls_gated": {"model": {"estimator": "rls"}, "sampling": {"stop_at_gamma": 0.5}},
+        "rls_gated_zeroth": {"model": {"estimator": "rls", "rebase": "zeroth"}, "sampling": {"stop_at_gamma": 0.5}}}
+DEFAULT_ARMS = ("batch", "rls", "rls_gated")
+LABELS = {"batch": "batch, every simulation (default loop)", "rls": "RLS, every simulation",
+          "rls_gated": "RLS, gated at Gamma 0.5", "rls_gated_zeroth": "RLS, gated, zeroth-order rebase (eq. 2.8)"}
+log = logging.getLogger("adaptive_gated_loop")
+
+
+def arm_run(arm: str, seed: int, cache: Path) -> dict:
+    """The resolved run config of ``arm`` with ``seed``."""
+    config = deep_merge(load_config_files([REPO / "config" / "config.yaml"]), ARMS[arm])
+    config.update(seed=int(seed), cache_dir=str(cache), runs={"main": {}}, active_runs=[])
+    return resolve_runs(config)["main"]
+
+
+def one(arm: str, seed: int, out: Path, cache: Path, rerun: bool) -> dict:
+    """Run (or reuse) one arm and seed; its cycles, final and best verified F and the per-iteration gate."""
+    folder = out / arm / f"seed{seed}"
+    if rerun and folder.exists():
+        shutil.rmtree(folder)
+    start = time.perf_counter()
+    if not (folder / "events.json").exists():
+        run_gated_loop(arm_run(arm, seed, cache), folder)
+    wall = time.perf_counter() - start
+    events = read_json(folder / "events.json")
+    iters = sorted(folder.glob("iter*"), key=lambda p: int(p.name[4:]))
+    F = [read_json(it / "verify.json")["optimum"]["F_verified"] for it in iters]
+    gates = [read_json(it / "gate.json") for it in iters]
+    metrics = [read_json(it / "metrics.json") for it in iters]
+    return {"arm": arm, "seed": seed, "cycles": events["cycles"], "final_F": F[-1], "best_F": max(F),
+            "F_per_iteration": F, "train_simulations": [len(g["simulated"]) for g in gates],
+            "cumulative_cycles_at_verification": [e["cumulative_cycles"] for e in events["events"]
+                                                  if e["kind"] == "verify" and e["sim"].endswith("optimum")],
+            "free_run_error": [m["free_run"]["rel_error"] for m in metrics],
+            "gamma_xi": [m["gamma_xi"] for m in metrics], "wall_time_s": wall}
+
+
+def summarise(rows: list[dict]) -> dict:
+    out = {}
+    for arm in ARMS:
+        r = [x for x in rows if x["arm"] == arm]
+        if not r:
+            continue
+        out[arm] = {k: float(np.median([x[k] for x in r])) for k in ("cycles", "final_F", "best_F")}
+        out[arm]["seeds"] = len(r)
+        out[arm]["final_F_range"] = [float(min(x["final_F"] for x in r)), float(max(x["final_F"] for x in r))]
+    if "batch" in out and "rls_gated" in out:
+        b, g = out["batch"], out["rls_gated"]
+        out["gated_vs_batch"] = {"cycles_ratio": g["cycles"] / b["cycles"],
+                                 "final_F_rel_diff": g["final_F"] / b["final_F"] - 1,
+                                 "best_F_rel_diff": g["best_F"] / b["best_F"] - 1}
+    return out
+
+
+def plot(rows: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    colours = {"batch": "tab:green", "rls": "tab:blue", "rls_gated": "tab:red", "rls_gated_zeroth": "tab:grey"}
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.3))
+    for arm in ARMS:
+        r = [x for x in rows if x["arm"] == arm]
+        for j, x in enumerate(r):
+            axes[0].plot(x["cumulative_cycles_at_verification"], x["F_per_iteration"], "o-", color=colours[arm],
+                         alpha=0.35, ms=3, label=LABELS[arm] if j == 0 else None)
+    axes[0].set_xlabel("cycles simulated (all kinds) at each verification")
+    axes[0].set_ylabel("verified F of the iteration's optimum")
+    axes[0].set_title("Every seed's iterations")
+    axes[0].legend(loc="lower right")
+    arms = [a for a in ARMS if any(x["arm"] == a for x in rows)]
+    ax = axes[1]
+    data = [[x["final_F"] for x in rows if x["arm"] == a] for a in arms]
+    ax.boxplot(data, whis=(5, 95), showfliers=True)
+    ax.set_xticks(range(1, len(arms) + 1),
+                  [f"{a}\n{np.median([x['cycles'] for x in rows if x['arm'] == a]):.0f} cycles" for a in arms])
+    ax.set_ylabel("final verified F")
+    ax.set_title(f"Final verified F and median cycles, {len(data[0])} seeds")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--arms", nargs="+", default=list(DEFAULT_ARMS), choices=list(ARMS))
+    parser.add_argument("--out", type=Path, default=Path("results/adaptive_gated"))
+    parser.add_argument("--json", type=Path, default=Path("docs/adaptive_gated_loop.json"))
+    parser.add_argument("--figure", type=Path, default=Path("docs/figures/adaptive_gated_loop.png"))
+    parser.add_argument("--rerun", action="store_true", help="recompute finished (arm, seed) folders")
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
+    for name in ("analysis", "fea"):
+        logging.getLogger(name).setLevel(logging.WARNING)
+    cache = args.out / "cache"
+    rows = []
+    start = time.perf_counter()
+    for i in range(args.seeds):
+        for arm in args.arms:
+            rows.append(one(arm, 20261214 + i, args.out, cache, args.rerun))
+            x = rows[-1]
+            log.info("%s seed %d: %d cycles, final F %.4f, best F %.4f, train sims %s (%.0f s)", arm, x["seed"],
+                     x["cycles"], x["final_F"], x["best_F"], x["train_simulations"], x["wall_time_s"])
+    doc = {"arms": {a: ARMS[a] for a in args.arms}, "rows": rows, "summary": summarise(rows),
+           "wall_time_s": time.perf_counter() - start, "machine": machine()}
+    write_json(args.json, doc)
+    plot(rows, args.figure)
+    log.info("summary: %s", doc["summary"])
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
