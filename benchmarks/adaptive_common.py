@@ -11,8 +11,10 @@ what the loop runs.
 
 from __future__ import annotations
 
+import argparse
 import copy
 import json
+import logging
 import platform
 import sys
 from pathlib import Path
@@ -30,7 +32,8 @@ from analysis.plan import plan_iteration  # noqa: E402
 from analysis.samples import PhaseSamples  # noqa: E402
 from fea.cache import simulate_cached  # noqa: E402
 
-__all__ = ["default_run", "trial", "first_cycles", "model_for", "machine", "write_json"]
+__all__ = ["default_run", "trial", "first_cycles", "model_for", "machine", "write_json", "bench_parser", "pyplot",
+           "save_figure"]
 
 
 def default_run() -> dict:
@@ -97,3 +100,35 @@ def write_json(path: Path, doc: dict) -> None:
 
     path.parent.mkdir(parents=True, exist_ok=True)
     write_json_atomic(path, json.loads(json.dumps(doc, allow_nan=True)), indent=1)
+
+
+def bench_parser(doc: str, out: str, figure: str) -> argparse.ArgumentParser:
+    """The benchmarks' command line: ``--out`` (JSON, default ``out``) and ``--figure`` (PNG, default ``figure``).
+
+    Also sends INFO log lines to the console.
+    """
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path(out), help="the numbers, JSON")
+    parser.add_argument("--figure", type=Path, default=Path(figure), help="the figure, PNG")
+    return parser
+
+
+def pyplot():
+    """``matplotlib.pyplot`` on the non-interactive Agg backend."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_figure(fig, path: Path) -> None:
+    """Lay out and write ``fig`` to ``path`` (its folder made if needed), atomically."""
+    from fea.core.atomic import atomic_path
+
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")

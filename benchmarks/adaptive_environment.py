@@ -25,14 +25,13 @@ Run (one process, about 3 minutes)::
 
 from __future__ import annotations
 
-import argparse
 import logging
 import time
 from pathlib import Path
 
 import numpy as np
 
-from adaptive_common import default_run, machine, model_for, trial, write_json
+from adaptive_common import bench_parser, default_run, machine, model_for, pyplot, save_figure, trial, write_json
 from analysis.samples import PhaseSamples
 
 DRAG_RATIOS = (2.0, 3.0, 4.0)
@@ -95,11 +94,7 @@ def summarise(seeds: list[dict]) -> dict:
 
 
 def plot(seeds: list[dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(10, 4.5))
     x = np.arange(1, 3 * CYCLES + 1)
     for key, label, colour in (("batch", "batch (frozen after env 1)", "tab:green"),
@@ -116,18 +111,13 @@ def plot(seeds: list[dict], path: Path) -> None:
     ax.set_ylabel("log10 relative error of xi per cycle")
     ax.set_title(f"Swimmer, drag ratio 2 -> 3 -> 4: median over {len(seeds)} seeds, band 25-75 %")
     ax.legend(loc="lower right")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = bench_parser(__doc__, "docs/adaptive_environment.json", "docs/figures/adaptive_environment.png")
     parser.add_argument("--seeds", type=int, default=10)
-    parser.add_argument("--out", type=Path, default=Path("docs/adaptive_environment.json"))
-    parser.add_argument("--figure", type=Path, default=Path("docs/figures/adaptive_environment.png"))
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
     run = default_run()
     start = time.perf_counter()
     seeds = []

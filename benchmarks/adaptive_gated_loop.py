@@ -22,13 +22,12 @@ iteration. Seeds ``20261214 + i``.
 
 Run (one process; about 3.5 minutes per seed)::
 
-    python benchmarks/adaptive_gated_loop.py --seeds 10 --out results/adaptive_gated \\
-        --json docs/adaptive_gated_loop.json --figure docs/figures/adaptive_gated_loop.png
+    python benchmarks/adaptive_gated_loop.py --seeds 10 --work results/adaptive_gated \\
+        --out docs/adaptive_gated_loop.json --figure docs/figures/adaptive_gated_loop.png
 """
 
 from __future__ import annotations
 
-import argparse
 import logging
 import shutil
 import time
@@ -36,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from adaptive_common import REPO, machine, write_json
+from adaptive_common import REPO, bench_parser, machine, pyplot, save_figure, write_json
 from analysis.config import deep_merge, load_config_files, resolve_runs
 from analysis.gated import run_gated_loop
 from fea.core.atomic import read_json
@@ -97,11 +96,7 @@ def summarise(rows: list[dict]) -> dict:
 
 
 def plot(rows: list[dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     colours = {"batch": "tab:green", "rls": "tab:blue", "rls_gated": "tab:red", "rls_gated_zeroth": "tab:grey"}
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.3))
     for arm in ARMS:
@@ -121,35 +116,35 @@ def plot(rows: list[dict], path: Path) -> None:
                   [f"{a}\n{np.median([x['cycles'] for x in rows if x['arm'] == a]):.0f} cycles" for a in arms])
     ax.set_ylabel("final verified F")
     ax.set_title(f"Final verified F and median cycles, {len(data[0])} seeds")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = bench_parser(__doc__, "docs/adaptive_gated_loop.json", "docs/figures/adaptive_gated_loop.png")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--arms", nargs="+", default=list(DEFAULT_ARMS), choices=list(ARMS))
-    parser.add_argument("--out", type=Path, default=Path("results/adaptive_gated"))
-    parser.add_argument("--json", type=Path, default=Path("docs/adaptive_gated_loop.json"))
-    parser.add_argument("--figure", type=Path, default=Path("docs/figures/adaptive_gated_loop.png"))
+    parser.add_argument("--work", type=Path, default=Path("results/adaptive_gated"),
+                        help="the loops' folders and their cache")
+    parser.add_argument("--plot-only", action="store_true", help="redraw the figure from --out")
     parser.add_argument("--rerun", action="store_true", help="recompute finished (arm, seed) folders")
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
+    if args.plot_only:
+        plot(read_json(args.out)["rows"], args.figure)
+        return 0
     for name in ("analysis", "fea"):
         logging.getLogger(name).setLevel(logging.WARNING)
-    cache = args.out / "cache"
+    cache = args.work / "cache"
     rows = []
     start = time.perf_counter()
     for i in range(args.seeds):
         for arm in args.arms:
-            rows.append(one(arm, 20261214 + i, args.out, cache, args.rerun))
+            rows.append(one(arm, 20261214 + i, args.work, cache, args.rerun))
             x = rows[-1]
             log.info("%s seed %d: %d cycles, final F %.4f, best F %.4f, train sims %s (%.0f s)", arm, x["seed"],
                      x["cycles"], x["final_F"], x["best_F"], x["train_simulations"], x["wall_time_s"])
     doc = {"arms": {a: ARMS[a] for a in args.arms}, "rows": rows, "summary": summarise(rows),
            "wall_time_s": time.perf_counter() - start, "machine": machine()}
-    write_json(args.json, doc)
+    write_json(args.out, doc)
     plot(rows, args.figure)
     log.info("summary: %s", doc["summary"])
     return 0

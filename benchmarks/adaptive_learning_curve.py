@@ -19,7 +19,6 @@ Run (one process, about 5 minutes for 20 pairs)::
 
 from __future__ import annotations
 
-import argparse
 import json
 import logging
 import time
@@ -27,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from adaptive_common import default_run, first_cycles, machine, model_for, trial, write_json
+from adaptive_common import (bench_parser, default_run, first_cycles, machine, model_for, pyplot, save_figure, trial,
+                             write_json)
 from analysis.samples import PhaseSamples
 
 SIZES = tuple(range(5, 45, 5))
@@ -83,11 +83,7 @@ def summarise(pairs: list[dict]) -> dict:
 
 
 def plot(pairs: list[dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     keys = [("batch", "batch", "tab:green"), ("rls_0.99", "RLS, lambda 0.99", "tab:blue"),
             ("rls_0.7", "RLS, lambda 0.7", "tab:orange")]
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharex=True)
@@ -108,19 +104,14 @@ def plot(pairs: list[dict], path: Path) -> None:
         ax.set_title(f"Gamma of the {title}")
         ax.legend(loc="upper right", bbox_to_anchor=(1.0, 0.88))
     fig.suptitle(f"Swimmer learning curve, {len(pairs)} seed pairs (boxes 25-75 %, whiskers 5-95 %)")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = bench_parser(__doc__, "docs/adaptive_learning_curve.json", "docs/figures/adaptive_learning_curve.png")
     parser.add_argument("--pairs", type=int, default=20)
-    parser.add_argument("--out", type=Path, default=Path("docs/adaptive_learning_curve.json"))
-    parser.add_argument("--figure", type=Path, default=Path("docs/figures/adaptive_learning_curve.png"))
     parser.add_argument("--plot-only", action="store_true", help="redraw the figure from --out")
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s")
     if args.plot_only:
         plot(json.loads(args.out.read_text())["pairs"], args.figure)
         return 0
