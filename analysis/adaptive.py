@@ -35,11 +35,16 @@ covering window has seen nothing. :meth:`reset_gamma` starts a new tally
 :meth:`rebase` (the "phase-averaged behaviour of the seen data"), not
 forgotten.
 
-Rebase (eq. 2.8): when the nominal gait moves to ``theta'``, every window's
-intercept becomes the old model's prediction at the new nominal point,
-``w'[0] = w . x(theta'^m)`` (for the locomotion model
-``x = [1, dtheta, dtheta_dot, dtheta (x) dtheta_dot]``), the other weights and
-the covariance are kept, and the phase average starts again.
+Rebase when the nominal gait moves to ``theta'`` (:meth:`_RLSWindows.rebase`):
+``order="zeroth"`` is eq. 2.8, every window's intercept becomes the old
+model's prediction at the new nominal point, ``w'[0] = w . x(theta'^m)`` (for
+the locomotion model ``x = [1, dtheta, dtheta_dot, dtheta (x) dtheta_dot]``),
+the other weights and the covariance are kept; ``order="exact"`` re-expands
+each window's polynomial about the new point (the same intercept, and the
+cross terms' share moved into the linear rows), which leaves the predictions
+unchanged. Either way the phase average starts again. On the swimmer the
+zeroth-order rebase spoils the free-running displacement (docs/adaptive.md),
+so the loop's default (``model.rebase``) is exact.
 
 Interface as the batch models (scikit-learn): ``__init__`` stores the
 hyperparameters; ``fit(samples, limit_cycle=None)`` starts from zero weights
@@ -50,7 +55,8 @@ given samples, smoothed model), ``baseline`` and ``coefficients`` as in
 them like the batch models. Learned attributes: ``limit_cycle_``,
 ``rdot_ref_series_`` (2K + 1, d), ``weights_`` (M, n, q), ``covariance_`` (M, n, n),
 ``window_updates_`` (M,), ``mean_sum_`` (M, q), ``mean_count_`` (M,), ``psi_`` (2,),
-``samples_seen_``, ``window_coef_``, ``coef_series_``, ``mean_series_``.
+``samples_seen_``, ``x_scale_`` (n,), ``y_scale_`` (q,), ``window_coef_``, ``coef_series_``,
+``mean_series_``.
 """
 
 from __future__ import annotations

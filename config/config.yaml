@@ -30,6 +30,8 @@ sampling:
   test_simulations: 2           # held-out simulations per iteration (metrics only)
   cycles_per_simulation: 10     # perturbed cycles per simulation, each drawn uniformly from the box
   warmup_cycles: 1              # leading cycles at the box centre, never fitted
+  stop_at_gamma: null           # Gamma-gated sampling (needs model.estimator: rls; python -m analysis gated-loop)
+  gate_min_cycles: 5            # fewest training cycles before the gate may stop an iteration
 
 features:                       # feature extraction from every record
   cutoff_harmonics: 48.0        # low-pass cutoff before differentiating, harmonics of the shortest cycle
@@ -47,6 +49,11 @@ model:                          # chained data-driven model
   locomotion_form: kinematic    # kinematic (C, B from the connection) or free (all terms fitted)
   steps_per_cycle: 120          # RK4 steps per cycle of the chained prediction (even)
   phase_bins: 24                # phase bins of the per-phase error report
+  estimator: batch              # batch (ridge per window) or rls (one RLS filter per window and output)
+  lambda_rls: 0.99              # rls: forgetting factor of the filters, (0, 1]
+  lambda_gamma: 0.999           # rls: forgetting factor of the online Gamma, (0, 1]
+  initial_covariance: 100.0     # rls: P_0 = delta I on RMS-scaled regressors (> 0)
+  rebase: exact                 # rls, gated loop: exact, zeroth (eq. 2.8) or none
 
 optimisation:                   # shrinking-box optimisation loop
   lambda_percent_per_h: 0.05    # F = dx - lambda t_cycle: penalty on cycle time, %BL per hour (>= 0)
