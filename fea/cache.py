@@ -67,6 +67,10 @@ class SimulationCache:
         """Where the entry for ``key`` lives (it may not exist)."""
         return self.root / key[:2] / f"{key}.h5"
 
+    def checkpoint_path(self, key: str) -> Path:
+        """Where a simulation of ``key`` keeps its mid-run checkpoint (:mod:`fea.core.checkpoint`)."""
+        return self.root / key[:2] / f"{key}.ckpt"
+
     def lock_path(self, key: str) -> Path:
         """The lock file guarding the computation of ``key`` (it stays in place after use)."""
         return self.root / key[:2] / f"{key}.lock"
@@ -195,8 +199,10 @@ def simulate_cached(plant_name: str, settings: dict | None, schedule: Schedule,
         if cached is not None:
             return cached, True
         log.info("computing %s", key[:12])
-        record = plant.run(canonical, schedule).with_key(key)
+        checkpoint = cache.checkpoint_path(key)
+        record = plant.run(canonical, schedule, checkpoint=checkpoint).with_key(key)
         cache.store(record)
+        checkpoint.unlink(missing_ok=True)  # the record is complete: nothing to resume any more
     return record, False
 
 

@@ -31,6 +31,12 @@ Step control
 * **Output.** The observer is called on the output grid with the state
   interpolated linearly between the accepted steps around each output time
   (consistent with the first-order scheme); outputs never force a step.
+* **Checkpoints.** At the breakpoints listed as checkpoint times (the
+  starts of cycles) the integrator hands its whole state to a callback and
+  forgets its LU factorisation, so a run resumed from that state takes the
+  same steps and Newton iterations, to the last bit, as one that never
+  stopped (Newton's chord iterations would otherwise start from a different
+  factorisation).
 """
 
 from __future__ import annotations
@@ -114,7 +120,9 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
               output_times: np.ndarray, observe: Callable[[np.ndarray, float], object],
               control: StepControl, error_scale: np.ndarray,
               body_force: np.ndarray | None = None, kernels: tuple = (),
-              on_step: Callable[[np.ndarray, np.ndarray, float, float], None] | None = None) -> IntegrationResult:
+              on_step: Callable[[np.ndarray, np.ndarray, float, float], None] | None = None,
+              checkpoint_times: np.ndarray = (), on_checkpoint: Callable[[dict], None] | None = None,
+              resume: dict | None = None) -> IntegrationResult:
     """March from the first breakpoint to the last with error-controlled steps.
 
     Parameters
@@ -138,6 +146,15 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
     on_step : callable, optional
         ``on_step(U, U_prev, dt_s, t_s)`` after every accepted step (diagnostics
         that need a real step, not an interpolated state: contact forces).
+    checkpoint_times : array_like
+        Breakpoints of the schedule at which ``on_checkpoint(state)`` is called
+        (other times are ignored).
+    on_checkpoint : callable, optional
+        Receives the integrator's state (a dict of arrays, numbers and the
+        observations so far) to save.
+    resume : dict, optional
+        A state given to ``on_checkpoint`` by an earlier run of the same
+        problem: integration continues from it (``U0`` is then ignored).
 
     Returns
     -------
@@ -157,6 +174,7 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
     free = np.setdiff1d(np.arange(len(U0)), fixed)
     observations: list = []
     out_index = 0
+    checkpoint_times = np.asarray(checkpoint_times, dtype=float)
 
     def emit(U_a: np.ndarray, t_a: float, U_b: np.ndarray, t_b: float) -> None:
         nonlocal out_index
@@ -167,15 +185,25 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
             observations.append(observe(U_a + w * (U_b - U_a), T_o))
             out_index += 1
 
-    emit(U, t, U, t)
     stats = {"steps": 0, "newton_iterations": 0, "factorisations": 0, "rejected_error": 0,
              "rejected_newton": 0, "smallest_step_s": np.inf}
-    cache = NewtonCache()
     dt = control.initial_dt_s
+    if resume is None:
+        emit(U, t, U, t)
+    else:
+        U, t, dt = resume["U"].copy(), float(resume["t_s"]), float(resume["dt_s"])
+        observations, out_index = list(resume["observations"]), int(resume["out_index"])
+        stats.update(resume["stats"])
+    factorisations_before = stats["factorisations"]
+    cache = NewtonCache()
     U_last, dt_last = None, None  # previous accepted state and step (None right after a breakpoint)
+    if resume is not None:
+        dt_last = resume["dt_last_s"]
     U_older, dt_older = None, None  # the one before (quadratic start for Newton)
     for target in schedule.time_s[1:]:
         target = float(target)
+        if target <= t:  # before the resumed state
+            continue
         while t < target - 1e-9 * max(1.0, abs(target)):
             step = min(dt, control.max_dt_s, _step_limit(schedule, t, control))
             if U_last is None and dt_last is not None:
@@ -232,6 +260,11 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
             dt = step * min(control.max_growth, max(1.0 / control.max_growth, factor))
         t = target
         U_last = U_older = None  # a breakpoint: the next step starts without history
+        if on_checkpoint is not None and np.any(np.abs(checkpoint_times - t) <= 1e-9 * max(1.0, abs(t))):
+            stats["factorisations"] = factorisations_before + cache.factorisations
+            factorisations_before, cache = stats["factorisations"], NewtonCache()
+            on_checkpoint({"U": U.copy(), "t_s": t, "dt_s": dt, "dt_last_s": dt_last, "out_index": out_index,
+                           "observations": list(observations), "stats": dict(stats)})
     emit(U, t, U, t)
-    stats["factorisations"] = cache.factorisations
+    stats["factorisations"] = factorisations_before + cache.factorisations
     return IntegrationResult(observations, **stats, wall_time_s=time.perf_counter() - start)

@@ -24,10 +24,13 @@ interpolate).
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from fea.core.checkpoint import load_checkpoint, save_checkpoint, simulation_fingerprint
 from fea.core.record import Record
 from fea.core.schedule import Schedule
 from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
@@ -42,6 +45,7 @@ from fea.plants.hydrogel import GelSolverSettings, initial_state, integrate_repo
 __all__ = ["CrawlerSettings", "simulate_crawler", "GRAVITY_M_S2"]
 
 GRAVITY_M_S2 = 9.81
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -91,8 +95,21 @@ def _contact_on_grid(step_log: list[tuple], grid: np.ndarray) -> dict:
     return {key: [float(step_log[i][k + 1]) for i in index] for k, key in enumerate(keys)}
 
 
-def simulate_crawler(schedule: Schedule, settings: CrawlerSettings) -> Record:
-    """Run the crawler over ``schedule`` (see the module docstring)."""
+def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: str | Path | None = None) -> Record:
+    """Run the crawler over ``schedule`` (see the module docstring).
+
+    Parameters
+    ----------
+    schedule : Schedule
+    settings : CrawlerSettings
+    checkpoint : path, optional
+        Where to keep the state at the start of every cycle after the first
+        (``schedule.cycle_start_s``): a run finding a checkpoint of this
+        simulation there resumes from it, and gives the record, to the last
+        bit, of a run that never stopped (:mod:`fea.core.checkpoint`). The
+        caller removes it once the record is stored. A progress line is logged
+        at every cycle start either way.
+    """
     mesh = crawler_mesh(settings)
     layers = settings.layers()
     disc = discretise(mesh, layers, kinematics=settings.kinematics, mixing=settings.mixing)
@@ -145,9 +162,33 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings) -> Record:
                        body_force=body_force, kernels=(floor,))
     floor.reset(U0)
     on_step(U0, U0, np.inf, float(schedule.time_s[0]))
+    starts = np.asarray(schedule.cycle_start_s, dtype=float)
+    fingerprint = simulation_fingerprint("crawler", settings.to_mapping(), schedule)
+
+    def on_checkpoint(state: dict) -> None:
+        cycle = int(np.searchsorted(starts, state["t_s"] + 1e-9 * max(1.0, state["t_s"])))
+        stats = state["stats"]
+        log.info("crawler: t = %.2f h, cycle %d of %d done (%d steps, %d Newton iterations, %d factorisations)",
+                 state["t_s"] / 3600.0, cycle - 1, len(starts), stats["steps"], stats["newton_iterations"],
+                 stats["factorisations"])
+        if checkpoint is not None:
+            save_checkpoint(checkpoint, fingerprint, {**state, "anchor": floor.anchor.copy(),
+                                                      "step_log": list(step_log), "cured_axis": cured_axis})
+
+    resume = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
+    if resume is not None:
+        floor.anchor = resume["anchor"].copy()
+        step_log[:] = resume["step_log"]
+        cured_axis = resume["cured_axis"]
+        log.info("crawler: resuming from the checkpoint at t = %.2f h (cycle %d of %d)", resume["t_s"] / 3600.0,
+                 int(np.searchsorted(starts, resume["t_s"] + 1e-9 * max(1.0, resume["t_s"]))), len(starts))
     result = integrate_reporting_spinodal(disc, schedule, U0, fixed, grid, observe, control, error_scale,
-                                          body_force=body_force, kernels=(floor,), on_step=on_step)
+                                          body_force=body_force, kernels=(floor,), on_step=on_step,
+                                          checkpoint_times=starts[1:], on_checkpoint=on_checkpoint, resume=resume)
     obs, stats = result.observations, result.stats()
+    log.info("crawler: t = %.2f h, all %d cycles done (%d steps, %d Newton iterations, %d factorisations)",
+             float(schedule.time_s[-1]) / 3600.0, max(len(starts), 1), stats["steps"], stats["newton_iterations"],
+             stats["factorisations"])
     stats.update({"dof": int(disc.n_dof), "elements": int(len(mesh.elements)),
                   "stretch_z": [float(o[3]) for o in obs],
                   **_contact_on_grid(step_log, grid)})

@@ -13,7 +13,9 @@ see :func:`analysis.config.load_schema`).
 from __future__ import annotations
 
 import importlib
+import inspect
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable
 
 from fea.core.errors import SettingsError
@@ -59,8 +61,15 @@ class Plant:
         """Validated settings with every default filled in (the cache key's input)."""
         return self.settings_from_mapping(mapping).to_mapping()
 
-    def run(self, settings: dict | None, schedule: Schedule) -> Record:
-        """Validate ``settings`` and simulate ``schedule``."""
+    @property
+    def checkpoints(self) -> bool:
+        """Whether the plant's simulate function takes a ``checkpoint`` path (resumes mid-simulation)."""
+        return "checkpoint" in inspect.signature(self.simulate).parameters
+
+    def run(self, settings: dict | None, schedule: Schedule, checkpoint: str | Path | None = None) -> Record:
+        """Validate ``settings`` and simulate ``schedule`` (keeping a checkpoint there if the plant can)."""
+        if checkpoint is not None and self.checkpoints:
+            return self.simulate(schedule, self.settings_from_mapping(settings), checkpoint=checkpoint)
         return self.simulate(schedule, self.settings_from_mapping(settings))
 
 

@@ -92,3 +92,26 @@ def test_publish_links_and_refreshes_mtime(tmp_path, nominal_schedule):
     np.testing.assert_array_equal(read_record(out).pose, record.pose)
     publish(record, tmp_path / "copy.h5", None)
     np.testing.assert_array_equal(read_record(tmp_path / "copy.h5").pose, record.pose)
+
+
+def test_a_checkpointing_plant_gets_a_checkpoint_beside_its_entry_and_it_goes_with_the_record(
+        tmp_path, nominal_schedule, monkeypatch):
+    import fea.plants.registry as registry
+
+    cache = SimulationCache(tmp_path / "cache")
+    simulate_swimmer = get_plant("swimmer").simulate
+    seen = []
+
+    def simulate_with_checkpoint(schedule, settings, checkpoint=None):  # the swimmer, keeping a checkpoint
+        seen.append(checkpoint)
+        checkpoint.parent.mkdir(parents=True, exist_ok=True)
+        checkpoint.write_bytes(b"state")
+        return simulate_swimmer(schedule, settings)
+
+    plant = registry.Plant("swimmer", "fea.plants.swimmer", "SwimmerSettings", "simulate_swimmer")
+    monkeypatch.setattr(registry.Plant, "simulate", property(lambda self: simulate_with_checkpoint))
+    monkeypatch.setattr("fea.cache.get_plant", lambda name: plant)
+    record, hit = simulate_cached("swimmer", {}, nominal_schedule, cache)
+    assert not hit and seen == [cache.checkpoint_path(record.key)]
+    assert seen[0].parent == cache.path(record.key).parent
+    assert not seen[0].exists() and cache.path(record.key).exists()  # removed once the record is stored

@@ -64,3 +64,79 @@ def test_the_config_schema_imports_the_plants_without_scipy():
             "print(sorted(m for m in sys.modules if m.split('.')[0] in ('scipy', 'numba')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def _three_short_cycles() -> Schedule:
+    # three 1 h cycles (cool 50 -> 40 C in 30 min, heat back in 30 min) with their cycle metadata
+    times, temps = [0.0], [50.0]
+    for k in range(3):
+        times += [3600.0 * k + 1800.0, 3600.0 * (k + 1)]
+        temps += [40.0, 50.0]
+    return Schedule(times, temps, cycle_start_s=[0.0, 3600.0, 7200.0], cycle_params=np.zeros((3, 0)),
+                    param_names=())
+
+
+def test_a_killed_crawler_run_resumes_from_its_checkpoint_and_gives_the_same_record(tmp_path, monkeypatch, caplog):
+    import logging
+
+    import fea.plants.crawler as crawler
+
+    schedule, settings = _three_short_cycles(), CrawlerSettings(**COARSE)
+    whole = simulate_crawler(schedule, settings, checkpoint=tmp_path / "whole.ckpt")
+    assert (tmp_path / "whole.ckpt").exists()  # the caller removes it once the record is stored
+
+    saved = []
+    real_save = crawler.save_checkpoint
+
+    def save_then_die(path, fingerprint, state):  # the job is killed right after its second checkpoint
+        real_save(path, fingerprint, state)
+        saved.append(state["t_s"])
+        if len(saved) == 2:
+            raise KeyboardInterrupt("killed")
+
+    monkeypatch.setattr(crawler, "save_checkpoint", save_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        simulate_crawler(schedule, settings, checkpoint=tmp_path / "run.ckpt")
+    assert saved == [3600.0, 7200.0]
+    monkeypatch.setattr(crawler, "save_checkpoint", real_save)
+    with caplog.at_level(logging.INFO, logger="fea.plants.crawler"):
+        resumed = simulate_crawler(schedule, settings, checkpoint=tmp_path / "run.ckpt")
+    assert "resuming from the checkpoint at t = 2.00 h (cycle 3 of 3)" in caplog.text
+    assert "all 3 cycles done" in caplog.text  # the progress line of the last cycle
+    for field in ("time_s", "shape", "pose", "temperature_C"):
+        np.testing.assert_array_equal(getattr(resumed, field), getattr(whole, field))
+    for name in whole.contours:
+        np.testing.assert_array_equal(resumed.contours[name], whole.contours[name])
+    for key in ("steps", "newton_iterations", "factorisations", "contact_length_m", "sliding_fraction",
+                "floor_normal_force_N_per_m"):
+        assert resumed.solver_stats[key] == whole.solver_stats[key], key
+    # a checkpoint of another simulation is ignored (and said so), never used
+    other = CrawlerSettings(**{**COARSE, "friction_coefficient": 0.2})
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="fea.core.checkpoint"):
+        crawler.load_checkpoint(tmp_path / "run.ckpt", crawler.simulation_fingerprint(
+            "crawler", other.to_mapping(), schedule))
+    assert "belongs to another simulation" in caplog.text
+
+
+@pytest.fixture(scope="module")
+def one_cycle_moves():
+    # a compressed nominal cycle (3 h ramp to 25 C, 1 h hold, 3 h ramp to 55 C, 1 h hold) on the coarse mesh
+    schedule = Schedule([0.0, 3 * 3600.0, 4 * 3600.0, 7 * 3600.0, 8 * 3600.0], [50.0, 25.0, 25.0, 55.0, 55.0])
+    base = CrawlerSettings(**COARSE)
+    mirrored = CrawlerSettings(**{**COARSE, "length_A_m": base.length_B_m, "length_B_m": base.length_A_m,
+                                  "active_A_m": base.active_B_m, "active_B_m": base.active_A_m,
+                                  "passive_A_m": base.passive_B_m, "passive_B_m": base.passive_A_m})
+    symmetric = CrawlerSettings(**{**COARSE, "length_B_m": base.length_A_m})
+    return {name: float(np.diff(simulate_crawler(schedule, s).pose[[0, -1], 0])[0])
+            for name, s in (("base", base), ("mirrored", mirrored), ("symmetric", symmetric))}
+
+
+def test_the_mirrored_crawler_moves_the_same_amount_the_other_way(one_cycle_moves):
+    base, mirrored = one_cycle_moves["base"], one_cycle_moves["mirrored"]
+    assert abs(base) > 1e-6  # it moves (micrometres a cycle) ...
+    assert mirrored == pytest.approx(-base, rel=0.02)  # ... and its mirror image moves back
+
+
+def test_a_symmetric_crawler_does_not_move(one_cycle_moves):
+    assert abs(one_cycle_moves["symmetric"]) < 0.02 * abs(one_cycle_moves["base"])
