@@ -36,10 +36,9 @@ def simulation_fingerprint(plant: str, settings: dict, schedule: Schedule) -> st
 
 def save_checkpoint(path: str | Path, fingerprint: str, state: dict) -> None:
     """Write ``state`` (arrays, numbers, lists) with its ``fingerprint`` to ``path`` atomically."""
+    doc = pickle.dumps({"format": FORMAT, "fingerprint": fingerprint, "state": state}, protocol=pickle.HIGHEST_PROTOCOL)
     with atomic_path(path) as tmp:
-        with open(tmp, "wb") as fh:
-            pickle.dump({"format": FORMAT, "fingerprint": fingerprint, "state": state}, fh,
-                        protocol=pickle.HIGHEST_PROTOCOL)
+        tmp.write_bytes(doc)
 
 
 def load_checkpoint(path: str | Path, fingerprint: str) -> dict | None:
