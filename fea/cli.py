@@ -46,6 +46,15 @@ def _parser() -> argparse.ArgumentParser:
                      help="run only these check groups (mms, free_swelling, kinetics, mass_conservation, "
                           "tangent_check, oscillation, bilayer)")
     ver.add_argument("--quick", action="store_true", help="cheaper settings (fewer meshes and temperatures)")
+    fig = sub.add_parser("figures", help="crawler record: snapshots coloured by swelling, area loop, displacement")
+    fig.add_argument("record", type=Path, help="a crawler record (HDF5)")
+    fig.add_argument("--out-dir", type=Path, required=True, help="folder for the PNG files")
+    fig.add_argument("--cycle", type=int, default=None, help="cycle of the snapshots (default: the last)")
+    ani = sub.add_parser("animate", help="crawler record: an animation of one cycle (.gif, or .mp4 with ffmpeg)")
+    ani.add_argument("record", type=Path, help="a crawler record (HDF5)")
+    ani.add_argument("--out", type=Path, required=True, help="animation file (.gif or .mp4)")
+    ani.add_argument("--cycle", type=int, default=None, help="which cycle (default: the last)")
+    ani.add_argument("--fps", type=int, default=12, help="frames per second")
     ver.add_argument("--tolerance-scale", type=float, default=1.0, metavar="FACTOR",
                      help="multiply every tolerance (0 makes every inexact check fail; for testing the exit status)")
     return parser
@@ -110,11 +119,31 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _figures(args: argparse.Namespace) -> int:
+    from fea.core.record import read_record
+    from fea.viz import write_figures
+
+    check_output_folder(args.out_dir, "--out-dir")
+    for path in write_figures(read_record(args.record), args.out_dir, args.cycle):
+        log.info("wrote %s", path)
+    return 0
+
+
+def _animate(args: argparse.Namespace) -> int:
+    from fea.core.record import read_record
+    from fea.viz import animate_record
+
+    check_output_file(args.out, "--out")
+    log.info("wrote %s", animate_record(read_record(args.record), args.out, args.cycle, args.fps))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     configure_logging(args.verbose)
     try:
-        commands = {"check-cache": _check_cache, "verify": _verify, "simulate": _simulate}
+        commands = {"check-cache": _check_cache, "verify": _verify, "simulate": _simulate, "figures": _figures,
+                    "animate": _animate}
         return commands[args.command](args)
     except ConvergenceError as exc:
         log.error("simulation failed: %s", exc)

@@ -15,7 +15,8 @@ in x for it alone.
 Record: ``shape`` = the element-integrated areas of bilayers A and B (m^2);
 ``pose`` = the body's centroid x, y (m) and its orientation (rad: the angle of
 the line from A's centroid to B's, zero when cured); ``contours/<segment>``
-the deformed boundary of each segment; solver statistics with, at every
+the deformed boundary of each segment (A, linker, B) and of each bilayer's
+layers (``A_passive``, ``A_active``, ``B_passive``, ``B_active``); solver statistics with, at every
 output, the contact length, the sliding fraction and the floor's net normal
 force (N per m of width; it carries the weight) of the time step that ends
 there (outputs interpolate the state between steps, contact forces do not
@@ -39,7 +40,7 @@ from fea.fem.contact import FloorContact, floor_kernel
 from fea.fem.material import R_GAS, T_CURE_K, collective_diffusivity
 from fea.fem.mesh import boundary_loop_of
 from fea.fem.stepping import C_TO_K, StepControl
-from fea.plants.crawler_geometry import SEGMENTS, CrawlerGeometry, crawler_mesh
+from fea.plants.crawler_geometry import ACTIVE, PASSIVE, SEGMENTS, CrawlerGeometry, crawler_mesh
 from fea.plants.hydrogel import GelSolverSettings, initial_state, integrate_reporting_spinodal
 
 __all__ = ["CrawlerSettings", "simulate_crawler", "GRAVITY_M_S2"]
@@ -121,6 +122,10 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
     floor = floor_kernel(mesh, contact, disc.elem_dofs.shape[1])
     body_force = np.array([0.0, -settings.net_density_kg_m3 * GRAVITY_M_S2])
     loops = {name: boundary_loop_of(mesh, np.flatnonzero(mesh.segment == k)) for k, name in enumerate(SEGMENTS)}
+    for k in (0, 2):  # each bilayer's two layers, for pictures of which layer swells (fea.viz)
+        for tag, layer in ((PASSIVE, "passive"), (ACTIVE, "active")):
+            loops[f"{SEGMENTS[k]}_{layer}"] = boundary_loop_of(mesh, np.flatnonzero((mesh.segment == k)
+                                                                                    & (mesh.layer == tag)))
     segment_of = [mesh.segment == k for k in range(len(SEGMENTS))]
     centre = [np.einsum("qa,eai->eqi", disc.N2, mesh.nodes[mesh.elements[sel]]) for sel in segment_of]
     cured_axis = None
@@ -205,5 +210,5 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
         schedule=schedule,
         settings=settings.to_mapping(),
         solver_stats=stats,
-        contours={name: np.stack([o[2][name] for o in obs]) for name in SEGMENTS},
+        contours={name: np.stack([o[2][name] for o in obs]) for name in loops},
     )

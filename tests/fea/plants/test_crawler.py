@@ -29,7 +29,11 @@ def test_crawler_record_has_segment_areas_pose_and_contours(short_run):
     for k, name in enumerate(("A", "B")):  # each contour's shoelace area against the element-integrated area
         shoelace = np.array([polygon_area(c) for c in rec.contours[name]])
         np.testing.assert_allclose(shoelace, rec.shape[:, k], rtol=2e-3)
-    assert set(rec.contours) == {"A", "linker", "B"}
+    assert set(rec.contours) == {"A", "linker", "B", "A_passive", "A_active", "B_passive", "B_active"}
+    for seg in ("A", "B"):  # the two layers tile their bilayer
+        layers = [np.array([polygon_area(c) for c in rec.contours[f"{seg}_{k}"]]) for k in ("passive", "active")]
+        np.testing.assert_allclose(layers[0] + layers[1], [polygon_area(c) for c in rec.contours[seg]], rtol=1e-12)
+        assert np.all(layers[1][-1] / layers[1][0] > layers[0][-1] / layers[0][0])  # pNIPAM swells more
     assert rec.pose.shape == (len(rec.time_s), 3) and abs(rec.pose[0, 2]) < 1e-3  # rad: nearly as cured
     # it rests on the floor: the body's lowest point is within a nanometre of y = 0, and it touches
     lowest = min(float(c[:, :, 1].min()) for c in rec.contours.values())
