@@ -30,19 +30,25 @@ from bench_crawler import nominal_schedule  # noqa: E402
 
 
 def _simulate(work: Path, cache: Path, out: Path, log: Path, kill_in: int | None) -> tuple[int, str]:
+    """Run one simulation, reading its log line by line (SIGKILL at the start of cycle ``kill_in``)."""
+    from fea.core.atomic import write_text_atomic
+
     cmd = [sys.executable, "-m", "fea", "-v", "simulate", "--plant", "crawler", "--settings",
            str(work / "settings.yaml"), "--schedule", str(work / "schedule.json"), "--out", str(out),
            "--cache", str(cache)]
-    with open(log, "w") as fh:
-        proc = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT)
-        marker = f"cycle {kill_in - 1} of" if kill_in else None
-        while proc.poll() is None:
-            time.sleep(0.5)
-            if marker and marker in log.read_text():
-                os.kill(proc.pid, signal.SIGKILL)
-                proc.wait()
-                break
-    return proc.returncode, log.read_text()
+    marker = f"cycle {kill_in - 1} of" if kill_in else None
+    lines = []
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    for line in proc.stdout:
+        lines.append(line)
+        if marker and marker in line:
+            time.sleep(1.0)  # into the cycle
+            os.kill(proc.pid, signal.SIGKILL)
+            break
+    proc.wait()
+    text = "".join(lines)
+    write_text_atomic(log, text)
+    return proc.returncode, text
 
 
 def main() -> int:

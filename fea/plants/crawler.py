@@ -173,12 +173,12 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
     def on_checkpoint(state: dict) -> None:
         cycle = int(np.searchsorted(starts, state["t_s"] + 1e-9 * max(1.0, state["t_s"])))
         stats = state["stats"]
+        if checkpoint is not None:  # first, so that the progress line means the checkpoint is on disk
+            save_checkpoint(checkpoint, fingerprint, {**state, "anchor": floor.anchor.copy(),
+                                                      "step_log": list(step_log), "cured_axis": cured_axis})
         log.info("crawler: t = %.2f h, cycle %d of %d done (%d steps, %d Newton iterations, %d factorisations)",
                  state["t_s"] / 3600.0, cycle - 1, len(starts), stats["steps"], stats["newton_iterations"],
                  stats["factorisations"])
-        if checkpoint is not None:
-            save_checkpoint(checkpoint, fingerprint, {**state, "anchor": floor.anchor.copy(),
-                                                      "step_log": list(step_log), "cured_axis": cured_axis})
 
     resume = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
     if resume is not None:
