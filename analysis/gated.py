@@ -4,10 +4,11 @@ Each iteration runs the workflow's steps (:mod:`analysis.steps`) in the rules'
 order: box, sampling plan, simulations, model, optimum, periodic verification.
 The difference is in the training simulations. With ``model.estimator: rls``
 the chained model is adaptive (:mod:`analysis.adaptive`): it is carried from
-one iteration to the next, rebased (eq. 2.8) onto the nominal gait it
-predicts for the new box centre, and every training simulation updates it in
-plan order (``model.rebase``: exact, zeroth as eq. 2.8, or none). With ``sampling.stop_at_gamma`` set, an iteration plans no
-further training simulation once the online Gamma (eq. 2.6, restarted at the
+one iteration to the next, rebased onto the nominal gait it predicts for
+the new box centre (``model.rebase``: exact, zeroth as eq. 2.8, or none), and
+every training simulation updates it in plan order. With
+``sampling.stop_at_gamma`` set, an iteration plans no further training
+simulation once the online Gamma (eq. 2.6, restarted at the
 iteration's start) of *both* local models reaches the threshold, after at
 least ``sampling.gate_min_cycles`` training cycles. The held-out test
 simulations and the verification runs are simulated as without the gate.

@@ -19,7 +19,7 @@ below twice that (a rolling median, so one lucky cycle does not count).
 
 Run (one process, about 3 minutes)::
 
-    python benchmarks/adaptive_environment.py --seeds 10 --out docs/adaptive_environment.json \\
+    python benchmarks/adaptive_environment.py --seeds 10 --out docs/figures/adaptive_environment.json \\
         --figure docs/figures/adaptive_environment.png
 """
 
@@ -115,7 +115,7 @@ def plot(seeds: list[dict], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = bench_parser(__doc__, "docs/adaptive_environment.json", "docs/figures/adaptive_environment.png")
+    parser = bench_parser(__doc__, "docs/figures/adaptive_environment.json", "docs/figures/adaptive_environment.png")
     parser.add_argument("--seeds", type=int, default=10)
     args = parser.parse_args(argv)
     run = default_run()

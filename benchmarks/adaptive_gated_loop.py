@@ -12,8 +12,8 @@ the cache):
     ``model.estimator: rls`` (carried across iterations, exact rebase), every planned simulation;
 ``rls_gated``
     as ``rls`` with ``sampling.stop_at_gamma: 0.5`` (``gate_min_cycles`` 5);
-``rls_gated_zeroth`` (only with ``--arms``)
-    as ``rls_gated`` with ``model.rebase: zeroth`` (eq. 2.8: only the intercepts move).
+``rls_gated_zeroth``, ``rls_gated_norebase`` (only with ``--arms``)
+    as ``rls_gated`` with ``model.rebase: zeroth`` (eq. 2.8: only the intercepts move) or ``none``.
 
 Each arm is charged every cycle it simulates (warm-ups, training, test and
 verification). Reported per seed: the cycles, the final verified F (the
@@ -23,7 +23,7 @@ iteration. Seeds ``20261214 + i``.
 Run (one process; about 3.5 minutes per seed)::
 
     python benchmarks/adaptive_gated_loop.py --seeds 10 --work results/adaptive_gated \\
-        --out docs/adaptive_gated_loop.json --figure docs/figures/adaptive_gated_loop.png
+        --out docs/figures/adaptive_gated_loop.json --figure docs/figures/adaptive_gated_loop.png
 """
 
 from __future__ import annotations
@@ -42,10 +42,12 @@ from fea.core.atomic import read_json
 
 ARMS = {"batch": {}, "rls": {"model": {"estimator": "rls"}},
         "rls_gated": {"model": {"estimator": "rls"}, "sampling": {"stop_at_gamma": 0.5}},
-        "rls_gated_zeroth": {"model": {"estimator": "rls", "rebase": "zeroth"}, "sampling": {"stop_at_gamma": 0.5}}}
+        "rls_gated_zeroth": {"model": {"estimator": "rls", "rebase": "zeroth"}, "sampling": {"stop_at_gamma": 0.5}},
+        "rls_gated_norebase": {"model": {"estimator": "rls", "rebase": "none"}, "sampling": {"stop_at_gamma": 0.5}}}
 DEFAULT_ARMS = ("batch", "rls", "rls_gated")
 LABELS = {"batch": "batch, every simulation (default loop)", "rls": "RLS, every simulation",
-          "rls_gated": "RLS, gated at Gamma 0.5", "rls_gated_zeroth": "RLS, gated, zeroth-order rebase (eq. 2.8)"}
+          "rls_gated": "RLS, gated at Gamma 0.5", "rls_gated_zeroth": "RLS, gated, zeroth-order rebase (eq. 2.8)",
+          "rls_gated_norebase": "RLS, gated, no rebase"}
 log = logging.getLogger("adaptive_gated_loop")
 
 
@@ -97,7 +99,8 @@ def summarise(rows: list[dict]) -> dict:
 
 def plot(rows: list[dict], path: Path) -> None:
     plt = pyplot()
-    colours = {"batch": "tab:green", "rls": "tab:blue", "rls_gated": "tab:red", "rls_gated_zeroth": "tab:grey"}
+    colours = {"batch": "tab:green", "rls": "tab:blue", "rls_gated": "tab:red", "rls_gated_zeroth": "tab:grey",
+               "rls_gated_norebase": "tab:purple"}
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.3))
     for arm in ARMS:
         r = [x for x in rows if x["arm"] == arm]
@@ -120,7 +123,7 @@ def plot(rows: list[dict], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = bench_parser(__doc__, "docs/adaptive_gated_loop.json", "docs/figures/adaptive_gated_loop.png")
+    parser = bench_parser(__doc__, "docs/figures/adaptive_gated_loop.json", "docs/figures/adaptive_gated_loop.png")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--arms", nargs="+", default=list(DEFAULT_ARMS), choices=list(ARMS))
     parser.add_argument("--work", type=Path, default=Path("results/adaptive_gated"),

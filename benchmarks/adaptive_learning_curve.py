@@ -13,7 +13,7 @@ RLS models (eq. 2.6) is recorded beside them.
 
 Run (one process, about 5 minutes for 20 pairs)::
 
-    python benchmarks/adaptive_learning_curve.py --pairs 20 --out docs/adaptive_learning_curve.json \\
+    python benchmarks/adaptive_learning_curve.py --pairs 20 --out docs/figures/adaptive_learning_curve.json \\
         --figure docs/figures/adaptive_learning_curve.png
 """
 
@@ -108,7 +108,8 @@ def plot(pairs: list[dict], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = bench_parser(__doc__, "docs/adaptive_learning_curve.json", "docs/figures/adaptive_learning_curve.png")
+    parser = bench_parser(__doc__, "docs/figures/adaptive_learning_curve.json",
+                          "docs/figures/adaptive_learning_curve.png")
     parser.add_argument("--pairs", type=int, default=20)
     parser.add_argument("--plot-only", action="store_true", help="redraw the figure from --out")
     args = parser.parse_args(argv)
