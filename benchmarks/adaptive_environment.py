@@ -46,14 +46,14 @@ def _cycle_error(model, s: PhaseSamples) -> float:
                  / np.sum(np.linalg.norm(s.xi, axis=1)))
 
 
-def one_seed(run: dict, seed: int) -> dict:
-    """Per-cycle errors of the frozen batch model and the RLS models over the three environments."""
+def one_seed(run: dict, seed: int, lambdas: tuple[float, ...] = LAMBDAS) -> dict:
+    """Per-cycle errors of the frozen batch model and the RLS models (``lambdas``) over the three environments."""
     envs = [PhaseSamples.from_features([trial(run, 2000 + 10 * seed + e, CYCLES, drag_ratio=dr)])
             for e, dr in enumerate(DRAG_RATIOS)]
     cycles = [env.subset(env.group == g) for env in envs for g in np.unique(env.group)]
     batch = model_for(run, "batch", CYCLES).fit(envs[0])
     out = {"seed": seed, "batch": [_cycle_error(batch, c) for c in cycles]}
-    for lam in LAMBDAS:
+    for lam in lambdas:
         model = model_for(run, "rls", CYCLES, lambda_rls=lam).fit(cycles[0])
         errors = [float("nan")]
         for c in cycles[1:]:
@@ -73,17 +73,21 @@ def recovery(errors: np.ndarray, change: int, before: int = 10, horizon: int = C
             "peak_error": float(np.nanmax(after))}
 
 
-def summarise(seeds: list[dict]) -> dict:
+def summarise(seeds: list[dict], lambdas: tuple[float, ...] = LAMBDAS) -> dict:
+    """Recovery of every RLS model after each change, and the frozen batch model against RLS 0.99."""
     out = {}
     for change in (CYCLES, 2 * CYCLES):
         label = f"drag {DRAG_RATIOS[change // CYCLES - 1]:g} -> {DRAG_RATIOS[change // CYCLES]:g}"
         rows = {}
-        for key in [f"rls_{lam:g}" for lam in LAMBDAS]:
+        for key in [f"rls_{lam:g}" for lam in lambdas]:
             rec = [recovery(np.array(s[key]), change) for s in seeds]
             cyc = [r["cycles_to_recover"] for r in rec]
             rows[key] = {"cycles_to_recover": cyc,
                          "recovered_within_15": int(sum(c is not None and c <= 15 for c in cyc)),
                          "median_cycles_to_recover": float(np.median([c if c is not None else np.inf for c in cyc]))}
+        if "rls_0.99" not in seeds[0]:
+            out[label] = rows
+            continue
         ratio = [np.array(s["batch"][change:change + CYCLES]) / np.array(s["rls_0.99"][change:change + CYCLES])
                  for s in seeds]
         after15 = np.concatenate([r[15:] for r in ratio])
@@ -99,7 +103,10 @@ def plot(seeds: list[dict], path: Path) -> None:
     x = np.arange(1, 3 * CYCLES + 1)
     for key, label, colour in (("batch", "batch (frozen after env 1)", "tab:green"),
                                ("rls_0.99", "RLS, lambda 0.99", "tab:blue"),
+                               ("rls_0.97", "RLS, lambda 0.97", "tab:purple"),
                                ("rls_0.7", "RLS, lambda 0.7", "tab:orange")):
+        if key not in seeds[0]:
+            continue
         a = np.log10(np.array([s[key] for s in seeds]))
         ax.plot(x, np.nanmedian(a, axis=0), color=colour, label=label)
         ax.fill_between(x, np.nanpercentile(a, 25, axis=0), np.nanpercentile(a, 75, axis=0), color=colour,
@@ -117,15 +124,18 @@ def plot(seeds: list[dict], path: Path) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = bench_parser(__doc__, "docs/figures/adaptive_environment.json", "docs/figures/adaptive_environment.png")
     parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--lambdas", type=float, nargs="+", default=list(LAMBDAS),
+                        help="lambda_rls of the RLS models (0.99 is the acceptance's and the ratio's reference)")
     args = parser.parse_args(argv)
+    lambdas = tuple(args.lambdas)
     run = default_run()
     start = time.perf_counter()
     seeds = []
     for s in range(args.seeds):
-        seeds.append(one_seed(run, s))
+        seeds.append(one_seed(run, s, lambdas))
         log.info("seed %d done", s)
     doc = {"drag_ratios": list(DRAG_RATIOS), "cycles_per_environment": CYCLES, "seeds": seeds,
-           "summary": summarise(seeds), "wall_time_s": time.perf_counter() - start, "machine": machine()}
+           "lambdas": list(lambdas), "summary": summarise(seeds, lambdas), "wall_time_s": time.perf_counter() - start, "machine": machine()}
     write_json(args.out, doc)
     plot(seeds, args.figure)
     for label, rows in doc["summary"].items():
