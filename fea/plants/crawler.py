@@ -65,6 +65,11 @@ class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
     drag_velocity_m_s: float = bounded(1e-5, low=0.0, low_open=True, high=1.0,
                                        doc="sliding speed at which the lubrication drag equals the normal traction")
     net_density_kg_m3: float = bounded(100.0, low=0.0, high=1e4, doc="density less the bath's (gravity less buoyancy)")
+    # tighter than the gel problems' 1e-2: the motion per cycle is a tenth of the swing of the centroid within
+    # a cycle; at 1e-2 doubling the tolerance moved it by 6.7 % (docs/crawler.md, "Independence")
+    time_rtol: float = bounded(5e-3, low=0.0, high=0.1, low_open=True,
+                               doc="local error tolerance per step (of the thinnest layer for displacements, "
+                                   "of R T / 100 for mu)")
 
     def __post_init__(self) -> None:
         CrawlerGeometry.__post_init__(self)

@@ -16,6 +16,13 @@ interval is divided into elements of about ``element_length_m`` along x and
 
 Tags: ``mesh.layer`` is the material (:data:`PASSIVE` pAAm, :data:`ACTIVE`
 pNIPAM), ``mesh.segment`` the segment (:data:`SEGMENTS`: A, linker, B).
+
+The defaults are the design study's pick (``benchmarks/crawler_design.py``,
+docs/crawler.md): the pNIPAM layers face the floor; A is twice as long as B
+and its pNIPAM layer is thicker (125 against 100 um, on 200 um of pAAm
+each), so the two bilayers swell with a lag and the body crawls towards A.
+The mesh (125 um along x, two elements through the thinnest layer) is
+within about 1 % of one with half the element length.
 """
 
 from __future__ import annotations
@@ -39,20 +46,20 @@ FLOOR_LAYERS = ("passive", "active")
 class CrawlerGeometry:
     """Cured dimensions (m) and mesh density of the crawler (see the module docstring)."""
 
-    length_A_m: float = bounded(1.2e-3, low=0.0, low_open=True, high=0.1, doc="bilayer A length")
-    passive_A_m: float = bounded(1e-4, low=0.0, low_open=True, high=0.01, doc="bilayer A pAAm thickness")
-    active_A_m: float = bounded(1e-4, low=0.0, low_open=True, high=0.01, doc="bilayer A pNIPAM thickness")
+    length_A_m: float = bounded(1.6e-3, low=0.0, low_open=True, high=0.1, doc="bilayer A length")
+    passive_A_m: float = bounded(2e-4, low=0.0, low_open=True, high=0.01, doc="bilayer A pAAm thickness")
+    active_A_m: float = bounded(1.25e-4, low=0.0, low_open=True, high=0.01, doc="bilayer A pNIPAM thickness")
     length_B_m: float = bounded(0.8e-3, low=0.0, low_open=True, high=0.1, doc="bilayer B length")
-    passive_B_m: float = bounded(1e-4, low=0.0, low_open=True, high=0.01, doc="bilayer B pAAm thickness")
+    passive_B_m: float = bounded(2e-4, low=0.0, low_open=True, high=0.01, doc="bilayer B pAAm thickness")
     active_B_m: float = bounded(1e-4, low=0.0, low_open=True, high=0.01, doc="bilayer B pNIPAM thickness")
     linker_length_m: float = bounded(5e-4, low=0.0, low_open=True, high=0.1, doc="linker length")
     linker_thickness_m: float = bounded(5e-5, low=0.0, low_open=True, high=0.01, doc="linker thickness")
     linker_height_m: float = bounded(5e-5, low=0.0, low_open=True, high=0.01,
                                      doc="height of the linker's underside above the floor (suspended: > 0)")
-    floor_layer: str = bounded("passive", doc="the bilayers' layer that faces the floor", choices=FLOOR_LAYERS)
+    floor_layer: str = bounded("active", doc="the bilayers' layer that faces the floor", choices=FLOOR_LAYERS)
     element_length_m: float = bounded(1.25e-4, low=0.0, low_open=True, high=0.01,
                                       doc="target element length along x")
-    elements_per_layer: int = bounded(4, low=1, high=64, doc="elements through the thinnest layer")
+    elements_per_layer: int = bounded(2, low=1, high=64, doc="elements through the thinnest layer")
 
     def __post_init__(self) -> None:
         positive = ("length_A_m", "passive_A_m", "active_A_m", "length_B_m", "passive_B_m", "active_B_m",

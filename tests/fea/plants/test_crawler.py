@@ -34,7 +34,7 @@ def test_crawler_record_has_segment_areas_pose_and_contours(short_run):
         layers = [np.array([polygon_area(c) for c in rec.contours[f"{seg}_{k}"]]) for k in ("passive", "active")]
         np.testing.assert_allclose(layers[0] + layers[1], [polygon_area(c) for c in rec.contours[seg]], rtol=1e-12)
         assert np.all(layers[1][-1] / layers[1][0] > layers[0][-1] / layers[0][0])  # pNIPAM swells more
-    assert rec.pose.shape == (len(rec.time_s), 3) and abs(rec.pose[0, 2]) < 1e-3  # rad: nearly as cured
+    assert rec.pose.shape == (len(rec.time_s), 3) and abs(rec.pose[0, 2]) < 1e-2  # rad: nearly as cured (A, B differ)
     # it rests on the floor: the body's lowest point is within a nanometre of y = 0, and it touches
     lowest = min(float(c[:, :, 1].min()) for c in rec.contours.values())
     assert abs(lowest) < 1e-8  # the penalty lets a loaded corner sink by nanometres
@@ -131,7 +131,8 @@ def one_cycle_moves():
     mirrored = CrawlerSettings(**{**COARSE, "length_A_m": base.length_B_m, "length_B_m": base.length_A_m,
                                   "active_A_m": base.active_B_m, "active_B_m": base.active_A_m,
                                   "passive_A_m": base.passive_B_m, "passive_B_m": base.passive_A_m})
-    symmetric = CrawlerSettings(**{**COARSE, "length_B_m": base.length_A_m})
+    symmetric = CrawlerSettings(**{**COARSE, "length_B_m": base.length_A_m, "active_B_m": base.active_A_m,
+                                   "passive_B_m": base.passive_A_m})
     return {name: float(np.diff(simulate_crawler(schedule, s).pose[[0, -1], 0])[0])
             for name, s in (("base", base), ("mirrored", mirrored), ("symmetric", symmetric))}
 

@@ -57,7 +57,7 @@ def test_crawler_mesh_conforms_and_its_contours_close():
 @pytest.mark.parametrize("change, message", [
     ({"linker_length_m": -1e-4}, r"'linker_length_m' = -0\.0001 must be positive and finite \(bilayer B would overlap"),
     ({"linker_height_m": 0.0}, r"'linker_height_m' = 0\.0: the linker must be suspended above the floor"),
-    ({"linker_height_m": 1.6e-4}, r"the linker reaches y = 0\.00021 m .* within both bilayers' end faces"),
+    ({"linker_height_m": 2.6e-4}, r"the linker reaches y = 0\.00031 m .* within both bilayers' end faces"),
     ({"linker_height_m": 1.02e-4}, r"grid lines at y = 0\.0001 and 0\.000102 m .* apart"),
     ({"active_B_m": float("nan")}, r"'active_B_m' = nan must be positive"),
     ({"floor_layer": "middle"}, r"'floor_layer' = 'middle'; expected one of \['passive', 'active'\]"),
@@ -68,7 +68,9 @@ def test_bad_geometry_is_rejected_with_the_key(change, message):
 
 
 def test_geometry_from_a_config_mapping_checks_keys_and_bounds():
-    assert CrawlerGeometry.from_mapping({"length_B_m": 6e-4}).body_length_m == pytest.approx(1.2e-3 + 5e-4 + 6e-4)
+    g = CrawlerGeometry()
+    assert CrawlerGeometry.from_mapping({"length_B_m": 6e-4}).body_length_m == pytest.approx(
+        g.length_A_m + g.linker_length_m + 6e-4)
     with pytest.raises(SettingsError, match=r"unknown crawler setting\(s\) \['legnth_A_m'\]"):
         CrawlerGeometry.from_mapping({"legnth_A_m": 1e-3})
     with pytest.raises(SettingsError, match=r"crawler setting 'elements_per_layer' = 0 is out of range"):
