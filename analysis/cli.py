@@ -128,11 +128,15 @@ def _run(args: argparse.Namespace) -> int:
         print(json.dumps(runs, indent=2, sort_keys=True, allow_nan=False))
     elif args.command == "gated-loop":
         from analysis.config import load_config_files, resolve_runs
-        from analysis.gated import run_gated_loop
+        from analysis.gated import GateError, run_gated_loop
         runs = resolve_runs(load_config_files(args.configfiles))
         if args.run not in runs:
             raise ValueError(f"--run {args.run!r} is not an active run of the config; active runs are {sorted(runs)}")
-        events = run_gated_loop(runs[args.run], args.out)
+        try:
+            events = run_gated_loop(runs[args.run], args.out)
+        except GateError as exc:  # a simulation failed: exit 1, as python -m fea simulate does
+            log.error("%s", exc)
+            return 1
         log.info("run %s: %d simulations, %d cycles", args.run, len(events), events[-1]["cumulative_cycles"])
     elif args.command == "schema":
         import yaml

@@ -128,3 +128,13 @@ def test_exact_rebase_keeps_the_predictions_and_zeroth_keeps_only_the_intercept(
     for part in (exact.actuator_, exact.locomotion_):
         for P in part.covariance_:
             np.linalg.cholesky(P)
+
+
+def test_the_command_names_an_unknown_run_and_exits_2(tmp_path, caplog):
+    from analysis.cli import main
+
+    code = main(["gated-loop", str(REPO / "config" / "config.yaml"), str(_config(tmp_path, "cli")), "--run", "other",
+                 "--out", str(tmp_path / "out")])
+    assert code == 2
+    assert "--run 'other' is not an active run of the config; active runs are ['main']" in caplog.text
+    assert not (tmp_path / "out").exists()
