@@ -18,6 +18,7 @@ never changed.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -49,6 +50,14 @@ VARIANTS = {
 }
 
 
+def _value(text: str):
+    """A number or a string from the command line (``1`` -> 1, ``2.5e-4`` -> 0.00025, ``active``)."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
 def _centroid_x(contour: np.ndarray) -> float:
     """x of the centroid of a closed polygon (m), shape (q, 2)."""
     x, y = contour[:, 0], contour[:, 1]
@@ -66,8 +75,8 @@ def nominal_schedule(cycles: int) -> Schedule:
                     cycle_params=np.zeros((cycles, 0)), param_names=())
 
 
-def study(name: str, cycles: int) -> dict:
-    settings = CrawlerSettings(output_dt_s=600.0, **VARIANTS[name])
+def study(name: str, cycles: int, common: dict | None = None) -> dict:
+    settings = CrawlerSettings(**{"output_dt_s": 600.0, **(common or {}), **VARIANTS[name]})
     start = time.process_time()
     rec = simulate_crawler(nominal_schedule(cycles), settings)
     cpu = time.process_time() - start
@@ -103,20 +112,24 @@ def main() -> int:
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     parser.add_argument("--json", default=None, help="write the results here (atomically)")
     parser.add_argument("--jobs", type=int, default=1, help="variants simulated at once (one process each)")
+    parser.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                        help="settings changed for every variant (e.g. a coarser mesh for a screen)")
     args = parser.parse_args()
+    common = {k: _value(v) for k, v in (item.split("=", 1) for item in args.set)}
     rows = []
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [pool.submit(study, name, args.cycles) for name in args.variants]
+        futures = [pool.submit(study, name, args.cycles, common) for name in args.variants]
         for name, future in zip(args.variants, futures):
             row = future.result()
             rows.append(row)
-        print(f"{name:>20}: dx per cycle {', '.join(f'{v:+.2f}' for v in row['dx_per_cycle_um'])} um "
-              f"({row['dx_per_cycle_percent'][-1]:+.3f} % of L in the last), area swing A {row['area_swing_A']:.3f} "
-              f"B {row['area_swing_B']:.3f}, loop {row['loop']:+.3f}, contact {row['contact_length_mm'][0]:.3f}-"
-              f"{row['contact_length_mm'][1]:.3f} mm, anchors {row['anchor_cooling']} (cooling) / "
-                  f"{row['anchor_heating']} (heating), {row['steps']} steps, {row['cpu_s']:.0f} s CPU", flush=True)
-        if args.json:
-            write_json_atomic(args.json, {"cycles": args.cycles, "variants": rows})
+            print(f"{name:>20}: dx per cycle {', '.join(f'{v:+.2f}' for v in row['dx_per_cycle_um'])} um "
+                  f"({row['dx_per_cycle_percent'][-1]:+.3f} % of L in the last), area swing A "
+                  f"{row['area_swing_A']:.3f} B {row['area_swing_B']:.3f}, loop {row['loop']:+.3f}, contact "
+                  f"{row['contact_length_mm'][0]:.3f}-{row['contact_length_mm'][1]:.3f} mm, anchors "
+                  f"{row['anchor_cooling']} (cooling) / {row['anchor_heating']} (heating), {row['steps']} steps, "
+                  f"{row['cpu_s']:.0f} s CPU", flush=True)
+            if args.json:
+                write_json_atomic(args.json, {"cycles": args.cycles, "common_settings": common, "variants": rows})
     return 0
 
 
