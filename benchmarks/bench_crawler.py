@@ -20,23 +20,12 @@ import statistics
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-HOUR = 3600.0
-
-
-def nominal_schedule(cycles: int):
-    """The nominal cycle repeated, with its cycle metadata (so the plant checkpoints and reports per cycle)."""
-    from fea.core.schedule import Schedule
-
-    times, temps = [0.0], [50.0]
-    for k in range(cycles):
-        t0 = 12 * HOUR * k
-        times += [t0 + 3 * HOUR, t0 + 6 * HOUR, t0 + 9 * HOUR, t0 + 12 * HOUR]
-        temps += [25.0, 25.0, 55.0, 55.0]
-    return Schedule(times, temps, cycle_start_s=[12 * HOUR * k for k in range(cycles)],
-                    cycle_params=np.zeros((cycles, 0)), param_names=())
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from crawler_design import HOUR, _value, nominal_schedule  # noqa: E402  (the study's schedule and parsing)
 
 
 def one_run(cycles: int, overrides: dict) -> dict:
@@ -54,13 +43,6 @@ def one_run(cycles: int, overrides: dict) -> dict:
             "steps": stats["steps"], "newton_iterations": stats["newton_iterations"],
             "factorisations": stats["factorisations"], "dof": stats["dof"],
             "dx_per_cycle_um": (1e6 * dx).tolist(), "dx_per_cycle_percent": (100 * dx / settings.body_length_m).tolist()}
-
-
-def _value(text: str):
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text
 
 
 def main() -> int:

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_crawler import nominal_schedule  # noqa: E402
+from crawler_design import _value, nominal_schedule  # noqa: E402
 
 
 def _simulate(work: Path, cache: Path, out: Path, log: Path, kill_in: int | None) -> tuple[int, str]:
@@ -65,8 +65,7 @@ def main() -> int:
 
     work = args.work or Path(tempfile.mkdtemp(prefix="crawler_kill_"))
     work.mkdir(parents=True, exist_ok=True)
-    settings = {"output_dt_s": 600.0, **{k: json.loads(v) if v[:1] in "0123456789-[{" else v
-                                         for k, v in (s.split("=", 1) for s in args.set)}}
+    settings = {"output_dt_s": 600.0, **{k: _value(v) for k, v in (s.split("=", 1) for s in args.set)}}
     write_text_atomic(work / "settings.yaml", json.dumps(settings))
     write_json_atomic(work / "schedule.json", nominal_schedule(args.cycles).to_json_dict())
     start = time.perf_counter()
