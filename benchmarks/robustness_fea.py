@@ -1,13 +1,14 @@
 """Robustness sweep of the FE bilayer over the full six-parameter waveform box.
 
-Run:  python benchmarks/robustness_fea.py [--cycles-per-run 2] [--runs 100] [--seed 0]
+Run:  python benchmarks/robustness_fea.py [--cycles-per-run 2] [--runs 100] [--seed 0] [--plant crawler]
 
 Every run draws its cycles uniformly from the full box (``analysis.waveforms``
 defaults). The first runs are the corners that stress the solver most: both
 ramp fractions at 1/32 with 20 <-> 65 C jumps, and the failing examples of
 the FE second-pass issue. Reports failures (with their messages), steps,
 Newton iterations and wall time per cycle (median and max). Exits 1 if any
-run fails.
+run fails. ``--plant crawler`` runs the default crawler instead of the
+bilayer (``--problem``, ``--nx`` and ``--mixing`` are the bilayer's).
 """
 
 from __future__ import annotations
@@ -56,6 +57,8 @@ def main() -> int:
     parser.add_argument("--mixing", default=None, help="pointwise or projected mixing energy (default: the plant's)")
     parser.add_argument("--viscosity", type=float, default=None,
                         help="volume viscosity, Pa s (default: the plant's volume_viscosity_Pa_s)")
+    parser.add_argument("--plant", default="hydrogel", choices=["hydrogel", "crawler"],
+                        help="the bilayer test problem (hydrogel) or the default crawler")
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
     extra = {} if args.nx is None else {"nx": args.nx}
@@ -65,7 +68,15 @@ def main() -> int:
         extra["mixing"] = args.mixing
     if args.viscosity is not None:
         extra["volume_viscosity_Pa_s"] = args.viscosity
-    settings = HydrogelSettings(problem=args.problem, **extra)
+    if args.plant == "crawler":
+        from fea.plants.crawler import CrawlerSettings, simulate_crawler
+
+        simulate = simulate_crawler
+        settings = CrawlerSettings(output_dt_s=600.0, **({} if args.viscosity is None else
+                                                          {"volume_viscosity_Pa_s": args.viscosity}))
+    else:
+        simulate = simulate_hydrogel
+        settings = HydrogelSettings(problem=args.problem, **extra)
     schedules = issue_examples()
     for k in range(args.runs):
         cycles = (np.array([EXTREMES[k]] * args.cycles_per_run) if k < len(EXTREMES)
@@ -76,7 +87,7 @@ def main() -> int:
         n_cycles = max(1, len(schedule.cycle_start_s))
         start = time.perf_counter()
         try:
-            stats = simulate_hydrogel(schedule, settings).solver_stats
+            stats = simulate(schedule, settings).solver_stats
         except ConvergenceError as exc:
             failures.append((j, str(exc)[:300]))
             print(f"run {j}: FAILED {str(exc)[:200]}", flush=True)
