@@ -26,6 +26,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from fea.core.atomic import write_json_atomic
+from fea.core.errors import ConvergenceError
 from fea.core.schedule import Schedule
 from fea.fem.mesh import polygon_area
 from fea.plants.crawler import CrawlerSettings, simulate_crawler
@@ -78,7 +79,11 @@ def nominal_schedule(cycles: int) -> Schedule:
 def study(name: str, cycles: int, common: dict | None = None) -> dict:
     settings = CrawlerSettings(**{"output_dt_s": 600.0, **(common or {}), **VARIANTS[name]})
     start = time.process_time()
-    rec = simulate_crawler(nominal_schedule(cycles), settings)
+    try:
+        rec = simulate_crawler(nominal_schedule(cycles), settings)
+    except ConvergenceError as exc:  # one failed variant must not lose the others
+        return {"variant": name, "changes": VARIANTS[name], "error": str(exc)[:500],
+                "cpu_s": time.process_time() - start}
     cpu = time.process_time() - start
     x = rec.pose[:, 0]
     per_cycle = int(round(12 * HOUR / settings.output_dt_s))
@@ -122,6 +127,11 @@ def main() -> int:
         for name, future in zip(args.variants, futures):
             row = future.result()
             rows.append(row)
+            if "error" in row:
+                print(f"{name:>20}: FAILED after {row['cpu_s']:.0f} s CPU: {row['error'][:300]}", flush=True)
+                if args.json:
+                    write_json_atomic(args.json, {"cycles": args.cycles, "common_settings": common, "variants": rows})
+                continue
             print(f"{name:>20}: dx per cycle {', '.join(f'{v:+.2f}' for v in row['dx_per_cycle_um'])} um "
                   f"({row['dx_per_cycle_percent'][-1]:+.3f} % of L in the last), area swing A "
                   f"{row['area_swing_A']:.3f} B {row['area_swing_B']:.3f}, loop {row['loop']:+.3f}, contact "
@@ -130,7 +140,7 @@ def main() -> int:
                   f"{row['cpu_s']:.0f} s CPU", flush=True)
             if args.json:
                 write_json_atomic(args.json, {"cycles": args.cycles, "common_settings": common, "variants": rows})
-    return 0
+    return 1 if any("error" in row for row in rows) else 0
 
 
 if __name__ == "__main__":
