@@ -342,8 +342,9 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
                 pass
             step *= 0.5
         else:
-            raise ConvergenceError(f"line search failed at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}; "
-                                   f"residual history {history}")
+            full = float(np.abs((correct(U, dU)[1] if balancers else dU) / cols).max())
+            raise ConvergenceError(f"line search failed at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it} "
+                                   f"(Newton correction {full:.2e} of its scale); residual history {history}")
         U, R, K = trial, R_t, None
         steps.append(step)
         history.append(norm(R))
