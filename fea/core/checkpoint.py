@@ -24,7 +24,7 @@ __all__ = ["simulation_fingerprint", "save_checkpoint", "load_checkpoint", "FORM
 
 log = logging.getLogger(__name__)
 
-FORMAT = "gelcrawl-checkpoint/1"
+FORMAT = "gelcrawl-checkpoint/2"  # 2: the crawler no longer saves its cured axis (derived)
 
 
 def simulation_fingerprint(plant: str, settings: dict, schedule: Schedule) -> str:

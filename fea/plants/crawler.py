@@ -133,7 +133,8 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
                                                                                     & (mesh.layer == tag)))
     segment_of = [mesh.segment == k for k in range(len(SEGMENTS))]
     centre = [np.einsum("qa,eai->eqi", disc.N2, mesh.nodes[mesh.elements[sel]]) for sel in segment_of]
-    cured_axis = None
+    mean_centre = np.array([c.mean(axis=(0, 1)) for c in centre])
+    cured_axis = float(np.arctan2(*(mean_centre[2] - mean_centre[0])[::-1]))  # the A -> B line, as cured
     step_log: list[tuple] = []  # (t_s, contact length, sliding fraction, normal force) after every step
 
     def on_step(U: np.ndarray, U_prev: np.ndarray, dt_s: float, t_s: float) -> None:
@@ -142,7 +143,6 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
         step_log.append((t_s, stats["contact_length_m"], stats["sliding_fraction"], stats["normal_force_N_per_m"]))
 
     def observe(U: np.ndarray, T_K: float) -> tuple:
-        nonlocal cured_axis
         x = mesh.nodes + U[: 2 * n].reshape(n, 2)
         dA = inverse_2x2(deformation_gradient(disc, U))[1] * disc.dV
         areas, centroids = [], []
@@ -154,9 +154,6 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
         body = sum(a * c for a, c in zip(areas, centroids)) / total
         axis = centroids[2] - centroids[0]
         angle = float(np.arctan2(axis[1], axis[0]))
-        if cured_axis is None:
-            cured_axis = float(np.arctan2(*(np.array([c.mean(axis=(0, 1)) for c in centre])[2]
-                                            - np.array([c.mean(axis=(0, 1)) for c in centre])[0])[::-1]))
         return (np.array([areas[0], areas[2]]), np.array([body[0], body[1], angle - cured_axis]),
                 {name: x[loop] for name, loop in loops.items()}, disc.dofs.stretch_z(U))
 
@@ -166,32 +163,37 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
     grid = schedule.output_grid(settings.output_dt_s)
     error_scale = np.array([settings.element_height_m * settings.elements_per_layer,
                             0.01 * R_GAS * T_CURE_K, 0.01])[disc.dofs.kind()]
-    # the drained start has no friction: hold one floor node of A in x for it
-    pin = mesh.boundaries["floor"][len(mesh.boundaries["floor"]) // 4]
-    U0 = initial_state(disc, np.union1d(fixed, [2 * pin]), float(schedule.temperature_C[0]) + C_TO_K,
-                       body_force=body_force, kernels=(floor,))
-    floor.reset(U0)
-    on_step(U0, U0, np.inf, float(schedule.time_s[0]))
     starts = np.asarray(schedule.cycle_start_s, dtype=float)
+
+    def cycle_at(t_s: float) -> int:
+        """1-based cycle that a time at or after its start belongs to."""
+        return int(np.searchsorted(starts, t_s + 1e-9 * max(1.0, t_s)))
+
     fingerprint = simulation_fingerprint("crawler", settings.to_mapping(), schedule)
+    resume = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
+    if resume is None:
+        # the drained start has no friction: hold one floor node of A in x for it
+        pin = mesh.boundaries["floor"][len(mesh.boundaries["floor"]) // 4]
+        U0 = initial_state(disc, np.union1d(fixed, [2 * pin]), float(schedule.temperature_C[0]) + C_TO_K,
+                           body_force=body_force, kernels=(floor,))
+        floor.reset(U0)
+        on_step(U0, U0, np.inf, float(schedule.time_s[0]))
+    else:  # the integrator takes its state from the checkpoint; the floor and the step log come back here
+        U0 = resume["U"]
+        floor.anchor = resume["anchor"].copy()
+        step_log[:] = resume["step_log"]
+        log.info("crawler: resuming from the checkpoint at t = %.2f h (cycle %d of %d)", resume["t_s"] / 3600.0,
+                 cycle_at(resume["t_s"]), len(starts))
 
     def on_checkpoint(state: dict) -> None:
-        cycle = int(np.searchsorted(starts, state["t_s"] + 1e-9 * max(1.0, state["t_s"])))
         stats = state["stats"]
         if checkpoint is not None:  # first, so that the progress line means the checkpoint is on disk
             save_checkpoint(checkpoint, fingerprint, {**state, "anchor": floor.anchor.copy(),
-                                                      "step_log": list(step_log), "cured_axis": cured_axis})
+                                                      "step_log": list(step_log)})
         log.info("crawler: t = %.2f h, cycle %d of %d done (%d steps, %d Newton iterations, %d factorisations)",
-                 state["t_s"] / 3600.0, cycle - 1, len(starts), stats["steps"], stats["newton_iterations"],
-                 stats["factorisations"])
+                 state["t_s"] / 3600.0, cycle_at(state["t_s"]) - 1, len(starts), stats["steps"],
+                 stats["newton_iterations"], stats["factorisations"])
 
-    resume = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
-    if resume is not None:
-        floor.anchor = resume["anchor"].copy()
-        step_log[:] = resume["step_log"]
-        cured_axis = resume["cured_axis"]
-        log.info("crawler: resuming from the checkpoint at t = %.2f h (cycle %d of %d)", resume["t_s"] / 3600.0,
-                 int(np.searchsorted(starts, resume["t_s"] + 1e-9 * max(1.0, resume["t_s"]))), len(starts))
     result = integrate_reporting_spinodal(disc, schedule, U0, fixed, grid, observe, control, error_scale,
                                           body_force=body_force, kernels=(floor,), on_step=on_step,
                                           checkpoint_times=starts[1:], on_checkpoint=on_checkpoint, resume=resume)
