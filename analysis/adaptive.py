@@ -24,6 +24,14 @@ ridge fit. Window ``m`` expands about the nominal gait at its centre
 The filters of one window share their regressor and forgetting factor, so they
 share one covariance; this is exactly ``q`` independent filters.
 
+The data sampling rate in phase (``samples_per_cycle``, the config's
+``model.rls_samples_per_cycle``): with an integer ``N`` every cycle is
+resampled at ``N`` equally spaced phases (:func:`resample_cycles`) before it
+updates the filters, so each window gets ``N window_width / n_windows``
+updates per cycle and ``lambda_rls`` (per update) sets a memory in cycles that
+does not depend on the cycle's duration or the record's output grid; with
+None the record's samples update the filters as they come.
+
 Online accuracy (eq. 2.6): before a sample updates the filters, each covering
 window predicts it (a-priori) and so does its phase average of the samples
 seen; the two predictions are the means over the covering windows, and
@@ -68,12 +76,12 @@ import numpy as np
 from analysis.forms import FreeForm, _cross
 from analysis.fourier import evaluate_series, fit_series
 from analysis.models import ActuatorModel, LimitCycle, LocomotionModel
-from analysis.rls import check_covariance, check_forgetting, rls_update
+from analysis.rls import RLSError, check_covariance, check_forgetting, rls_update
 from analysis.samples import PhaseSamples
 from analysis.windows import check_windows, window_centres, window_members
 
-__all__ = ["AdaptiveActuatorModel", "AdaptiveLocomotionModel", "nominal_rate_series", "predicted_nominal",
-           "rebase_chained"]
+__all__ = ["AdaptiveActuatorModel", "AdaptiveLocomotionModel", "check_samples_per_cycle", "nominal_rate_series",
+           "predicted_nominal", "rebase_chained", "resample_cycles"]
 
 log = logging.getLogger(__name__)
 
@@ -83,6 +91,54 @@ FREE = FreeForm()
 def nominal_rate_series(samples: PhaseSamples, order: int) -> np.ndarray:
     """Phase average of the shape rate, ``theta_rdot(phi)``, as a Fourier series (2 order + 1, d)."""
     return fit_series(samples.phase, samples.r_dot, order)
+
+
+MAX_SAMPLES_PER_CYCLE = 100_000
+
+
+def check_samples_per_cycle(value, n_windows: int) -> int | None:
+    """``value`` if it is None or an integer in ``[n_windows, 100000]``, else an :class:`RLSError` naming it."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or \
+            not n_windows <= value <= MAX_SAMPLES_PER_CYCLE:
+        raise RLSError(f"samples_per_cycle must be null or an integer in [n_windows = {n_windows}, "
+                       f"{MAX_SAMPLES_PER_CYCLE}], got {value!r}")
+    return int(value)
+
+
+def resample_cycles(samples: PhaseSamples, n: int) -> PhaseSamples:
+    """Each cycle (group) of ``samples`` resampled at the phases ``2 pi (j + 1/2) / n``, in stream order.
+
+    Every field (shape, shape rate, input, body velocity) is interpolated linearly in phase between the
+    cycle's own samples; a grid phase before the cycle's first sample or after its last takes that
+    sample's values (at most one output step of the record). Grid phases farther than the cycle's
+    largest sample spacing from its samples are left out, so a partial cycle gives only the grid points
+    it covers. A cycle of fewer than two samples is passed on unchanged. The result depends on each
+    cycle's samples only, so streaming cycle by cycle or all at once gives the same stream.
+    """
+    if samples.n == 0:
+        return samples
+    _, first = np.unique(samples.group, return_index=True)
+    grid = 2 * np.pi * (np.arange(n) + 0.5) / n
+    parts = []
+    for g in samples.group[np.sort(first)]:
+        idx = np.flatnonzero(samples.group == g)
+        idx = idx[np.argsort(samples.phase[idx], kind="stable")]
+        ph = samples.phase[idx]
+        if len(idx) < 2:
+            parts.append((ph, samples.r[idx], samples.r_dot[idx], samples.u[idx], samples.xi[idx],
+                          samples.group[idx]))
+            continue
+        h = float(np.max(np.diff(ph)))
+        at = grid[(grid >= ph[0] - h) & (grid <= ph[-1] + h)]
+
+        def interp(a: np.ndarray) -> np.ndarray:
+            return np.column_stack([np.interp(at, ph, a[idx, j]) for j in range(a.shape[1])])
+
+        parts.append((at, interp(samples.r), interp(samples.r_dot), np.interp(at, ph, samples.u[idx]),
+                      interp(samples.xi), np.full(len(at), g, dtype=np.int64)))
+    return PhaseSamples(*(np.concatenate(f) for f in zip(*parts)), samples.body_length_m)
 
 
 def _rms(a: np.ndarray) -> np.ndarray:
@@ -103,6 +159,15 @@ class _RLSWindows:
         Forgetting factor of every filter, in (0, 1].
     lambda_gamma : float
         Forgetting factor of the online Gamma (per sample), in (0, 1].
+    samples_per_cycle : int or None
+        The data sampling rate in phase that feeds the filters. None: every sample of the stream updates
+        the filters as it comes (so a cycle contributes as many updates as its record has samples: on the
+        swimmer's 2-minute grid, 60 to 240 for cycles of 2 to 8 h). An integer ``N``: each cycle (group)
+        is first resampled at the ``N`` phases ``2 pi (j + 1/2) / N`` (:func:`resample_cycles`), so
+        every complete cycle gives every window the same number of updates, ``N window_width /
+        n_windows`` when ``N`` is a multiple of ``n_windows`` (the model's memory in cycles is then
+        ``1 / (1 - lambda_rls^(N window_width / n_windows))``, whatever the cycle's duration or the
+        plant's output grid). The online Gamma and the phase average are tallied on the same stream.
     initial_covariance : float
         ``delta`` of ``P_0 = delta I`` (> 0). The filters run on regressors and targets divided by their
         root mean square over the first batch :meth:`fit` sees (``x_scale_``, ``y_scale_``, fixed
@@ -112,13 +177,15 @@ class _RLSWindows:
     """
 
     def __init__(self, n_windows: int = 48, window_width: float = 2.0, coefficient_order: int = 16,
-                 lambda_rls: float = 0.99, lambda_gamma: float = 0.999, initial_covariance: float = 100.0):
+                 lambda_rls: float = 0.99, lambda_gamma: float = 0.999, initial_covariance: float = 100.0,
+                 samples_per_cycle: int | None = None):
         self.n_windows = n_windows
         self.window_width = window_width
         self.coefficient_order = coefficient_order
         self.lambda_rls = lambda_rls
         self.lambda_gamma = lambda_gamma
         self.initial_covariance = initial_covariance
+        self.samples_per_cycle = samples_per_cycle
 
     # subclasses define _regressors(s, m_theta_r, m_theta_u, m_theta_rdot) -> (n, p_full), _target(s), _to_smoothed
 
@@ -129,8 +196,13 @@ class _RLSWindows:
         check_forgetting(f"{self.name}: lambda_gamma", self.lambda_gamma)
         try:
             check_covariance(self.initial_covariance)
+            check_samples_per_cycle(self.samples_per_cycle, self.n_windows)
         except ValueError as exc:
             raise type(exc)(f"{self.name}: {exc}") from None
+
+    def _feed(self, samples: PhaseSamples) -> PhaseSamples:
+        """The samples as the filters see them: resampled per cycle if ``samples_per_cycle`` is set."""
+        return samples if self.samples_per_cycle is None else resample_cycles(samples, int(self.samples_per_cycle))
 
     # --- the nominal gait at the window centres ---------------------------------------------------------------
 
@@ -157,7 +229,7 @@ class _RLSWindows:
         self.rdot_ref_series_ = (np.asarray(rdot_series, dtype=float) if rdot_series is not None
                                  else nominal_rate_series(samples, self.limit_cycle_.order))
         M, n, q = self.n_windows, self._n_regressors(samples.dim), self._n_outputs(samples)
-        X, Y, _, _ = self._pairs(samples)
+        X, Y, _, _ = self._pairs(self._feed(samples))
         self.x_scale_ = _rms(X)
         self.x_scale_[0] = 1.0  # the intercept
         self.y_scale_ = _rms(Y)
@@ -175,7 +247,7 @@ class _RLSWindows:
         if not hasattr(self, "weights_"):
             return self.fit(samples)
         if samples.n:
-            self._stream(samples)
+            self._stream(self._feed(samples))
         self._refresh()
         return self
 

@@ -265,7 +265,8 @@ def chained_model_from_config(model: dict) -> ChainedModel:
     ``estimator: batch``: both local models get the section's window, smoothing and ridge settings;
     the locomotion model's form is :func:`analysis.forms.form_named` of ``locomotion_form``.
     ``estimator: rls``: the adaptive models of :mod:`analysis.adaptive` with the window and smoothing
-    settings and ``lambda_rls``, ``lambda_gamma``, ``initial_covariance`` (the ridge settings and the
+    settings and ``lambda_rls``, ``lambda_gamma``, ``initial_covariance``, ``rls_samples_per_cycle`` (as
+    ``samples_per_cycle``; the ridge settings and the
     form are the batch model's only).
     """
     windows = {"n_windows": model["n_windows"], "window_width": model["window_width"],
@@ -275,7 +276,8 @@ def chained_model_from_config(model: dict) -> ChainedModel:
         from analysis.adaptive import AdaptiveActuatorModel, AdaptiveLocomotionModel
 
         rls = {**windows, "lambda_rls": model["lambda_rls"], "lambda_gamma": model["lambda_gamma"],
-               "initial_covariance": model["initial_covariance"]}
+               "initial_covariance": model["initial_covariance"],
+               "samples_per_cycle": model.get("rls_samples_per_cycle")}
         actuator, locomotion = AdaptiveActuatorModel(**rls), AdaptiveLocomotionModel(**rls)
     elif estimator == "batch":
         local = {**windows, "alphas": tuple(model["alphas"]), "cv_folds": model["cv_folds"]}

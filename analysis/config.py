@@ -365,6 +365,12 @@ def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -
                             model["alphas"], model["cv_folds"])
     except ValueError as exc:
         raise ConfigError(f"{where}: {exc}") from None
+    spc = model["rls_samples_per_cycle"]
+    if model["estimator"] == "rls" and spc is not None and spc < model["n_windows"]:
+        raise ConfigError(
+            f"{where}: config key 'model.rls_samples_per_cycle' = {spc!r} would leave phase windows without an "
+            f"update in a cycle; expected null or an integer in [model.n_windows = {model['n_windows']}, 100000]"
+        )
     if sampling["stop_at_gamma"] is not None and model["estimator"] != "rls":
         raise ConfigError(
             f"{where}: config key 'sampling.stop_at_gamma' = {sampling['stop_at_gamma']!r} gates sampling on the "

@@ -39,9 +39,35 @@ from analysis.steps import (simulation_job, write_iteration_box, write_optimum, 
                             write_plant_settings, write_samples, write_verification)
 from fea.core.atomic import read_json, write_json_atomic
 
-__all__ = ["GateError", "run_gated_loop"]
+__all__ = ["GateError", "RLS_MODEL_KEYS", "GATE_KEYS", "loop_settings", "run_gated_loop"]
 
 log = logging.getLogger(__name__)
+
+
+RLS_MODEL_KEYS = ("estimator", "lambda_rls", "lambda_gamma", "initial_covariance", "rebase", "rls_samples_per_cycle")
+"""The ``model`` keys that only the adaptive estimator reads (and ``estimator`` itself)."""
+GATE_KEYS = ("stop_at_gamma", "gate_min_cycles")
+"""The ``sampling`` keys that only the gate reads."""
+
+
+def loop_settings(run: dict) -> dict:
+    """The sections of a resolved run config that the loop's results depend on, for a cache key.
+
+    The plant and its settings, ``waveform``, ``sampling``, ``features``, ``model`` and ``optimisation``
+    (not the seed, the run's name, the cache or other plants' sections), without the keys that do not
+    act: :data:`RLS_MODEL_KEYS` when ``model.estimator`` is batch, :data:`GATE_KEYS` when
+    ``sampling.stop_at_gamma`` is null. So the key of a batch loop is that of the config before these
+    settings existed, and adding an adaptive-only setting does not invalidate stored batch results.
+    """
+    out = {k: copy.deepcopy(run[k]) for k in ("plant", run["plant"], "waveform", "sampling", "features", "model",
+                                              "optimisation")}
+    if out["model"].get("estimator", "batch") == "batch":
+        for k in RLS_MODEL_KEYS:
+            out["model"].pop(k, None)
+    if out["sampling"].get("stop_at_gamma") is None:
+        for k in GATE_KEYS:
+            out["sampling"].pop(k, None)
+    return out
 
 
 class GateError(RuntimeError):
@@ -119,7 +145,7 @@ def _score(model, test: list[str], model_config: dict, out_model: Path, out_metr
     write_json_atomic(out_metrics, metrics, indent=1)
 
 
-def run_gated_loop(run: dict, folder: str | Path) -> list[dict]:
+def run_gated_loop(run: dict, folder: str | Path, iterations: int | None = None) -> list[dict]:
     """Run every iteration of a resolved run config in ``folder`` (the layout of ``results/{run}/``).
 
     Parameters
@@ -130,13 +156,17 @@ def run_gated_loop(run: dict, folder: str | Path) -> list[dict]:
         when ``sampling.stop_at_gamma`` is set.
     folder : str or Path
         Output folder; a rerun in it replays every simulation through the cache.
+    iterations : int, optional
+        Run only the first ``iterations`` of the configured iterations (default: all); the budgeted loop
+        of ``benchmarks/sample_efficiency.py``.
 
     Returns
     -------
     list of dict
         One event per simulation in the order simulated: ``sim`` (``iter<k>/<id>``), ``kind`` (train, test
-        or verify), ``cycles`` (all simulated cycles, warm-ups included), ``cumulative_cycles`` and ``F``
-        (verification runs only, else None).
+        or verify), ``record`` (its record, relative to ``folder``), ``cycles`` (all simulated cycles,
+        warm-ups included), ``cumulative_cycles``, ``F`` (verification runs only, else None) and, for
+        verification runs, ``params`` (the verified cycle's parameters in the box's order).
     """
     from analysis.steps import fit_iteration
 
@@ -153,7 +183,10 @@ def run_gated_loop(run: dict, folder: str | Path) -> list[dict]:
     events: list[dict] = []
     spent = 0
     model = None
-    for k in range(opt["iterations"]):
+    n_iter = opt["iterations"] if iterations is None else int(iterations)
+    if not 1 <= n_iter <= opt["iterations"]:
+        raise ValueError(f"iterations must be in [1, optimisation.iterations = {opt['iterations']}], got {iterations!r}")
+    for k in range(n_iter):
         it, prev = folder / f"iter{k}", folder / f"iter{k - 1}"
         write_iteration_box(wf, k, it / "box.json", previous_box=str(prev / "box.json") if k else None,
                             previous_optimum=str(prev / "optimum.json") if k else None,
@@ -173,12 +206,13 @@ def run_gated_loop(run: dict, folder: str | Path) -> list[dict]:
                     "cycles": len(train) * s["cycles_per_simulation"], "stopped_early": False}
         for x in gate["simulated"]:
             spent += per_sim
-            events.append({"sim": f"iter{k}/{x}", "kind": "train", "cycles": per_sim, "cumulative_cycles": spent,
-                           "F": None})
+            events.append({"sim": f"iter{k}/{x}", "kind": "train", "record": f"iter{k}/records/{x}.h5",
+                           "cycles": per_sim, "cumulative_cycles": spent, "F": None})
         for p in test:
             _simulate(run, it, Path(p).stem, settings, samples=it / "samples.json")
             spent += per_sim
-            events.append({"sim": f"iter{k}/{Path(p).stem}", "kind": "test", "cycles": per_sim,
+            events.append({"sim": f"iter{k}/{Path(p).stem}", "kind": "test",
+                           "record": f"iter{k}/records/{Path(p).stem}.h5", "cycles": per_sim,
                            "cumulative_cycles": spent, "F": None})
         if run["model"]["estimator"] == "rls":
             _score(model, test, run["model"], it / "model.h5", it / "metrics.json", gate)
@@ -197,10 +231,13 @@ def run_gated_loop(run: dict, folder: str | Path) -> list[dict]:
         doc = write_verification(str(it / "optimum.json"), str(it / "features" / "optimum.h5"), objective,
                                  it / "verify.json",
                                  centre_features=str(it / "features" / "centre.h5") if k == 0 else None)
+        box = Box.from_json(it / "box.json")
         for which in checks:
             spent += per_verify
-            events.append({"sim": f"iter{k}/{which}", "kind": "verify", "cycles": per_verify,
-                           "cumulative_cycles": spent, "F": doc[which]["F_verified"]})
+            params = [doc[which]["params"][n] for n in box.names] if which == "optimum" else box.centre.tolist()
+            events.append({"sim": f"iter{k}/{which}", "kind": "verify", "record": f"iter{k}/records/{which}.h5",
+                           "cycles": per_verify, "cumulative_cycles": spent, "F": doc[which]["F_verified"],
+                           "params": params})
         log.info("iteration %d: %d training simulations (%s), %d cycles so far, verified F %.4f", k,
                  len(gate["simulated"]), "gated" if gate.get("stopped_early") else "all", spent,
                  doc["optimum"]["F_verified"])

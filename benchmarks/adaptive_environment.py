@@ -47,7 +47,10 @@ def _cycle_error(model, s: PhaseSamples) -> float:
 
 
 def one_seed(run: dict, seed: int, lambdas: tuple[float, ...] = LAMBDAS) -> dict:
-    """Per-cycle errors of the frozen batch model and the RLS models (``lambdas``) over the three environments."""
+    """Per-cycle errors of the frozen batch model and the RLS models (``lambdas``) over the three environments.
+
+    The RLS models take every other setting from ``run["model"]`` (``rls_samples_per_cycle`` included).
+    """
     envs = [PhaseSamples.from_features([trial(run, 2000 + 10 * seed + e, CYCLES, drag_ratio=dr)])
             for e, dr in enumerate(DRAG_RATIOS)]
     cycles = [env.subset(env.group == g) for env in envs for g in np.unique(env.group)]
@@ -126,16 +129,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--lambdas", type=float, nargs="+", default=list(LAMBDAS),
                         help="lambda_rls of the RLS models (0.99 is the acceptance's and the ratio's reference)")
+    parser.add_argument("--samples-per-cycle", default=None,
+                        help="model.rls_samples_per_cycle of the RLS models: an integer or 'null' (default: the "
+                             "config's)")
     args = parser.parse_args(argv)
     lambdas = tuple(args.lambdas)
     run = default_run()
+    if args.samples_per_cycle is not None:
+        spc = args.samples_per_cycle
+        run["model"]["rls_samples_per_cycle"] = None if spc in ("null", "none") else int(spc)
     start = time.perf_counter()
     seeds = []
     for s in range(args.seeds):
         seeds.append(one_seed(run, s, lambdas))
         log.info("seed %d done", s)
     doc = {"drag_ratios": list(DRAG_RATIOS), "cycles_per_environment": CYCLES, "seeds": seeds,
-           "lambdas": list(lambdas), "summary": summarise(seeds, lambdas), "wall_time_s": time.perf_counter() - start, "machine": machine()}
+           "lambdas": list(lambdas), "rls_samples_per_cycle": run["model"]["rls_samples_per_cycle"],
+           "summary": summarise(seeds, lambdas), "wall_time_s": time.perf_counter() - start, "machine": machine()}
     write_json(args.out, doc)
     plot(seeds, args.figure)
     for label, rows in doc["summary"].items():

@@ -24,6 +24,9 @@ Run (one process; about 3.5 minutes per seed)::
 
     python benchmarks/adaptive_gated_loop.py --seeds 10 --work results/adaptive_gated \\
         --out docs/figures/adaptive_gated_loop.json --figure docs/figures/adaptive_gated_loop.png
+
+``--arms rls rls_gated --reuse docs/figures/adaptive_gated_loop.json`` reruns only the adaptive arms and
+keeps the earlier file's rows of the others (the batch arm does not depend on any adaptive setting).
 """
 
 from __future__ import annotations
@@ -130,6 +133,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="the loops' folders and their cache")
     parser.add_argument("--plot-only", action="store_true", help="redraw the figure from --out")
     parser.add_argument("--rerun", action="store_true", help="recompute finished (arm, seed) folders")
+    parser.add_argument("--reuse", type=Path, default=None,
+                        help="an earlier --out: its rows of the arms not in --arms are kept (e.g. the batch arm, "
+                             "which no adaptive setting changes)")
     args = parser.parse_args(argv)
     if args.plot_only:
         plot(read_json(args.out)["rows"], args.figure)
@@ -145,7 +151,14 @@ def main(argv: list[str] | None = None) -> int:
             x = rows[-1]
             log.info("%s seed %d: %d cycles, final F %.4f, best F %.4f, train sims %s (%.0f s)", arm, x["seed"],
                      x["cycles"], x["final_F"], x["best_F"], x["train_simulations"], x["wall_time_s"])
-    doc = {"arms": {a: ARMS[a] for a in args.arms}, "rows": rows, "summary": summarise(rows),
+    reused = []
+    if args.reuse is not None:
+        reused = [x for x in read_json(args.reuse)["rows"] if x["arm"] not in args.arms
+                  and x["seed"] in {20261214 + i for i in range(args.seeds)}]
+        rows = reused + rows
+    arms = sorted({x["arm"] for x in rows}, key=list(ARMS).index)
+    doc = {"arms": {a: ARMS[a] for a in arms}, "rows": rows, "summary": summarise(rows),
+           "reused": {"from": str(args.reuse), "arms": sorted({x["arm"] for x in reused})} if reused else None,
            "wall_time_s": time.perf_counter() - start, "machine": machine()}
     write_json(args.out, doc)
     plot(rows, args.figure)

@@ -16,8 +16,9 @@ Methods (``--methods``):
 ``loop``
     The project's default loop, step for step as the workflow's rules run it
     (box, samples, simulate, fit, optimise, periodic schedule, verify: the
-    :mod:`analysis.steps` functions the rule scripts call), with the default
-    config and the benchmark seed. It is charged what it simulates: per
+    :mod:`analysis.steps` functions the rule scripts call, run by
+    :func:`analysis.gated.run_gated_loop`), with the default config and the
+    benchmark seed. It is charged what it simulates: per
     iteration ``(train + test) x (warmup + cycles_per_simulation)`` sampled
     cycles and ``warmup + verify_cycles`` per verification run (the optimum, and
     at iteration 0 the box centre too). Its best verified F is known only after
@@ -90,11 +91,9 @@ from analysis.box import Box  # noqa: E402
 from analysis.cli import main as analysis_cli  # noqa: E402
 from analysis.config import full_box, load_config_files, resolve_runs  # noqa: E402
 from analysis.features import extract_features, read_features  # noqa: E402
+from analysis.gated import loop_settings, run_gated_loop  # noqa: E402
 from analysis.objective import Objective  # noqa: E402
-from analysis.plan import simulation_ids  # noqa: E402
-from analysis.steps import (_verified, fit_iteration, write_iteration_box, write_optimum,  # noqa: E402
-                            write_periodic_schedule, write_plant_settings, write_samples, write_sim_schedule,
-                            write_verification)
+from analysis.steps import _verified, write_periodic_schedule, write_plant_settings  # noqa: E402
 from analysis.waveforms import build_schedule  # noqa: E402
 from fea.cache import simulate_cached  # noqa: E402
 from fea.cli import main as fea_cli  # noqa: E402
@@ -178,12 +177,12 @@ class Bench:
         return self.out / "plant_settings.yaml"
 
     def key(self) -> str:
-        """SHA-256 of what the results depend on (the plant, its settings, the waveform, sampling, features,
-        model and optimisation sections; not the seed, the run's name, the cache or other plants' sections):
-        traces and ``F*`` of another setting are not reused."""
-        run = {k: self.run[k] for k in ("plant", self.plant, "waveform", "sampling", "features", "model",
-                                        "optimisation")}
-        return hashlib.sha256(json.dumps(run, sort_keys=True).encode()).hexdigest()
+        """SHA-256 of what the results depend on, :func:`analysis.gated.loop_settings` (the plant, its
+        settings, the waveform, sampling, features, model and optimisation sections, without the
+        adaptive model's and the gate's keys while they do not act; not the seed, the run's name, the
+        cache or other plants' sections): traces and ``F*`` of another setting are not reused, and a
+        new adaptive-only setting leaves the key of the default (batch) loop as it was."""
+        return hashlib.sha256(json.dumps(loop_settings(self.run), sort_keys=True).encode()).hexdigest()
 
 
 def load_bench(plant: str, out: str | Path, cache: str | Path, configfiles: tuple[str, ...] = ()) -> Bench:
@@ -405,8 +404,10 @@ def _verification_sims(k: int) -> list[str]:
 def run_loop(bench: Bench, seed: int, budget: int, folder: Path) -> list[dict]:
     """Run the default loop with ``seed`` in ``folder`` (the layout of ``results/{run}/``) and return its events.
 
-    It runs as many of its configured iterations as the budget pays for in full, each through the
-    steps the workflow's rule scripts call, in the rules' order.
+    It runs as many of its configured iterations as the budget pays for in full, through
+    :func:`analysis.gated.run_gated_loop` (the steps the workflow's rule scripts call, in the rules'
+    order; with the default ``model.estimator: batch`` every planned simulation and one batch fit per
+    iteration).
 
     Parameters
     ----------
@@ -439,52 +440,7 @@ def run_loop(bench: Bench, seed: int, budget: int, folder: Path) -> list[dict]:
     if iterations < run["optimisation"]["iterations"]:
         log.info("loop seed %d: the budget %d pays for %d of %d iterations", seed, budget, iterations,
                  run["optimisation"]["iterations"])
-    s, opt, wf = run["sampling"], run["optimisation"], run["waveform"]
-    objective = Objective.from_config(run)
-    settings = folder / "plant_settings.yaml"
-    write_plant_settings(run[run["plant"]], settings)
-    sims = simulation_ids(s["train_simulations"], s["test_simulations"])
-    events, spent = [], 0
-    for k in range(iterations):
-        it = folder / f"iter{k}"
-        prev = folder / f"iter{k - 1}"
-        write_iteration_box(wf, k, it / "box.json", previous_box=str(prev / "box.json") if k else None,
-                            previous_optimum=str(prev / "optimum.json") if k else None,
-                            shrink_factor=opt["shrink_factor"])
-        write_samples(it / "box.json", it / "samples.json", seed=run["seed"], sampling=s, waveform=wf, iteration=k,
-                      run=run["run"])
-        for sim in sims:
-            schedule = it / "schedules" / f"{sim}.json"
-            schedule.parent.mkdir(parents=True, exist_ok=True)
-            write_sim_schedule(it / "samples.json", sim, schedule)
-            _simulate(bench, settings, schedule, it, sim)
-            spent += s["warmup_cycles"] + s["cycles_per_simulation"]
-            events.append({"sim": f"iter{k}/{sim}", "kind": sim.rstrip("0123456789"),
-                           "record": f"iter{k}/records/{sim}.h5",
-                           "cycles": s["warmup_cycles"] + s["cycles_per_simulation"], "cumulative_cycles": spent,
-                           "F": None})
-        train = [str(it / "features" / f"{x}.h5") for x in sims if x.startswith("train")]
-        test = [str(it / "features" / f"{x}.h5") for x in sims if x.startswith("test")]
-        fit_iteration(train, test, run["model"], it / "model.h5", it / "metrics.json")
-        write_optimum(str(it / "model.h5"), str(it / "box.json"), train, test, opt, objective,
-                      wf["initial_temperature_C"], run["seed"], k, it / "optimum.json")
-        for which in _verification_sims(k):
-            schedule = it / "schedules" / f"{which}.json"
-            write_periodic_schedule(which, str(it / ("optimum.json" if which == "optimum" else "box.json")), wf,
-                                    s["warmup_cycles"], opt["verify_cycles"], schedule)
-            _simulate(bench, settings, schedule, it, which)
-        doc = write_verification(str(it / "optimum.json"), str(it / "features" / "optimum.h5"), objective,
-                                 it / "verify.json",
-                                 centre_features=str(it / "features" / "centre.h5") if k == 0 else None)
-        for which in _verification_sims(k):
-            spent += bench.eval_cycles
-            events.append({"sim": f"iter{k}/{which}", "kind": "verify", "record": f"iter{k}/records/{which}.h5",
-                           "cycles": bench.eval_cycles, "cumulative_cycles": spent, "F": doc[which]["F_verified"],
-                           "params": [doc[which]["params"][n] for n in bench.box.names] if which == "optimum"
-                           else Box.from_json(it / "box.json").centre.tolist()})
-        log.info("loop seed %d iteration %d: %d cycles, verified F %.4f", seed, k, spent,
-                 doc["optimum"]["F_verified"])
-    return events
+    return run_gated_loop(run, folder, iterations=iterations)
 
 
 PEERS: dict[str, Callable[[PeriodicEvaluator, int], None]] = {

@@ -50,9 +50,11 @@ model:                          # chained data-driven model
   steps_per_cycle: 120          # RK4 steps per cycle of the chained prediction (even)
   phase_bins: 24                # phase bins of the per-phase error report
   estimator: batch              # batch (ridge per window) or rls (one RLS filter per window and output)
-  lambda_rls: 0.99              # rls: forgetting factor of the filters, (0, 1]
-  lambda_gamma: 0.999           # rls: forgetting factor of the online Gamma, (0, 1]
+  lambda_rls: 0.99              # rls: forgetting factor of the filters, per update, (0, 1]
+  lambda_gamma: 0.999           # rls: forgetting factor of the online Gamma, per (resampled) sample, (0, 1]
   initial_covariance: 100.0     # rls: P_0 = delta I on RMS-scaled regressors (> 0)
+  # rls_samples_per_cycle: 480  # rls (schema default): each cycle resampled at 480 phases before it updates the filters
+                                #   (20 updates per window and cycle; lambda_rls 0.99 forgets by 1/e in 5 cycles); null: raw samples
   rebase: exact                 # rls, gated loop: exact, zeroth (eq. 2.8) or none
 
 optimisation:                   # shrinking-box optimisation loop

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from sklearn.base import clone
 
-from analysis.adaptive import AdaptiveActuatorModel, AdaptiveLocomotionModel, nominal_rate_series
+from analysis.adaptive import AdaptiveActuatorModel, AdaptiveLocomotionModel, nominal_rate_series, resample_cycles
 from analysis.chained import ChainedModel
 from analysis.models import LimitCycle, LocomotionModel
 from analysis.fourier import evaluate_series
@@ -196,3 +196,79 @@ def test_the_fit_step_fits_and_saves_the_rls_model(swimmer_dataset, tmp_path):
     assert isinstance(model.locomotion_, AdaptiveLocomotionModel) and model.locomotion_.lambda_rls == 0.98
     assert metrics["alpha_actuator"] is None and metrics["gamma_xi"] > 0.9
     assert metrics["gamma_xi"] == pytest.approx(model.score(PhaseSamples.from_features(swimmer_dataset["test"][:3])))
+
+
+# --- the data sampling rate in phase (samples_per_cycle) --------------------------------------------------------
+
+
+def test_resample_cycles_interpolates_each_cycle_on_the_phase_grid(swimmer_dataset):
+    samples = _first_cycles(swimmer_dataset["train_samples"], 3)
+    n = 96
+    out = resample_cycles(samples, n)
+    grid = 2 * np.pi * (np.arange(n) + 0.5) / n
+    for g in np.unique(samples.group):
+        raw, new = samples.subset(samples.group == g), out.subset(out.group == g)
+        np.testing.assert_array_equal(new.phase, grid)  # a complete cycle: every grid phase
+        for field in ("r", "r_dot", "xi"):
+            for j in range(getattr(raw, field).shape[1]):
+                np.testing.assert_allclose(getattr(new, field)[:, j],
+                                           np.interp(grid, raw.phase, getattr(raw, field)[:, j]), rtol=0, atol=0)
+        np.testing.assert_allclose(new.u, np.interp(grid, raw.phase, raw.u), rtol=0, atol=0)
+    assert list(np.unique(out.group)) == list(np.unique(samples.group))
+    # a partial cycle gives only the grid phases it covers; cycle by cycle = all at once
+    half = samples.subset((samples.group == samples.group[0]) & (samples.phase < np.pi))
+    part = resample_cycles(half, n)
+    assert part.phase.min() == grid[0] and np.pi <= part.phase.max() < np.pi + 2 * np.pi / n + np.diff(half.phase).max()
+    each = [resample_cycles(samples.subset(samples.group == g), n) for g in np.unique(samples.group)]
+    np.testing.assert_array_equal(np.concatenate([e.r for e in each]), out.r)
+
+
+@pytest.mark.parametrize("lam", [0.999, 0.995])  # at 0.99 the covariance bound acts on this short stream
+def test_samples_per_cycle_sets_the_memory_in_cycles(swimmer_dataset, lam):
+    """N samples per cycle: each window gets N w / M updates per cycle, so a sample c cycles old weighs
+    lam^(c N w / M) relative to the same phase in the newest cycle (closed-form weighted ridge)."""
+    samples = _first_cycles(swimmer_dataset["train_samples"], 5)
+    M, w, N, delta = 12, 2.0, 120, 5.0
+    per = int(N * w / M)  # 20 updates per window and cycle
+    kw = dict(n_windows=M, window_width=w, coefficient_order=4, lambda_rls=lam, initial_covariance=delta)
+    loc = AdaptiveLocomotionModel(samples_per_cycle=N, **kw).fit(samples)
+    raw = AdaptiveLocomotionModel(**kw).fit(samples, limit_cycle=loc.limit_cycle_, rdot_series=loc.rdot_ref_series_)
+    assert np.all(loc.window_updates_ == 5 * per)
+    assert not np.all(raw.window_updates_ == raw.window_updates_[0])  # the record's grid: uneven per window
+    stream = resample_cycles(samples, N)
+    cycle = np.searchsorted(np.unique(stream.group), stream.group)
+    centres = window_centres(M)
+    theta_r, _ = loc.limit_cycle_.predict(centres)
+    theta_rdot = evaluate_series(loc.rdot_ref_series_, centres)
+    members = window_members(stream.phase, M, w)
+    sx, sy = loc.x_scale_, loc.y_scale_
+    for m in range(M):
+        X = _locomotion_regressors(stream.r[members[m]], stream.r_dot[members[m]], theta_r[m], theta_rdot[m]) / sx
+        Y = stream.xi[members[m]] / sy
+        age = len(X) - 1 - np.arange(len(X))
+        c = cycle[members[m]]
+        # the j-th update of a window in the cycle c cycles before the last is (4 - c) per + (per - 1 - j) old
+        np.testing.assert_array_equal(age, (4 - c) * per + (per - 1 - (np.arange(len(X)) % per)))
+        weight = lam ** age
+        np.testing.assert_allclose(weight[c == 0].sum() / weight[c == 4].sum(), lam ** (4 * per), rtol=1e-12)
+        A = (X * weight[:, None]).T @ X + lam ** len(X) * np.eye(X.shape[1]) / delta
+        coef = np.linalg.solve(A, (X * weight[:, None]).T @ Y) / sx[:, None] * sy[None, :]
+        np.testing.assert_allclose(loc.window_coef_[m], coef, rtol=1e-7, atol=1e-9 * np.abs(coef).max())
+
+
+def test_samples_per_cycle_streams_cycle_by_cycle_as_at_once(swimmer_dataset):
+    samples = _first_cycles(swimmer_dataset["train_samples"], 4)
+    whole = AdaptiveActuatorModel(lambda_rls=0.9, samples_per_cycle=96).fit(samples)
+    split = _restart(clone(whole).fit(samples), whole)
+    for g in np.unique(samples.group):
+        split.partial_fit(samples.subset(samples.group == g))
+    np.testing.assert_allclose(split.weights_, whole.weights_, rtol=0, atol=1e-12 * np.abs(whole.weights_).max())
+    assert split.online_gamma_ == pytest.approx(whole.online_gamma_, rel=1e-12)
+    assert split.samples_seen_ == whole.samples_seen_ == 4 * 96
+
+
+@pytest.mark.parametrize("value", [0, 47, 1.5, True, "96", 100_001])
+def test_bad_samples_per_cycle_is_named(swimmer_dataset, value):
+    samples = _first_cycles(swimmer_dataset["train_samples"], 2)
+    with pytest.raises(ValueError, match="adaptive locomotion model: samples_per_cycle must be null or an integer"):
+        AdaptiveLocomotionModel(samples_per_cycle=value).fit(samples)

@@ -142,6 +142,14 @@ def test_check_config_prints_strict_json(tmp_path, capsys):
      "config key 'sampling.stop_at_gamma' = 0.5 gates sampling on the online Gamma of the adaptive models, but "
      "'model.estimator' = 'batch'; expected model.estimator: rls"),
     ({"runs": {"fast": {"model": {"lambda_rls": -0.5}}}}, "config key 'runs.fast.model.lambda_rls': -0.5"),
+    ({"model": {"rls_samples_per_cycle": 0}},
+     "config key 'model.rls_samples_per_cycle': 0 is less than the minimum of 1; expected null or an integer"),
+    ({"model": {"rls_samples_per_cycle": 100_001}},
+     "config key 'model.rls_samples_per_cycle': 100001 is greater than the maximum of 100000"),
+    ({"model": {"rls_samples_per_cycle": 96.5}}, "config key 'model.rls_samples_per_cycle': 96.5 is not of type"),
+    ({"model": {"estimator": "rls", "rls_samples_per_cycle": 24}},
+     "runs.main: config key 'model.rls_samples_per_cycle' = 24 would leave phase windows without an update in a "
+     "cycle; expected null or an integer in [model.n_windows = 48, 100000]"),
 ])
 def test_adaptive_model_keys_out_of_range_are_named(override, message):
     with pytest.raises(ConfigError) as err:
@@ -159,3 +167,13 @@ def test_adaptive_model_keys_have_defaults_and_build_the_rls_models():
     model = chained_model_from_config(run["model"])
     assert isinstance(model.actuator, AdaptiveActuatorModel) and isinstance(model.locomotion, AdaptiveLocomotionModel)
     assert model.locomotion.lambda_rls == 0.7 and model.actuator.initial_covariance == 100.0
+
+
+def test_rls_samples_per_cycle_reaches_both_adaptive_models():
+    from analysis.chained import chained_model_from_config
+
+    run = resolve_runs({"model": {"estimator": "rls", "rls_samples_per_cycle": 96}})["main"]
+    model = chained_model_from_config(run["model"])
+    assert model.actuator.samples_per_cycle == model.locomotion.samples_per_cycle == 96
+    run = resolve_runs({"model": {"estimator": "rls", "rls_samples_per_cycle": None}})["main"]
+    assert chained_model_from_config(run["model"]).locomotion.samples_per_cycle is None

@@ -15,7 +15,7 @@ import yaml
 from analysis.adaptive import rebase_chained
 from analysis.chained import chained_model_from_config
 from analysis.config import load_config_files, resolve_runs
-from analysis.gated import run_gated_loop
+from analysis.gated import loop_settings, run_gated_loop
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -138,3 +138,17 @@ def test_the_command_names_an_unknown_run_and_exits_2(tmp_path, caplog):
     assert code == 2
     assert "--run 'other' is not an active run of the config; active runs are ['main']" in caplog.text
     assert not (tmp_path / "out").exists()
+
+
+def test_loop_settings_leave_out_the_keys_that_do_not_act():
+    """The sample-efficiency benchmark's key: adaptive-only and gate keys do not change a batch loop's settings."""
+    batch = loop_settings(resolve_runs({})["main"])
+    assert batch == loop_settings(resolve_runs({"model": {"lambda_rls": 0.7, "rls_samples_per_cycle": 960},
+                                                "sampling": {"gate_min_cycles": 7}})["main"])
+    assert "lambda_rls" not in batch["model"] and "stop_at_gamma" not in batch["sampling"]
+    assert batch != loop_settings(resolve_runs({"model": {"window_width": 3.0}})["main"])
+    rls = loop_settings(resolve_runs({"model": {"estimator": "rls"}})["main"])
+    assert rls["model"]["estimator"] == "rls" and rls["model"]["rls_samples_per_cycle"] == 480
+    assert rls != loop_settings(resolve_runs({"model": {"estimator": "rls", "rls_samples_per_cycle": 960}})["main"])
+    gated = loop_settings(resolve_runs({"model": {"estimator": "rls"}, "sampling": {"stop_at_gamma": 0.5}})["main"])
+    assert gated["sampling"]["stop_at_gamma"] == 0.5 and gated["sampling"]["gate_min_cycles"] == 5

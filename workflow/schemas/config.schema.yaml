@@ -247,6 +247,12 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 100.0
+      rls_samples_per_cycle:
+        description: "rls: the data sampling rate in phase that feeds the filters: null (every sample of the record updates them, as many per cycle as its output grid gives) or N, an integer in [n_windows, 100000]: each cycle is resampled at the N phases 2 pi (j + 1/2) / N before it updates the filters, so a window of width w gets N w / n_windows updates per cycle (N a multiple of n_windows) and the memory is 1 / (1 - lambda_rls^(N w / n_windows)) cycles whatever the cycle's duration. The default 480 (10 per window spacing) gives 20 updates per window and cycle, so lambda_rls 0.99 forgets with an e-folding time of 5 cycles (docs/adaptive.md). The batch estimator ignores it."
+        type: [integer, "null"]
+        minimum: 1
+        maximum: 100000
+        default: 480
       phase_bins:
         description: Phase bins of the per-phase error report.
         type: integer
