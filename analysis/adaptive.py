@@ -362,7 +362,7 @@ class AdaptiveActuatorModel(_RLSWindows, ActuatorModel):
     """Shape velocity, one RLS filter per window and shape-rate component (see the module docstring).
 
     Parameters: ``n_windows``, ``window_width``, ``coefficient_order``, ``lambda_rls``, ``lambda_gamma``,
-    ``initial_covariance`` (:class:`_RLSWindows`). ``window_coef_`` (M, 2 + 2d, d) in the
+    ``initial_covariance``, ``samples_per_cycle`` (:class:`_RLSWindows`). ``window_coef_`` (M, 2 + 2d, d) in the
     window's expansion ``[1, delta, delta_u, delta (x) delta_u]``; ``coef_series_`` in the absolute
     monomials ``[1, r, u, r u]``.
     """
@@ -417,7 +417,7 @@ class AdaptiveLocomotionModel(_RLSWindows, LocomotionModel):
     """Body velocity, one RLS filter per window and body-velocity component (eq. 2.4; see the module docstring).
 
     Parameters: ``n_windows``, ``window_width``, ``coefficient_order``, ``lambda_rls``, ``lambda_gamma``,
-    ``initial_covariance`` (:class:`_RLSWindows`). The terms are those of
+    ``initial_covariance``, ``samples_per_cycle`` (:class:`_RLSWindows`). The terms are those of
     :class:`analysis.forms.FreeForm` with the window's nominal shape rate as its reference rate;
     ``window_coef_`` (M, 1 + 2d + d^2, 3), intercept row first.
     """
