@@ -39,6 +39,14 @@ at the speeds of the motion studied. A point above the floor (``p ~ 0``)
 transmits nothing and its anchor follows it, so it touches down without a
 stored force. With ``dt = inf`` (a drained solve) friction vanishes.
 
+The bath's viscous drag acts on every outer surface: ``t = -c_b (u - u_prev) / dt``
+(``c_b`` about water's viscosity over the layers' thickness). Against the
+slow crawl it is negligible; its role is the body's rigid modes. A curled
+bilayer that stands on one point has no elastic stiffness against tipping
+(the dead load gives none), so the quasi-static problem is singular there
+and Newton stalls whatever the step; the drag makes the tipping a motion
+with a speed, resolved by short steps. The rigid x balance includes it.
+
 The stick-slip transition is rounded (:func:`friction_resistance`) so the
 tangent is continuous; the kernel's tangent is exact. It is unsymmetric
 (friction depends on ``p``). The anchors are the kernel's
@@ -82,6 +90,9 @@ class FloorContact:
     stick_smoothing : float
         Half-width ``d`` of the rounded stick-slip transition, as a fraction of
         the friction limit (:func:`friction_resistance`).
+    bath_drag_Pa_s_per_m : float
+        Viscous drag of the bath on every outer surface, ``t = -c_b v``
+        (traction per surface velocity, Pa s/m; 0: none).
     """
 
     stiffness_Pa_per_m: float = 1e9
@@ -90,12 +101,16 @@ class FloorContact:
     stick_slip_m: float = 5e-8
     drag_velocity_m_s: float = 1e-5
     stick_smoothing: float = 0.1
+    bath_drag_Pa_s_per_m: float = 0.0
 
     def __post_init__(self) -> None:
         for key in ("stiffness_Pa_per_m", "smoothing_m", "friction_coefficient", "stick_slip_m", "drag_velocity_m_s"):
             value = getattr(self, key)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"floor contact {key} must be positive and finite, got {value!r}")
+        if not (np.isfinite(self.bath_drag_Pa_s_per_m) and self.bath_drag_Pa_s_per_m >= 0):
+            raise ValueError(f"floor contact bath_drag_Pa_s_per_m must be >= 0 and finite, "
+                             f"got {self.bath_drag_Pa_s_per_m!r}")
         if not 0 < self.stick_smoothing < 1:
             raise ValueError(f"floor contact stick_smoothing must be in (0, 1), got {self.stick_smoothing!r}")
 
@@ -234,6 +249,12 @@ class FloorKernel:
         fx = (tau * edges.dS) @ edges.N
         np.add.at(R_e, (edges.element[:, None], cols + 1), fy)
         np.add.at(R_e, (edges.element[:, None], cols), fx)
+        c = self.contact.bath_drag_Pa_s_per_m / dt_s if np.isfinite(dt_s) else 0.0
+        if c:
+            du = (U - U_prev)[2 * edges.nodes[..., None] + np.arange(2)]  # (m, 3, 2)
+            for comp in range(2):
+                f = (c * (du[..., comp] @ edges.N.T) * edges.dS) @ edges.N
+                np.add.at(R_e, (edges.element[:, None], cols + comp), f)
         if not tangent:
             return R_e, None
         K_e = np.zeros((n_el, self.n_element_dofs, self.n_element_dofs))
@@ -246,6 +267,10 @@ class FloorKernel:
         np.add.at(K_e, (e3, rows + 1, colsb + 1), kyy)
         np.add.at(K_e, (e3, rows, colsb + 1), kxy)
         np.add.at(K_e, (e3, rows, colsb), kxx)
+        if c:
+            kd = np.einsum("mg,gab->mab", c * edges.dS, NN)
+            for comp in range(2):
+                np.add.at(K_e, (e3, rows + comp, colsb + comp), kd)
         return R_e, K_e
 
     def balance(self, U: np.ndarray, U_prev: np.ndarray, dt_s: float, applied_force: np.ndarray) -> np.ndarray:
@@ -255,8 +280,13 @@ class FloorKernel:
             return U
         y, ux = self._points(U)
         p, _ = normal_traction(self.contact, y)
+        drag = None
+        if self.contact.bath_drag_Pa_s_per_m:  # the bath's drag on the surfaces resists a rigid shift too
+            c = self.contact.bath_drag_Pa_s_per_m / dt_s
+            vx = (U - U_prev)[2 * self.edges.nodes] @ self.edges.N.T  # (m, g)
+            drag = (c * float((vx * self.edges.dS).sum()), c * float(self.edges.dS.sum()))
         shift = rigid_balance_shift(self.contact, p.ravel(), self._elastic_slip(ux, dt_s).ravel(),
-                                    self.edges.dS.ravel(), dt_s, float(applied_force[0]))
+                                    self.edges.dS.ravel(), dt_s, float(applied_force[0]), drag)
         V = U.copy()
         V[0: 2 * self.mesh.n_nodes: 2] += shift
         return V
@@ -315,7 +345,7 @@ def _monotone_root(f, lo: float, hi: float, tol: float, max_iterations: int = 20
 
 
 def rigid_balance_shift(contact: FloorContact, p: np.ndarray, elastic_slip: np.ndarray, weight_m: np.ndarray,
-                        dt_s: float, pull_N_per_m: float) -> float:
+                        dt_s: float, pull_N_per_m: float, drag: tuple[float, float] | None = None) -> float:
     """The horizontal rigid translation (m) after which the floor's friction balances the applied pull.
 
     A rigid translation of the whole body leaves the bulk residual unchanged
@@ -345,6 +375,9 @@ def rigid_balance_shift(contact: FloorContact, p: np.ndarray, elastic_slip: np.n
         Step, s (``inf``: no friction, no shift).
     pull_N_per_m : float
         Net applied horizontal force on the body, N per m of width.
+    drag : (float, float), optional
+        A further resistance linear in the shift, ``F + k dx`` (N/m and
+        N/m^2): the bath's drag on the surfaces.
 
     Returns
     -------
@@ -366,7 +399,20 @@ def rigid_balance_shift(contact: FloorContact, p: np.ndarray, elastic_slip: np.n
     # bracket: below -max(e) every point resists backwards, above -min(e) forwards; the pull widens it
     extra = abs(pull_N_per_m) / floor_stiffness
     scale = float(np.abs(elastic_slip).max()) + extra
-    return _monotone_root(excess, -float(elastic_slip.max()) - extra, -float(elastic_slip.min()) + extra,
-                          tol=1e-12 * max(scale, 1e-12))
+    lo, hi = -float(elastic_slip.max()) - extra, -float(elastic_slip.min()) + extra
+    if drag is not None:
+        friction_only = excess
+
+        def excess(dx):
+            value, slope = friction_only(dx)
+            return value + drag[0] + drag[1] * dx, slope + drag[1]
+
+        width = max(hi - lo, s_e)  # the drag moves the root: widen the bracket until it holds it
+        while excess(lo)[0] > 0.0:
+            lo, width = lo - width, 2.0 * width
+        while excess(hi)[0] < 0.0:
+            hi, width = hi + width, 2.0 * width
+        scale = max(scale, hi - lo)
+    return _monotone_root(excess, lo, hi, tol=1e-12 * max(scale, 1e-12))
 
 

@@ -65,6 +65,11 @@ class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
     drag_velocity_m_s: float = bounded(1e-5, low=0.0, low_open=True, high=1.0,
                                        doc="sliding speed at which the lubrication drag equals the normal traction")
     net_density_kg_m3: float = bounded(100.0, low=0.0, high=1e4, doc="density less the bath's (gravity less buoyancy)")
+    # water's viscosity over the layers' thickness (1e-3 Pa s / 100 um): without it a bilayer balanced on one
+    # point has no stiffness against tipping over, and quasi-static Newton stalls there (docs/crawler.md)
+    bath_drag_Pa_s_per_m: float = bounded(10.0, low=0.0, high=1e6,
+                                          doc="viscous drag of the bath on the body's surface: traction per "
+                                              "surface velocity (0: none)")
     # tighter than the gel problems' 1e-2: the motion per cycle is a tenth of the swing of the centroid within
     # a cycle; at 1e-2 doubling the tolerance moved it by 6.7 % (docs/crawler.md, "Independence")
     time_rtol: float = bounded(5e-3, low=0.0, high=0.1, low_open=True,
@@ -77,7 +82,8 @@ class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
 
     def contact(self) -> FloorContact:
         return FloorContact(self.contact_stiffness_Pa_per_m, self.contact_smoothing_m, self.friction_coefficient,
-                            self.friction_stick_slip_m, self.drag_velocity_m_s)
+                            self.friction_stick_slip_m, self.drag_velocity_m_s,
+                            bath_drag_Pa_s_per_m=self.bath_drag_Pa_s_per_m)
 
     @classmethod
     def from_mapping(cls, mapping: dict | None) -> "CrawlerSettings":

@@ -18,13 +18,15 @@ def _block(nx=4, ny=2, length=4e-4, thickness=1e-4):
     return mesh, disc, fixed
 
 
-def test_floor_tangent_matches_finite_differences(rng):
+@pytest.mark.parametrize("bath_drag", [0.0, 1e3])
+def test_floor_tangent_matches_finite_differences(rng, bath_drag):
     mesh, disc, _ = _block(nx=2, ny=1)
-    contact = FloorContact(smoothing_m=1e-8)
+    contact = FloorContact(smoothing_m=1e-8, bath_drag_Pa_s_per_m=bath_drag)
     kernel = floor_kernel(mesh, contact, disc.elem_dofs.shape[1])
     U_prev = np.zeros(disc.n_dof)
     U_prev[0: 2 * mesh.n_nodes: 2] = 1e-7 * rng.normal(size=mesh.n_nodes)  # around the stick limit s_e = 5e-8 m
     kernel.reset(U_prev)
+    U_prev[1: 2 * mesh.n_nodes: 2] = 1e-8 * rng.normal(size=mesh.n_nodes)  # the drag sees the velocity
     U = np.zeros(disc.n_dof)
     U[1: 2 * mesh.n_nodes: 2] = -2e-8 + 2e-8 * rng.random(mesh.n_nodes)  # around the floor, some penetrating
     dt = 100.0
@@ -39,13 +41,15 @@ def test_floor_tangent_matches_finite_differences(rng):
     _, K = floor_part(U, tangent=True)
     h = 1e-12
     columns = 2 * mesh.boundaries["bottom"][:, None] + np.array([0, 1])
-    for j in columns.ravel():
+    top = 2 * mesh.boundaries["top"][:, None] + np.array([0, 1])  # off the floor: only the drag
+    for j in np.concatenate([columns.ravel(), top.ravel()[:2]]):
         dU = np.zeros_like(U)
         dU[j] = h
         fd = (floor_part(U + dU)[0] - floor_part(U - dU)[0]) / (2 * h)
         assert np.abs(fd - K[:, j]).max() <= 1e-5 * np.abs(K).max(), j
     assert np.abs(K[np.ix_(columns[:, 0], columns[:, 1])]).max() > 0  # friction depends on the normal traction
     assert not np.allclose(K, K.T, atol=1e-6 * np.abs(K).max())  # ... so the floor's tangent is unsymmetric
+    assert (np.abs(K[:, top.ravel()]).max() > 0) == (bath_drag > 0)
 
 
 def test_normal_penalty_and_the_friction_return_mapping():
@@ -70,9 +74,9 @@ def test_normal_penalty_and_the_friction_return_mapping():
     assert not friction_resistance(contact, p, e, np.inf)[0].any()
 
 
-def _pull(b_x, steps, dt):
+def _pull(b_x, steps, dt, bath_drag=0.0):
     mesh, disc, fixed = _block()
-    contact = FloorContact()
+    contact = FloorContact(bath_drag_Pa_s_per_m=bath_drag)
     kernel = floor_kernel(mesh, contact, disc.elem_dofs.shape[1])
     body = np.array([b_x, -RHO_G])
     U = np.zeros(disc.n_dof)
@@ -108,6 +112,19 @@ def test_a_block_under_a_pull_above_mu_n_slides_at_the_speed_of_the_force_balanc
     assert stats["sliding_fraction"] == 1.0
 
 
+def test_the_bath_drag_slows_a_sliding_block_by_its_share_of_the_force_balance():
+    b_x, dt, c = 2 * 0.1 * RHO_G, 10.0, 4000.0
+    ux, stats = _pull(b_x, steps=6, dt=dt, bath_drag=c)
+    area, perimeter = 4e-4 * 1e-4, 2 * (4e-4 + 1e-4)
+    N = RHO_G * area  # N/m: the weight on the floor
+    # pull = mu N + N v / v_d + c P v: the drag acts on the whole surface, all of it moving at v
+    speed = (b_x * area - 0.1 * N) / (N / 1e-5 + c * perimeter)
+    assert speed < 0.6 * 1e-5 * (b_x / RHO_G - 0.1)  # the drag is a real share here: about half
+    v = np.diff(ux[2:]) / dt  # the first step starts the motion
+    np.testing.assert_allclose(v, speed, rtol=1e-3)
+    assert stats["sliding_fraction"] == 1.0
+
+
 def test_rigid_balance_shift_solves_the_net_friction_balance(rng):
     from scipy.optimize import brentq
 
@@ -135,17 +152,25 @@ def test_rigid_balance_shift_solves_the_net_friction_balance(rng):
         dx = rigid_balance_shift(contact, p, e, weight, dt, pull)
         reference = brentq(lambda d: resistance(d) - pull, -1e-3, 1e-3, xtol=1e-22, rtol=1e-15)
         assert dx == pytest.approx(reference, abs=1e-14)
+        # a further resistance linear in the shift (the bath's drag) moves the root
+        drag = (0.5 * mu * float(weight @ p), 0.2 * mu * float(weight @ p) / s_e)
+        dx = rigid_balance_shift(contact, p, e, weight, dt, pull, drag)
+        reference = brentq(lambda d: resistance(d) + drag[0] + drag[1] * d - pull, -1e-3, 1e-3, xtol=1e-22,
+                           rtol=1e-15)
+        assert dx == pytest.approx(reference, abs=1e-14)
     assert rigid_balance_shift(contact, p, e, weight, np.inf, 0.0) == 0.0  # no friction in a drained solve
     assert rigid_balance_shift(contact, np.zeros(30), e, weight, dt, 0.0) == 0.0  # nothing touches
 
 
-def test_the_floor_kernel_balance_zeroes_the_net_horizontal_residual(rng):
+@pytest.mark.parametrize("bath_drag", [0.0, 1e5])
+def test_the_floor_kernel_balance_zeroes_the_net_horizontal_residual(rng, bath_drag):
     mesh, disc, _ = _block(nx=3, ny=1)
-    kernel = floor_kernel(mesh, FloorContact(), disc.elem_dofs.shape[1])
+    kernel = floor_kernel(mesh, FloorContact(bath_drag_Pa_s_per_m=bath_drag), disc.elem_dofs.shape[1])
     U = np.zeros(disc.n_dof)
     U[1: 2 * mesh.n_nodes: 2] = -1e-9 * rng.random(mesh.n_nodes)
     U_prev = U.copy()
     kernel.reset(U_prev)
+    U_prev[0: 2 * mesh.n_nodes: 2] = -2e-7  # the body moved since: the drag resists the move
     U[0: 2 * mesh.n_nodes: 2] = 5e-8 * rng.normal(size=mesh.n_nodes)
     pull = 0.02 * RHO_G * 4e-8  # N/m: a fifth of mu N on the block (4e-4 m x 1e-4 m)
     V = kernel.balance(U, U_prev, 20.0, np.array([pull, -RHO_G * 4e-8]))
@@ -156,6 +181,9 @@ def test_the_floor_kernel_balance_zeroes_the_net_horizontal_residual(rng):
     R0, _ = assemble(disc, V, U_prev, T_CURE_K, 20.0, tangent=False)
     resistance = (R - R0)[0: 2 * mesh.n_nodes: 2].sum()  # the floor's rows: minus the net friction force
     assert resistance == pytest.approx(pull, rel=1e-8)  # ... which the dead load's rows (-pull) cancel
+    if bath_drag:  # with friction and drag both sizeable
+        v = (V - U_prev)[0: 2 * mesh.n_nodes: 2].mean() / 20.0
+        assert 0.05 * pull < bath_drag * 2 * (4e-4 + 1e-4) * abs(v) < 20 * pull
 
 
 def test_a_step_with_friction_needs_the_anchors():
