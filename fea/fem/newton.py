@@ -60,6 +60,8 @@ from fea.fem.assembly import Discretisation, assemble
 #: by a quarter and the factorisation time by 30 %, with solves accurate to 1e-8 relative and the same
 #: Newton iterations on the nominal cycle.
 PIVOT_THRESHOLD = 0.01
+#: SuperLU's column orderings (``scipy.sparse.linalg.splu``'s ``permc_spec``)
+ORDERINGS = ("COLAMD", "MMD_AT_PLUS_A", "MMD_ATA", "NATURAL")
 
 __all__ = ["NewtonResult", "NewtonCache", "solve_step", "residual_scales", "increment_scales"]
 
@@ -100,9 +102,15 @@ class NewtonCache:
     Holds the extraction of the free-dof block from the assembled CSR pattern
     (built once per set of prescribed dofs) and the last LU factorisation with
     the step length it was computed for. ``factorisations`` counts the LUs.
+    ``ordering`` is SuperLU's column ordering (``permc_spec``): COLAMD by
+    default; MMD_AT_PLUS_A made the crawler's factorisations 1.6x faster
+    (less fill on its long, thin mesh) and the small bilayer's 1.2x slower.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, ordering: str = "COLAMD") -> None:
+        if ordering not in ORDERINGS:
+            raise ValueError(f"LU ordering {ordering!r}; expected one of {list(ORDERINGS)}")
+        self.ordering = ordering
         self.factorisations = 0
         self._fixed_key: bytes | None = None
         self.lu = None
@@ -168,7 +176,8 @@ def _bordered_layout(block: tuple, n: int) -> tuple:
     return inner_pos, sub_cols[inner], indptr, col_pos, sub_rows[col_pos], row_pos, sub_cols[row_pos], corner
 
 
-def _factorise(K, block: tuple, rows: np.ndarray, cols: np.ndarray, layout: tuple | None = None):
+def _factorise(K, block: tuple, rows: np.ndarray, cols: np.ndarray, layout: tuple | None = None,
+               ordering: str = "COLAMD"):
     """LU of the scaled free block; returns a solver of ``K_ff x = b`` in the scaled variables.
 
     With a bordered ``layout`` (:func:`_bordered_layout`), the last free unknown
@@ -184,12 +193,12 @@ def _factorise(K, block: tuple, rows: np.ndarray, cols: np.ndarray, layout: tupl
     data = K.data[keep] * rows[sub_rows] * cols[sub_cols]
     n = rows.size
     if layout is None:
-        lu = spla.splu(sp.csc_matrix((data, sub_cols, indptr), shape=(n, n)), permc_spec="COLAMD",
+        lu = spla.splu(sp.csc_matrix((data, sub_cols, indptr), shape=(n, n)), permc_spec=ordering,
                        diag_pivot_thresh=PIVOT_THRESHOLD)
         return lambda b: lu.solve(b, trans="T")
     inner_pos, inner_cols, inner_indptr, col_pos, col_rows, row_pos, row_cols, corner_pos = layout
     lu = spla.splu(sp.csc_matrix((data[inner_pos], inner_cols, inner_indptr), shape=(n - 1, n - 1)),
-                   permc_spec="COLAMD", diag_pivot_thresh=PIVOT_THRESHOLD)
+                   permc_spec=ordering, diag_pivot_thresh=PIVOT_THRESHOLD)
     border_col = np.zeros(n - 1)
     border_col[col_rows] = data[col_pos]
     border_row = np.zeros(n - 1)
@@ -316,7 +325,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         if K is None:
             R, K = residual(U, tangent=True)
         try:
-            solve = _factorise(K, block, rows, cols, layout)
+            solve = _factorise(K, block, rows, cols, layout, cache.ordering)
         except RuntimeError as exc:
             raise ConvergenceError(f"singular tangent at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}: {exc}; "
                                    f"residual history {history}") from None

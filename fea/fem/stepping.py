@@ -70,6 +70,8 @@ class StepControl:
     rtol: float = 1e-3
     max_growth: float = 2.0
     safety: float = 0.9
+    #: SuperLU's column ordering for Newton's factorisations (:class:`fea.fem.newton.NewtonCache`)
+    lu_ordering: str = "COLAMD"
 
 
 @dataclass(frozen=True)
@@ -195,7 +197,7 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
         observations, out_index = list(resume["observations"]), int(resume["out_index"])
         stats.update(resume["stats"])
     factorisations_before = stats["factorisations"]
-    cache = NewtonCache()
+    cache = NewtonCache(control.lu_ordering)
     U_last, dt_last = None, None  # previous accepted state and step (None right after a breakpoint)
     if resume is not None:
         dt_last = resume["dt_last_s"]
@@ -262,7 +264,7 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
         U_last = U_older = None  # a breakpoint: the next step starts without history
         if on_checkpoint is not None and np.any(np.abs(checkpoint_times - t) <= 1e-9 * max(1.0, abs(t))):
             stats["factorisations"] = factorisations_before + cache.factorisations
-            factorisations_before, cache = stats["factorisations"], NewtonCache()
+            factorisations_before, cache = stats["factorisations"], NewtonCache(control.lu_ordering)
             on_checkpoint({"U": U.copy(), "t_s": t, "dt_s": dt, "dt_last_s": dt_last, "out_index": out_index,
                            "observations": list(observations), "stats": dict(stats)})
     emit(U, t, U, t)

@@ -165,10 +165,14 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
 
     min_dt = _first_step(settings, layers)
     control = StepControl(initial_dt_s=min_dt, max_dt_s=max(settings.max_dt_s, min_dt), max_dT_K=settings.max_dT_K,
-                          rtol=settings.time_rtol)
+                          rtol=settings.time_rtol, lu_ordering="MMD_AT_PLUS_A")
     grid = schedule.output_grid(settings.output_dt_s)
     error_scale = np.array([settings.element_height_m * settings.elements_per_layer,
                             0.01 * R_GAS * T_CURE_K, 0.01])[disc.dofs.kind()]
+    # the heights are algebraic (the quasi-static balance given mu; suppressalg in SUNDIALS' IDA): a foot that
+    # touches down or a bilayer tipping onto its next point kinks them in time, and an error test on them
+    # rejected a quarter of the steps; x stays in the test (it carries the friction history, the crawl)
+    error_scale[1: 2 * n: 2] = np.inf
     starts = np.asarray(schedule.cycle_start_s, dtype=float)
 
     def cycle_at(t_s: float) -> int:

@@ -55,3 +55,22 @@ def test_transient_free_block_in_the_bath_converges():
         res = solve_step(disc, U, U, T, 60.0, fixed)
         assert res.iterations <= 8
         U = res.U
+
+
+@pytest.mark.parametrize("ordering", ["MMD_AT_PLUS_A", "NATURAL"])
+def test_every_lu_ordering_reaches_the_analytic_root(free_block, ordering):
+    from fea.fem.newton import NewtonCache
+
+    disc, fixed = free_block
+    T = 45 + 273.15
+    U0 = np.zeros(disc.n_dof)
+    res = solve_step(disc, U0, U0, T, np.inf, fixed, cache=NewtonCache(ordering))
+    F = np.eye(2) + np.einsum("eai,eqaJ->eqiJ", res.U[disc.u_dofs].reshape(-1, 9, 2), disc.dN2)
+    assert np.abs(np.linalg.det(F) / free_swelling_J(T, PNIPAM) - 1).max() < 1e-6
+
+
+def test_an_unknown_lu_ordering_is_named():
+    from fea.fem.newton import NewtonCache
+
+    with pytest.raises(ValueError, match=r"LU ordering 'AMD'; expected one of \['COLAMD', 'MMD_AT_PLUS_A'"):
+        NewtonCache("AMD")
