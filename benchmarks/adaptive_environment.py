@@ -17,10 +17,13 @@ cycles before the change; the model has recovered at the first cycle ``c``
 after the change from which the median error of cycles ``c .. c + 4`` is
 below twice that (a rolling median, so one lucky cycle does not count).
 
-Run (one process, about 3 minutes)::
+Run (one process, about 6 minutes with three lambdas)::
 
-    python benchmarks/adaptive_environment.py --seeds 10 --out docs/figures/adaptive_environment.json \\
-        --figure docs/figures/adaptive_environment.png
+    python benchmarks/adaptive_environment.py --seeds 10 --lambdas 0.99 0.97 0.7 \\
+        --out docs/figures/adaptive_environment.json --figure docs/figures/adaptive_environment.png
+
+The RLS models use the config's ``model`` section; ``--samples-per-cycle N`` (or ``null``) overrides its
+``rls_samples_per_cycle`` (docs/adaptive.md compares null, 480 and 960).
 """
 
 from __future__ import annotations

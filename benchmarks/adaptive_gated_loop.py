@@ -25,23 +25,31 @@ Run (one process; about 3.5 minutes per seed)::
     python benchmarks/adaptive_gated_loop.py --seeds 10 --work results/adaptive_gated \\
         --out docs/figures/adaptive_gated_loop.json --figure docs/figures/adaptive_gated_loop.png
 
-``--arms rls rls_gated --reuse docs/figures/adaptive_gated_loop.json`` reruns only the adaptive arms and
-keeps the earlier file's rows of the others (the batch arm does not depend on any adaptive setting).
+``--arms rls_gated --reuse docs/figures/adaptive_gated_loop.json`` runs only the gated arm and keeps the
+earlier file's rows of the ``--reuse-arms`` (default: batch, which does not depend on any adaptive setting).
 """
 
 from __future__ import annotations
 
-import logging
-import shutil
-import time
-from pathlib import Path
+import os
 
-import numpy as np
+# one BLAS thread, as the workflow's jobs (threads: 1) and benchmarks/sample_efficiency.py: with threaded
+# BLAS the fits differ in the last bits, and the loop's optima drift apart by the third iteration (seed
+# 20261214's batch arm then ended at 0.4634 instead of the main job's 0.46669); set before numpy is imported
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-from adaptive_common import REPO, bench_parser, machine, pyplot, save_figure, write_json
-from analysis.config import deep_merge, load_config_files, resolve_runs
-from analysis.gated import run_gated_loop
-from fea.core.atomic import read_json
+import logging  # noqa: E402
+import shutil  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from adaptive_common import REPO, bench_parser, machine, pyplot, save_figure, write_json  # noqa: E402
+from analysis.config import deep_merge, load_config_files, resolve_runs  # noqa: E402
+from analysis.gated import run_gated_loop  # noqa: E402
+from fea.core.atomic import read_json  # noqa: E402
 
 ARMS = {"batch": {}, "rls": {"model": {"estimator": "rls"}},
         "rls_gated": {"model": {"estimator": "rls"}, "sampling": {"stop_at_gamma": 0.5}},
@@ -134,8 +142,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--plot-only", action="store_true", help="redraw the figure from --out")
     parser.add_argument("--rerun", action="store_true", help="recompute finished (arm, seed) folders")
     parser.add_argument("--reuse", type=Path, default=None,
-                        help="an earlier --out: its rows of the arms not in --arms are kept (e.g. the batch arm, "
-                             "which no adaptive setting changes)")
+                        help="an earlier --out whose rows of the --reuse-arms are kept")
+    parser.add_argument("--reuse-arms", nargs="+", default=["batch"], choices=list(ARMS),
+                        help="the arms taken from --reuse (default: batch, which no adaptive setting changes)")
     args = parser.parse_args(argv)
     if args.plot_only:
         plot(read_json(args.out)["rows"], args.figure)
@@ -153,8 +162,8 @@ def main(argv: list[str] | None = None) -> int:
                      x["cycles"], x["final_F"], x["best_F"], x["train_simulations"], x["wall_time_s"])
     reused = []
     if args.reuse is not None:
-        reused = [x for x in read_json(args.reuse)["rows"] if x["arm"] not in args.arms
-                  and x["seed"] in {20261214 + i for i in range(args.seeds)}]
+        reused = [x for x in read_json(args.reuse)["rows"] if x["arm"] in args.reuse_arms
+                  and x["arm"] not in args.arms and x["seed"] in {20261214 + i for i in range(args.seeds)}]
         rows = reused + rows
     arms = sorted({x["arm"] for x in rows}, key=list(ARMS).index)
     doc = {"arms": {a: ARMS[a] for a in arms}, "rows": rows, "summary": summarise(rows),
