@@ -385,6 +385,10 @@ def rigid_balance_shift(contact: FloorContact, p: np.ndarray, elastic_slip: np.n
     """
     if np.isinf(dt_s):
         return 0.0
+    touching = p > 0  # the others (most: the softplus underflows off the floor) resist nothing
+    p, elastic_slip, weight_m = p[touching], elastic_slip[touching], weight_m[touching]
+    if not p.size:
+        return 0.0
     mu, s_e = contact.friction_coefficient, contact.stick_slip_m
     beta = 1.0 / (contact.drag_velocity_m_s * dt_s)
     # every point resists at least p mu gamma / s_e per unit elastic slip (the slip branch's slope)
