@@ -135,6 +135,11 @@ def test_kill_harness_two_trials_identical(tmp_path):
         ("optimisation:\n  lambda_percent_per_h: -1\n", "'optimisation.lambda_percent_per_h': -1 is less than"),
         ("optimisation:\n  iterations: 0\n", "'optimisation.iterations': 0 is less than the minimum of 1"),
         ("optimisation:\n  shrink_factor: 1.5\n", "'optimisation.shrink_factor': 1.5 is greater than or equal"),
+        ("plant: crawler\ncrawler:\n  linker_thickness_m: 5.0e-4\n",
+         "crawler geometry: the linker reaches y = 0.00055 m (linker_height_m + linker_thickness_m)"),
+        ("waveform:\n  parameterisation: six\n  full_ranges:\n    eta_heat: [0.01, 1.0]\n",
+         "box for ramp fraction eta_heat is [0.01, 1.0]; expected inside [1/32, 1]"),
+        ("plant: crawler\ncrawler:\n  linker_hieght_m: 1.0e-4\n", "unknown config key 'crawler.linker_hieght_m'"),
     ],
 )
 def test_bad_config_fails_before_any_job(workdir, extra, message):
@@ -153,6 +158,15 @@ def test_sweep_example_plans_three_runs(workdir):
         assert f"results/{run}/summary.json" in text
     assert "results/main/summary.json" not in text
     assert "results/sweep_summary.json" in text
+
+
+def test_the_tiny_crawler_config_plans_every_simulation(workdir):
+    """plant: crawler on the six-parameter waveform: the same plan as the swimmer's tiny config."""
+    out = snakemake(workdir, "-n", "--quiet", "host", configs=("config/test.yaml", "config/test_crawler.yaml"))
+    assert out.returncode == 0, out.stderr
+    counts = dict(line.split() for line in (out.stdout + out.stderr).splitlines()
+                  if line.split()[:1] in (["simulate"], ["simulate_check"]) and len(line.split()) == 2)
+    assert counts == {"simulate": "6", "simulate_check": "3"}, counts
 
 
 def test_hydrogel_plant_runs_the_tiny_config(workdir):
