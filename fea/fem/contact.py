@@ -225,6 +225,15 @@ class FloorKernel:
             raise RuntimeError("FloorKernel.reset(U) must set the friction anchors before a step with friction")
         return ux - self.anchor
 
+    def _drag_per_displacement(self, dt_s: float) -> float:
+        """The bath's drag traction per unit move in a step of ``dt_s`` (Pa/m; 0 in a drained solve)."""
+        return self.contact.bath_drag_Pa_s_per_m / dt_s if np.isfinite(dt_s) else 0.0
+
+    def _point_moves(self, U: np.ndarray, U_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """x and y moves (m) of every contact point over the step, shape (m, g) each."""
+        du = (U - U_prev)[2 * self.edges.nodes[..., None] + np.arange(2)]  # (m, 3, 2)
+        return du[..., 0] @ self.edges.N.T, du[..., 1] @ self.edges.N.T
+
     def reset(self, U: np.ndarray) -> None:
         """Anchor every contact point where it is in ``U`` (no friction force stored)."""
         self.anchor = self._points(U)[1]
@@ -249,12 +258,10 @@ class FloorKernel:
         fx = (tau * edges.dS) @ edges.N
         np.add.at(R_e, (edges.element[:, None], cols + 1), fy)
         np.add.at(R_e, (edges.element[:, None], cols), fx)
-        c = self.contact.bath_drag_Pa_s_per_m / dt_s if np.isfinite(dt_s) else 0.0
+        c = self._drag_per_displacement(dt_s)
         if c:
-            du = (U - U_prev)[2 * edges.nodes[..., None] + np.arange(2)]  # (m, 3, 2)
-            for comp in range(2):
-                f = (c * (du[..., comp] @ edges.N.T) * edges.dS) @ edges.N
-                np.add.at(R_e, (edges.element[:, None], cols + comp), f)
+            for comp, du in enumerate(self._point_moves(U, U_prev)):
+                np.add.at(R_e, (edges.element[:, None], cols + comp), (c * du * edges.dS) @ edges.N)
         if not tangent:
             return R_e, None
         K_e = np.zeros((n_el, self.n_element_dofs, self.n_element_dofs))
@@ -280,11 +287,10 @@ class FloorKernel:
             return U
         y, ux = self._points(U)
         p, _ = normal_traction(self.contact, y)
-        drag = None
-        if self.contact.bath_drag_Pa_s_per_m:  # the bath's drag on the surfaces resists a rigid shift too
-            c = self.contact.bath_drag_Pa_s_per_m / dt_s
-            vx = (U - U_prev)[2 * self.edges.nodes] @ self.edges.N.T  # (m, g)
-            drag = (c * float((vx * self.edges.dS).sum()), c * float(self.edges.dS.sum()))
+        drag, c = None, self._drag_per_displacement(dt_s)
+        if c:  # the bath's drag on the surfaces resists a rigid shift too
+            dux = self._point_moves(U, U_prev)[0]
+            drag = (c * float((dux * self.edges.dS).sum()), c * float(self.edges.dS.sum()))
         shift = rigid_balance_shift(self.contact, p.ravel(), self._elastic_slip(ux, dt_s).ravel(),
                                     self.edges.dS.ravel(), dt_s, float(applied_force[0]), drag)
         V = U.copy()

@@ -70,8 +70,9 @@ class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
     bath_drag_Pa_s_per_m: float = bounded(10.0, low=0.0, high=1e6,
                                           doc="viscous drag of the bath on the body's surface: traction per "
                                               "surface velocity (0: none)")
-    # tighter than the gel problems' 1e-2: the motion per cycle is a tenth of the swing of the centroid within
-    # a cycle; at 1e-2 doubling the tolerance moved it by 6.7 % (docs/crawler.md, "Independence")
+    # tighter than the gel problems' 1e-2 (on the first-cut design doubling 1e-2 moved the motion per cycle by
+    # 6.7 %); on the default, 1e-2 and 2e-2 move it by under 0.5 % but save no CPU: Newton works harder on the
+    # longer steps (docs/crawler.md, "Speed (session 5)")
     time_rtol: float = bounded(5e-3, low=0.0, high=0.1, low_open=True,
                                doc="local error tolerance per step (of the thinnest layer for displacements, "
                                    "of R T / 100 for mu)")
