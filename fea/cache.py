@@ -1,8 +1,9 @@
 """Content-addressed cache of simulation records (DESIGN section 9).
 
 The key is the SHA-256 of a canonical JSON serialisation of everything that
-determines a record: the plant, its validated settings with defaults filled
-in, the schedule breakpoints and its cycle metadata, and the record format.
+determines a record: the plant and its revision (:attr:`Plant.revision`),
+its validated settings with defaults filled in, the schedule breakpoints and
+its cycle metadata, and the record format.
 Entries live at ``<root>/<key[:2]>/<key>.h5`` and are written atomically
 (:func:`fea.core.record.write_record`). A missing, unreadable or incomplete entry,
 or one whose stored key disagrees with its name, is a miss: it is logged and
@@ -46,6 +47,7 @@ def cache_key(plant: str, settings: dict, schedule: Schedule) -> str:
     payload = {
         "format": FORMAT,
         "plant": plant,
+        "revision": get_plant(plant).revision,
         "settings": settings,
         "schedule": schedule.to_json_dict(),
     }

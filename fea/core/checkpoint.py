@@ -28,9 +28,11 @@ FORMAT = "gelcrawl-checkpoint/2"  # 2: the crawler no longer saves its cured axi
 
 
 def simulation_fingerprint(plant: str, settings: dict, schedule: Schedule) -> str:
-    """SHA-256 of the plant name, its full settings and the schedule (what the state depends on)."""
-    doc = json.dumps({"plant": plant, "settings": settings, "schedule": schedule.to_json_dict(),
-                      "format": FORMAT}, sort_keys=True, separators=(",", ":"))
+    """SHA-256 of the plant name and revision, its full settings and the schedule (what the state depends on)."""
+    from fea.plants.registry import get_plant  # the registry imports fea.core: import it when needed
+
+    doc = json.dumps({"plant": plant, "revision": get_plant(plant).revision, "settings": settings,
+                      "schedule": schedule.to_json_dict(), "format": FORMAT}, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(doc.encode()).hexdigest()
 
 

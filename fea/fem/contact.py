@@ -63,11 +63,15 @@ import numpy as np
 
 from fea.fem.mesh import Mesh
 
-__all__ = ["FloorContact", "FloorKernel", "floor_kernel", "normal_traction", "friction_resistance",
+__all__ = ["LOBATTO", "FloorContact", "FloorKernel", "floor_kernel", "normal_traction", "friction_resistance",
            "rigid_balance_shift"]
 
 #: Element edges as (corner, mid-side, corner) positions in the element, counter-clockwise (fea.fem.mesh).
 _EDGES = np.array([[0, 4, 1], [1, 5, 2], [2, 6, 3], [3, 7, 0]])
+#: Gauss-Lobatto points and weights on [-1, 1] by number of points (exact for degree 2 n - 3)
+LOBATTO = {3: (np.array([-1.0, 0.0, 1.0]), np.array([1.0, 4.0, 1.0]) / 3.0),
+           5: (np.array([-1.0, -np.sqrt(3 / 7), 0.0, np.sqrt(3 / 7), 1.0]),
+               np.array([9.0, 49.0, 64.0, 49.0, 9.0]) / 90.0)}
 
 
 @dataclass(frozen=True)
@@ -93,6 +97,9 @@ class FloorContact:
     bath_drag_Pa_s_per_m : float
         Viscous drag of the bath on every outer surface, ``t = -c_b v``
         (traction per surface velocity, Pa s/m; 0: none).
+    points_per_edge : int
+        Gauss-Lobatto contact points on each quadratic edge (:data:`LOBATTO`):
+        3 (the edge's nodes, Simpson's weights) or 5.
     """
 
     stiffness_Pa_per_m: float = 1e9
@@ -102,8 +109,12 @@ class FloorContact:
     drag_velocity_m_s: float = 1e-5
     stick_smoothing: float = 0.1
     bath_drag_Pa_s_per_m: float = 0.0
+    points_per_edge: int = 3
 
     def __post_init__(self) -> None:
+        if self.points_per_edge not in LOBATTO:
+            raise ValueError(f"floor contact points_per_edge = {self.points_per_edge!r}; expected one of "
+                             f"{sorted(LOBATTO)}")
         for key in ("stiffness_Pa_per_m", "smoothing_m", "friction_coefficient", "stick_slip_m", "drag_velocity_m_s"):
             value = getattr(self, key)
             if not (np.isfinite(value) and value > 0):
@@ -124,16 +135,16 @@ class _Edges:
     dS: np.ndarray  # (m, g) reference length weights
 
 
-def _outer_edges(mesh: Mesh) -> _Edges:
+def _outer_edges(mesh: Mesh, points: int = 3) -> _Edges:
     edges = mesh.elements[:, _EDGES]  # (e, 4, 3)
     flat = edges.reshape(-1, 3)
     key = np.sort(flat[:, [0, 2]], axis=1)
     _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
     outer = np.flatnonzero(counts[inverse.ravel()] == 1)
     element, which = np.divmod(outer, 4)
-    # 3-point Gauss-Lobatto (Simpson) points: the edge's own nodes, so no corner can sink between
-    # Gauss points (a bending strip's end corners dipped 2.8 um into the floor with Gauss-Legendre)
-    t, w = np.array([-1.0, 0.0, 1.0]), np.array([1.0, 4.0, 1.0]) / 3.0
+    # Gauss-Lobatto points include the edge's end nodes, so no corner can sink between points (a bending
+    # strip's end corners dipped 2.8 um into the floor with Gauss-Legendre)
+    t, w = LOBATTO[points]
     N = np.column_stack([0.5 * t * (t - 1), 1 - t**2, 0.5 * t * (t + 1)])  # corner, mid, corner
     length = np.linalg.norm(mesh.nodes[flat[outer, 2]] - mesh.nodes[flat[outer, 0]], axis=1)
     return _Edges(element, _EDGES[which], flat[outer], N, 0.5 * length[:, None] * w[None, :])
@@ -208,7 +219,7 @@ class FloorKernel:
         self.mesh = mesh
         self.contact = contact
         self.n_element_dofs = n_element_dofs
-        self.edges = _outer_edges(mesh)
+        self.edges = _outer_edges(mesh, contact.points_per_edge)
         self._X = mesh.nodes[self.edges.nodes]  # (m, 3, 2)
         self._cols = 2 * self.edges.local  # (m, 3): x entry of each edge node in the element layout
         self.anchor: np.ndarray | None = None  # (m, g), m

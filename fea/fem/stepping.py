@@ -72,6 +72,8 @@ class StepControl:
     safety: float = 0.9
     #: SuperLU's column ordering for Newton's factorisations (:class:`fea.fem.newton.NewtonCache`)
     lu_ordering: str = "COLAMD"
+    #: Anderson acceleration of Newton's chord iterations (:func:`fea.fem.newton.solve_step`; 0: plain chord)
+    anderson_depth: int = 0
 
 
 @dataclass(frozen=True)
@@ -226,7 +228,8 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
                         d0 = (U_last[free] - U_older[free]) / dt_older
                         guess[free] += step * (step + dt_last) * (d1 - d0) / (dt_last + dt_older)
                 try:
-                    res = solve_step(disc, guess, U, T_end, step, fixed, body_force, cache=cache, kernels=kernels)
+                    res = solve_step(disc, guess, U, T_end, step, fixed, body_force, cache=cache, kernels=kernels,
+                                     anderson_depth=control.anderson_depth)
                 except ConvergenceError as exc:
                     stats["rejected_newton"] += 1
                     if step <= control.min_dt_s * (1 + 1e-12):

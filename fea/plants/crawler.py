@@ -9,12 +9,13 @@ kg/m^3 x 9.81 m/s^2, a dead load per reference volume). Every outer surface,
 the contact surface included, is in the bath (``mu = 0``). Nothing else holds
 it: friction is the only horizontal support during the transient. The
 drained start (:func:`fea.plants.hydrogel.initial_state`, at the schedule's
-first temperature) has no friction, so one floor node of bilayer A is held
-in x for it alone.
+first temperature) has no friction, so one floor node (a quarter of the way along) is held
+in x for it alone. Bilayer B lies on the left (x from 0), A on the right
+(:mod:`fea.plants.crawler_geometry`): a crawl towards A is a crawl towards +x.
 
 Record: ``shape`` = the element-integrated areas of bilayers A and B (m^2);
 ``pose`` = the body's centroid x, y (m) and its orientation (rad: the angle of
-the line from A's centroid to B's, zero when cured); ``contours/<segment>``
+the line from B's centroid to A's, left to right, zero when cured); ``contours/<segment>``
 the deformed boundary of each segment (A, linker, B) and of each bilayer's
 layers (``A_passive``, ``A_active``, ``B_passive``, ``B_active``); solver statistics with, at every
 output, the contact length, the sliding fraction and the floor's net normal
@@ -32,11 +33,12 @@ from pathlib import Path
 import numpy as np
 
 from fea.core.checkpoint import load_checkpoint, save_checkpoint, simulation_fingerprint
+from fea.core.errors import SettingsError
 from fea.core.record import Record
 from fea.core.schedule import Schedule
 from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
 from fea.fem.assembly import deformation_gradient, discretise, inverse_2x2
-from fea.fem.contact import FloorContact, floor_kernel
+from fea.fem.contact import LOBATTO, FloorContact, floor_kernel
 from fea.fem.material import R_GAS, T_CURE_K, collective_diffusivity
 from fea.fem.mesh import boundary_loop_of
 from fea.fem.stepping import C_TO_K, StepControl
@@ -64,6 +66,8 @@ class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
                                                "friction law's regularisation: the stick spring is mu_k p / s_e)")
     drag_velocity_m_s: float = bounded(1e-5, low=0.0, low_open=True, high=1.0,
                                        doc="sliding speed at which the lubrication drag equals the normal traction")
+    contact_points_per_edge: int = bounded(3, low=3, high=5,
+                                           doc="Gauss-Lobatto contact points on each element edge (3 or 5)")
     net_density_kg_m3: float = bounded(100.0, low=0.0, high=1e4, doc="density less the bath's (gravity less buoyancy)")
     # water's viscosity over the layers' thickness (1e-3 Pa s / 100 um): without it a bilayer balanced on one
     # point has no stiffness against tipping over, and quasi-static Newton stalls there (docs/crawler.md)
@@ -80,11 +84,15 @@ class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
     def __post_init__(self) -> None:
         CrawlerGeometry.__post_init__(self)
         self.check_solver_settings("crawler")
+        if self.contact_points_per_edge not in LOBATTO:
+            raise SettingsError(f"crawler setting 'contact_points_per_edge' = {self.contact_points_per_edge!r}; "
+                                f"expected one of {sorted(LOBATTO)} (Gauss-Lobatto rules)")
 
     def contact(self) -> FloorContact:
         return FloorContact(self.contact_stiffness_Pa_per_m, self.contact_smoothing_m, self.friction_coefficient,
                             self.friction_stick_slip_m, self.drag_velocity_m_s,
-                            bath_drag_Pa_s_per_m=self.bath_drag_Pa_s_per_m)
+                            bath_drag_Pa_s_per_m=self.bath_drag_Pa_s_per_m,
+                            points_per_edge=self.contact_points_per_edge)
 
     @classmethod
     def from_mapping(cls, mapping: dict | None) -> "CrawlerSettings":
@@ -141,7 +149,7 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
     segment_of = [mesh.segment == k for k in range(len(SEGMENTS))]
     centre = [np.einsum("qa,eai->eqi", disc.N2, mesh.nodes[mesh.elements[sel]]) for sel in segment_of]
     mean_centre = np.array([c.mean(axis=(0, 1)) for c in centre])
-    cured_axis = float(np.arctan2(*(mean_centre[2] - mean_centre[0])[::-1]))  # the A -> B line, as cured
+    cured_axis = float(np.arctan2(*(mean_centre[0] - mean_centre[2])[::-1]))  # the B -> A line, as cured
     step_log: list[tuple] = []  # (t_s, contact length, sliding fraction, normal force) after every step
 
     def on_step(U: np.ndarray, U_prev: np.ndarray, dt_s: float, t_s: float) -> None:
@@ -159,7 +167,7 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
             centroids.append(np.einsum("eq,eqi->i", dA[sel], points) / dA[sel].sum())
         total = sum(areas)
         body = sum(a * c for a, c in zip(areas, centroids)) / total
-        axis = centroids[2] - centroids[0]
+        axis = centroids[0] - centroids[2]
         angle = float(np.arctan2(axis[1], axis[0]))
         return (np.array([areas[0], areas[2]]), np.array([body[0], body[1], angle - cured_axis]),
                 {name: x[loop] for name, loop in loops.items()}, disc.dofs.stretch_z(U))
@@ -183,7 +191,7 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
     fingerprint = simulation_fingerprint("crawler", settings.to_mapping(), schedule)
     resume = load_checkpoint(checkpoint, fingerprint) if checkpoint is not None else None
     if resume is None:
-        # the drained start has no friction: hold one floor node of A in x for it
+        # the drained start has no friction: hold one floor node in x for it
         pin = mesh.boundaries["floor"][len(mesh.boundaries["floor"]) // 4]
         U0 = initial_state(disc, np.union1d(fixed, [2 * pin]), float(schedule.temperature_C[0]) + C_TO_K,
                            body_force=body_force, kernels=(floor,))

@@ -1,7 +1,9 @@
 """Geometry and mesh of the hydrogel crawler: bilayer A, a suspended passive linker, bilayer B (cured state).
 
-The body rests on the floor ``y = 0`` and runs along x: bilayer A on
-``[0, L_A]``, the linker on ``[L_A, L_A + L_k]``, bilayer B after it. Each
+The body rests on the floor ``y = 0`` and runs along x: bilayer B on
+``[0, L_B]``, the linker on ``[L_B, L_B + L_k]``, bilayer A after it, so a
+body that crawls towards A (the larger bilayer, as the defaults do) moves
+towards +x, the direction the objective ``F = dx - lambda t`` rewards. Each
 bilayer is a passive pAAm layer and an active pNIPAM layer; ``floor_layer``
 says which of the two faces the floor (the same for both bilayers). The
 linker is passive pAAm, ``linker_thickness_m`` thick, its underside
@@ -11,8 +13,11 @@ bilayers, so it must fit within both of them.
 The mesh (:func:`crawler_mesh`) is one tensor grid of Q2 cells restricted to
 the body (:func:`fea.fem.mesh.block_mesh`): the y grid lines are the union of
 every layer interface and the linker's faces, so all blocks conform. Each
-interval is divided into elements of about ``element_length_m`` along x and
-``min layer thickness / elements_per_layer`` along y.
+interval is divided into elements of about ``element_length_m`` along x and,
+along y, into elements no thicker than ``thickness / elements_per_layer`` of
+every layer that the interval crosses (:meth:`CrawlerGeometry.element_height_at`):
+each layer gets at least ``elements_per_layer`` elements through it, and the
+thick pAAm layers are not meshed at the thin linker's spacing.
 
 Tags: ``mesh.layer`` is the material (:data:`PASSIVE` pAAm, :data:`ACTIVE`
 pNIPAM), ``mesh.segment`` the segment (:data:`SEGMENTS`: A, linker, B).
@@ -20,7 +25,7 @@ pNIPAM), ``mesh.segment`` the segment (:data:`SEGMENTS`: A, linker, B).
 The defaults are the design study's pick (``benchmarks/crawler_design.py``,
 docs/crawler.md): the pNIPAM layers face the floor; A is twice as long as B
 and its pNIPAM layer is thicker (125 against 100 um, on 200 um of pAAm
-each), so the two bilayers swell with a lag and the body crawls towards A.
+each), so the two bilayers swell with a lag and the body crawls towards A (+x).
 The mesh (125 um along x, two elements through the thinnest layer) is
 within about 1 % of one with half the element length.
 """
@@ -35,9 +40,11 @@ from fea.core.errors import SettingsError
 from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
 from fea.fem.mesh import Mesh, block_mesh
 
-__all__ = ["CrawlerGeometry", "crawler_mesh", "SEGMENTS", "PASSIVE", "ACTIVE", "FLOOR_LAYERS"]
+__all__ = ["CrawlerGeometry", "crawler_mesh", "SEGMENTS", "X_ORDER", "PASSIVE", "ACTIVE", "FLOOR_LAYERS"]
 
 SEGMENTS = ("A", "linker", "B")
+#: the segments' indices in :data:`SEGMENTS` from left (x = 0) to right: B, the linker, A
+X_ORDER = (2, 1, 0)
 PASSIVE, ACTIVE = 0, 1
 FLOOR_LAYERS = ("passive", "active")
 
@@ -57,9 +64,9 @@ class CrawlerGeometry:
     linker_height_m: float = bounded(5e-5, low=0.0, low_open=True, high=0.01,
                                      doc="height of the linker's underside above the floor (suspended: > 0)")
     floor_layer: str = bounded("active", doc="the bilayers' layer that faces the floor", choices=FLOOR_LAYERS)
-    element_length_m: float = bounded(1.25e-4, low=0.0, low_open=True, high=0.01,
+    element_length_m: float = bounded(6.25e-5, low=0.0, low_open=True, high=0.01,
                                       doc="target element length along x")
-    elements_per_layer: int = bounded(2, low=1, high=64, doc="elements through the thinnest layer")
+    elements_per_layer: int = bounded(2, low=1, high=64, doc="elements (at least) through every layer")
 
     def __post_init__(self) -> None:
         positive = ("length_A_m", "passive_A_m", "active_A_m", "length_B_m", "passive_B_m", "active_B_m",
@@ -104,7 +111,7 @@ class CrawlerGeometry:
 
     @property
     def element_height_m(self) -> float:
-        """Target element height: the thinnest layer over ``elements_per_layer``."""
+        """Smallest target element height: the thinnest layer over ``elements_per_layer``."""
         return min(self.passive_A_m, self.active_A_m, self.passive_B_m, self.active_B_m,
                    self.linker_thickness_m) / self.elements_per_layer
 
@@ -113,9 +120,27 @@ class CrawlerGeometry:
         passive, active = (self.passive_A_m, self.active_A_m) if segment == "A" else (self.passive_B_m, self.active_B_m)
         return passive if self.floor_layer == "passive" else active
 
+    def layer_thicknesses_at(self, y: float) -> list[float]:
+        """Thicknesses (m) of the layers, of any segment, that contain height ``y`` (m)."""
+        found = []
+        if self.linker_height_m < y < self.linker_height_m + self.linker_thickness_m:
+            found.append(self.linker_thickness_m)
+        for name, passive, active in (("A", self.passive_A_m, self.active_A_m),
+                                      ("B", self.passive_B_m, self.active_B_m)):
+            if y < passive + active:
+                below = y < self.interface_height_m(name)
+                lower, upper = (passive, active) if self.floor_layer == "passive" else (active, passive)
+                found.append(lower if below else upper)
+        return found
+
+    def element_height_at(self, y: float) -> float:
+        """Target element height (m) at height ``y``: the thinnest layer there over ``elements_per_layer``."""
+        return min(self.layer_thicknesses_at(y)) / self.elements_per_layer
+
     @property
     def x_breaks(self) -> np.ndarray:
-        return np.cumsum([0.0, self.length_A_m, self.linker_length_m, self.length_B_m])
+        """Ends of the segments along x: B, the linker, A (see :data:`X_ORDER`)."""
+        return np.cumsum([0.0, self.length_B_m, self.linker_length_m, self.length_A_m])
 
     @property
     def y_breaks(self) -> np.ndarray:
@@ -145,12 +170,13 @@ def crawler_mesh(geometry: CrawlerGeometry) -> Mesh:
     g = geometry
     xb, yb = g.x_breaks, g.y_breaks
     nx = [max(1, int(round(length / g.element_length_m))) for length in np.diff(xb)]
-    ny = [max(1, int(round(height / g.element_height_m))) for height in np.diff(yb)]
+    ny = [max(1, int(np.ceil(height / g.element_height_at(y) * (1 - 1e-9))))
+          for height, y in zip(np.diff(yb), 0.5 * (yb[:-1] + yb[1:]))]
     xc, yc = 0.5 * (xb[:-1] + xb[1:]), 0.5 * (yb[:-1] + yb[1:])
     layer = np.full((len(yc), len(xc)), -1)
     segment = np.full((len(yc), len(xc)), -1)
     for i, x in enumerate(xc):
-        seg = int(np.searchsorted(xb, x) - 1)  # 0 A, 1 linker, 2 B
+        seg = X_ORDER[int(np.searchsorted(xb, x) - 1)]
         for j, y in enumerate(yc):
             if seg == 1:
                 inside = g.linker_height_m < y < g.linker_height_m + g.linker_thickness_m

@@ -34,6 +34,9 @@ class Plant:
     module: str
     settings_class: str
     simulate_function: str
+    #: raised whenever a code change alters the records of unchanged settings (part of the cache key and the
+    #: checkpoint fingerprint, so stale records are never served)
+    revision: int = 1
 
     @property
     def settings_type(self) -> type:
@@ -76,7 +79,9 @@ class Plant:
 PLANTS: dict[str, Plant] = {
     "swimmer": Plant("swimmer", "fea.plants.swimmer", "SwimmerSettings", "simulate_swimmer"),
     "hydrogel": Plant("hydrogel", "fea.plants.hydrogel", "HydrogelSettings", "simulate_hydrogel"),
-    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler"),
+    # crawler revision 2: the body laid out B, linker, A (A, the larger bilayer, on the right: its crawl is +x);
+    # each layer meshed at its own thickness over elements_per_layer (not the thinnest layer's)
+    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=2),
 }
 
 

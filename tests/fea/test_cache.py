@@ -21,6 +21,22 @@ def test_key_is_canonical(nominal_schedule):
         "swimmer", base.canonical_settings({}), nominal_schedule)
 
 
+def test_a_new_plant_revision_is_a_new_key(nominal_schedule, monkeypatch):
+    import dataclasses
+
+    import fea.plants.registry as registry
+    from fea.core.checkpoint import simulation_fingerprint
+
+    settings = get_plant("swimmer").canonical_settings({})
+    before = cache_key("swimmer", settings, nominal_schedule), simulation_fingerprint("swimmer", settings,
+                                                                                      nominal_schedule)
+    revised = dataclasses.replace(registry.PLANTS["swimmer"], revision=registry.PLANTS["swimmer"].revision + 1)
+    monkeypatch.setitem(registry.PLANTS, "swimmer", revised)
+    after = cache_key("swimmer", settings, nominal_schedule), simulation_fingerprint("swimmer", settings,
+                                                                                     nominal_schedule)
+    assert before[0] != after[0] and before[1] != after[1]
+
+
 def test_miss_then_hit(tmp_path, nominal_schedule, caplog):
     cache = SimulationCache(tmp_path / "cache")
     with caplog.at_level(logging.INFO, logger="fea.cache"):

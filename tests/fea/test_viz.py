@@ -13,7 +13,7 @@ def record():
     # two 1 h cycles (cool 50 -> 40 C, heat back) on the coarse mesh
     schedule = Schedule([0.0, 1800.0, 3600.0, 5400.0, 7200.0], [50.0, 40.0, 50.0, 40.0, 50.0],
                         cycle_start_s=[0.0, 3600.0], cycle_params=np.zeros((2, 0)), param_names=())
-    settings = CrawlerSettings(element_length_m=2.5e-4, elements_per_layer=1, output_dt_s=300.0)
+    settings = CrawlerSettings(element_length_m=2.5e-4, elements_per_layer=2, output_dt_s=300.0)
     return simulate_crawler(schedule, settings).with_key("0" * 64)
 
 

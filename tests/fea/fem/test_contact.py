@@ -18,10 +18,10 @@ def _block(nx=4, ny=2, length=4e-4, thickness=1e-4):
     return mesh, disc, fixed
 
 
-@pytest.mark.parametrize("bath_drag", [0.0, 1e3])
-def test_floor_tangent_matches_finite_differences(rng, bath_drag):
+@pytest.mark.parametrize("bath_drag, points", [(0.0, 3), (1e3, 3), (1e3, 5)])
+def test_floor_tangent_matches_finite_differences(rng, bath_drag, points):
     mesh, disc, _ = _block(nx=2, ny=1)
-    contact = FloorContact(smoothing_m=1e-8, bath_drag_Pa_s_per_m=bath_drag)
+    contact = FloorContact(smoothing_m=1e-8, bath_drag_Pa_s_per_m=bath_drag, points_per_edge=points)
     kernel = floor_kernel(mesh, contact, disc.elem_dofs.shape[1])
     U_prev = np.zeros(disc.n_dof)
     U_prev[0: 2 * mesh.n_nodes: 2] = 1e-7 * rng.normal(size=mesh.n_nodes)  # around the stick limit s_e = 5e-8 m
@@ -74,9 +74,9 @@ def test_normal_penalty_and_the_friction_return_mapping():
     assert not friction_resistance(contact, p, e, np.inf)[0].any()
 
 
-def _pull(b_x, steps, dt, bath_drag=0.0):
+def _pull(b_x, steps, dt, bath_drag=0.0, points=3):
     mesh, disc, fixed = _block()
-    contact = FloorContact(bath_drag_Pa_s_per_m=bath_drag)
+    contact = FloorContact(bath_drag_Pa_s_per_m=bath_drag, points_per_edge=points)
     kernel = floor_kernel(mesh, contact, disc.elem_dofs.shape[1])
     body = np.array([b_x, -RHO_G])
     U = np.zeros(disc.n_dof)
@@ -91,8 +91,9 @@ def _pull(b_x, steps, dt, bath_drag=0.0):
     return np.array([h[bottom].mean() for h in history]), stats
 
 
-def test_a_block_under_a_pull_below_mu_n_settles_and_does_not_creep():
-    ux, stats = _pull(0.5 * 0.1 * RHO_G, steps=10, dt=100.0)
+@pytest.mark.parametrize("points", [3, 5])
+def test_a_block_under_a_pull_below_mu_n_settles_and_does_not_creep(points):
+    ux, stats = _pull(0.5 * 0.1 * RHO_G, steps=10, dt=100.0, points=points)
     # the bottom shears elastically on its stick springs (slip below s_e) and then holds: no creep, where
     # a slip-rate regularisation creeps 0.58 s_0 per step at this load (5.8 nm at s_0 = 1e-8 m)
     s_e = FloorContact().stick_slip_m
@@ -103,9 +104,10 @@ def test_a_block_under_a_pull_below_mu_n_settles_and_does_not_creep():
     assert stats["friction_force_N_per_m"] == pytest.approx(-0.5 * 0.1 * RHO_G * 4e-8, rel=1e-3)
 
 
-def test_a_block_under_a_pull_above_mu_n_slides_at_the_speed_of_the_force_balance():
+@pytest.mark.parametrize("points", [3, 5])
+def test_a_block_under_a_pull_above_mu_n_slides_at_the_speed_of_the_force_balance(points):
     b_x, dt = 2 * 0.1 * RHO_G, 10.0
-    ux, stats = _pull(b_x, steps=6, dt=dt)
+    ux, stats = _pull(b_x, steps=6, dt=dt, points=points)
     speed = 1e-5 * (b_x / RHO_G - 0.1)  # pull = N (mu + v / v_d): 1e-6 m/s
     v = np.diff(ux[1:]) / dt
     np.testing.assert_allclose(v, speed, rtol=1e-3)
@@ -184,6 +186,11 @@ def test_the_floor_kernel_balance_zeroes_the_net_horizontal_residual(rng, bath_d
     if bath_drag:  # with friction and drag both sizeable
         v = (V - U_prev)[0: 2 * mesh.n_nodes: 2].mean() / 20.0
         assert 0.05 * pull < bath_drag * 2 * (4e-4 + 1e-4) * abs(v) < 20 * pull
+
+
+def test_contact_points_per_edge_must_be_a_lobatto_rule():
+    with pytest.raises(ValueError, match=r"points_per_edge = 4; expected one of \[3, 5\]"):
+        FloorContact(points_per_edge=4)
 
 
 def test_a_step_with_friction_needs_the_anchors():

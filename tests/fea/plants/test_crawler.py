@@ -7,7 +7,7 @@ from fea.fem.mesh import polygon_area
 from fea.plants.crawler import CrawlerSettings, simulate_crawler
 from fea.plants.registry import get_plant
 
-COARSE = {"element_length_m": 2.5e-4, "elements_per_layer": 1, "output_dt_s": 600.0}
+COARSE = {"element_length_m": 2.5e-4, "elements_per_layer": 2, "output_dt_s": 600.0}
 
 
 @pytest.fixture(scope="module")
@@ -55,6 +55,8 @@ def test_crawler_is_a_plant_with_named_setting_errors():
         plant.settings_from_mapping({"mixing": "smooth"})
     with pytest.raises(SettingsError, match=r"'linker_height_m' = 0\.0: the linker must be suspended"):
         CrawlerSettings(linker_height_m=0.0)
+    with pytest.raises(SettingsError, match=r"'contact_points_per_edge' = 4; expected one of \[3, 5\]"):
+        plant.settings_from_mapping({"contact_points_per_edge": 4})
     schema = plant.config_section()["properties"]
     assert schema["friction_coefficient"]["default"] == 0.1 and "linker_height_m" in schema
 

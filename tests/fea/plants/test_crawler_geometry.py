@@ -49,9 +49,19 @@ def test_crawler_mesh_conforms_and_its_contours_close():
     linker_nodes = np.unique(mesh.elements[mesh.segment == 1])
     assert mesh.nodes[linker_nodes, 1].min() == pytest.approx(g.linker_height_m)
     floor_x = mesh.nodes[mesh.boundaries["floor"], 0]
-    assert not np.any((floor_x > g.length_A_m + 1e-12) & (floor_x < g.length_A_m + g.linker_length_m - 1e-12))
+    assert not np.any((floor_x > g.length_B_m + 1e-12) & (floor_x < g.length_B_m + g.linker_length_m - 1e-12))
     column = mesh.nodes[:, 0] == mesh.nodes[mesh.boundaries["floor"][1], 0]
-    assert len(np.unique(mesh.nodes[column & (mesh.nodes[:, 1] < g.passive_A_m + 1e-12), 1])) >= 2 * 4 + 1
+    assert len(np.unique(mesh.nodes[column & (mesh.nodes[:, 1] < g.passive_B_m + 1e-12), 1])) >= 2 * 4 + 1
+
+
+def test_bilayer_b_lies_left_and_a_right():
+    g = CrawlerGeometry()
+    mesh = crawler_mesh(g)
+    span = {name: (mesh.nodes[mesh.elements[mesh.segment == k]][..., 0].min(),
+                   mesh.nodes[mesh.elements[mesh.segment == k]][..., 0].max()) for k, name in enumerate(SEGMENTS)}
+    assert span["B"] == pytest.approx((0.0, g.length_B_m), abs=1e-15)
+    assert span["linker"] == pytest.approx((g.length_B_m, g.length_B_m + g.linker_length_m), abs=1e-15)
+    assert span["A"] == pytest.approx((g.length_B_m + g.linker_length_m, g.body_length_m), abs=1e-15)
 
 
 @pytest.mark.parametrize("change, message", [
@@ -75,3 +85,23 @@ def test_geometry_from_a_config_mapping_checks_keys_and_bounds():
         CrawlerGeometry.from_mapping({"legnth_A_m": 1e-3})
     with pytest.raises(SettingsError, match=r"crawler setting 'elements_per_layer' = 0 is out of range"):
         CrawlerGeometry.from_mapping({"elements_per_layer": 0})
+
+
+@pytest.mark.parametrize("per_layer", [1, 2, 4])
+def test_every_layer_gets_its_elements_and_thick_layers_are_not_meshed_at_the_thin_ones_spacing(per_layer):
+    g = CrawlerGeometry(elements_per_layer=per_layer)
+    mesh = crawler_mesh(g)
+    corners = mesh.nodes[mesh.elements[:, :4]]
+    heights = corners[..., 1].max(1) - corners[..., 1].min(1)
+    layers = {("A", PASSIVE): g.passive_A_m, ("A", ACTIVE): g.active_A_m, ("B", PASSIVE): g.passive_B_m,
+              ("B", ACTIVE): g.active_B_m, ("linker", PASSIVE): g.linker_thickness_m}
+    for (name, material), thickness in layers.items():
+        sel = (mesh.segment == SEGMENTS.index(name)) & (mesh.layer == material)
+        column = sel & np.isclose(corners[:, 0, 0], corners[sel, 0, 0].min())  # one column of the layer
+        assert heights[column].sum() == pytest.approx(thickness, rel=1e-12), (name, material)
+        assert column.sum() >= per_layer, (name, material)
+        assert heights[column].max() <= thickness / per_layer * (1 + 1e-9), (name, material)
+    # the 200 um pAAm layers: elements of at most 100 um at two per layer, not the linker's 25 um
+    if per_layer == 2:
+        sel = (mesh.segment == SEGMENTS.index("A")) & (mesh.layer == PASSIVE)
+        assert heights[sel].max() > 2 * g.linker_thickness_m / per_layer
