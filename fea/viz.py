@@ -131,7 +131,7 @@ def displacement_figure(record: Record):
     fig, (ax, temp) = plt.subplots(2, 1, figsize=(7, 3.8), sharex=True, height_ratios=(3, 1),
                                    constrained_layout=True)
     ax.plot(record.time_s / 3600, dx * 1e6, color="C0")
-    ax.set_ylabel("centroid x, um\n(+: from A towards B)")
+    ax.set_ylabel("centroid x, um\n(+: from B towards A)")
     pct = ax.secondary_yaxis("right", functions=(lambda v: 1e-4 * v / record.body_length_m,
                                                  lambda p: 1e4 * p * record.body_length_m))
     pct.set_ylabel("% of body length")

@@ -218,8 +218,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
                fixed: np.ndarray, body_force: np.ndarray | None = None, tol_residual: float = 1e-8,
                tol_increment: float = 1e-5, max_iterations: int = 25, max_backtracks: int = 8,
                solvent_source: np.ndarray | None = None, cache: NewtonCache | None = None,
-               reuse_contraction: float = 0.5, reuse_dt_ratio: float = 3.0, kernels: tuple = (),
-               anderson_depth: int = 0) -> NewtonResult:
+               reuse_contraction: float = 0.5, reuse_dt_ratio: float = 3.0, kernels: tuple = ()) -> NewtonResult:
     """Solve ``R(U) = 0`` on the free dofs; ``U_guess[fixed]`` holds the prescribed values.
 
     Parameters
@@ -301,11 +300,9 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
             raise ConvergenceError(f"inadmissible start at T = {T_K:.2f} K, dt = {dt_s:g} s: {exc}") from None
     history.append(norm(R))
     last_size = None  # size of the last correction, in the increment scales
-    accelerator = _Anderson(anderson_depth)
     for it in range(1, max_iterations + 1):
         if try_chord:  # chord iteration with a factorisation from an earlier state
-            d = -cols * solve(rows * R[free])
-            trial, dU = correct(U, cols * accelerator.step(U[free] / cols, d / cols))
+            trial, dU = correct(U, -cols * solve(rows * R[free]))
             size = float(np.abs(dU / cols).max())
             try:
                 R_t, _ = residual(trial, tangent=False)
@@ -324,7 +321,6 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
                     return NewtonResult(U, history, it, steps, factorisations)
                 continue
             try_chord = False  # too slow: full Newton from here on
-        accelerator.clear()  # a new factorisation is a new fixed-point map
         # full Newton iteration: tangent and factorisation at the current state
         if K is None:
             R, K = residual(U, tangent=True)
@@ -367,34 +363,6 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         # in the fast (quadratic) phase the factorisation just made serves as a chord
         try_chord = chord and step == 1.0 and history[-1] <= 0.5 * history[-2]
     raise ConvergenceError(f"Newton did not converge in {max_iterations} iterations at T = {T_K:.2f} K, "
-                           f"dt = {dt_s:g} s; residual history {history}")
+                           f"dt = {dt_s:g} s; residual history {history}; steps {steps} "
+                           f"({factorisations} factorisations)")
 
-
-class _Anderson:
-    """Anderson acceleration (type II) of the chord iteration ``x <- x + f(x)``, ``f = -J_0^{-1} R``.
-
-    ``step(x, f)`` returns the accelerated correction from the last ``depth``
-    pairs (``x + f - (dX + dF) gamma`` with ``gamma`` the least-squares fit of
-    ``f`` by the differences ``dF``); depth 0 returns ``f`` (plain chord).
-    """
-
-    def __init__(self, depth: int) -> None:
-        self.depth = depth
-        self.clear()
-
-    def clear(self) -> None:
-        self._x: list[np.ndarray] = []
-        self._f: list[np.ndarray] = []
-
-    def step(self, x: np.ndarray, f: np.ndarray) -> np.ndarray:
-        if self.depth <= 0:
-            return f
-        self._x.append(x.copy())
-        self._f.append(f.copy())
-        del self._x[:-(self.depth + 1)], self._f[:-(self.depth + 1)]
-        if len(self._x) < 2:
-            return f
-        dX = np.diff(np.array(self._x), axis=0).T
-        dF = np.diff(np.array(self._f), axis=0).T
-        gamma = np.linalg.lstsq(dF, f, rcond=1e-10)[0]
-        return f - (dX + dF) @ gamma

@@ -72,8 +72,6 @@ class StepControl:
     safety: float = 0.9
     #: SuperLU's column ordering for Newton's factorisations (:class:`fea.fem.newton.NewtonCache`)
     lu_ordering: str = "COLAMD"
-    #: Anderson acceleration of Newton's chord iterations (:func:`fea.fem.newton.solve_step`; 0: plain chord)
-    anderson_depth: int = 0
 
 
 @dataclass(frozen=True)
@@ -201,6 +199,9 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
     factorisations_before = stats["factorisations"]
     cache = NewtonCache(control.lu_ordering)
     U_last, dt_last = None, None  # previous accepted state and step (None right after a breakpoint)
+    # the state before the last breakpoint: the first step after a kink starts Newton from its rate (the
+    # solvent and the network's viscous stress do not kink with the bath), but has no error estimate
+    U_kink = None if resume is None else resume.get("U_before")
     if resume is not None:
         dt_last = resume["dt_last_s"]
     U_older, dt_older = None, None  # the one before (quadratic start for Newton)
@@ -220,6 +221,8 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
             while True:
                 T_end = float(schedule.temperature_at([t + step])[0]) + C_TO_K
                 guess = U.copy()
+                if U_last is None and U_kink is not None:
+                    guess[free] += (step / dt_last) * (U[free] - U_kink[free])
                 if U_last is not None:
                     guess[free] += (step / dt_last) * (U[free] - U_last[free])
                     linear = guess[free].copy()
@@ -228,8 +231,7 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
                         d0 = (U_last[free] - U_older[free]) / dt_older
                         guess[free] += step * (step + dt_last) * (d1 - d0) / (dt_last + dt_older)
                 try:
-                    res = solve_step(disc, guess, U, T_end, step, fixed, body_force, cache=cache, kernels=kernels,
-                                     anderson_depth=control.anderson_depth)
+                    res = solve_step(disc, guess, U, T_end, step, fixed, body_force, cache=cache, kernels=kernels)
                 except ConvergenceError as exc:
                     stats["rejected_newton"] += 1
                     if step <= control.min_dt_s * (1 + 1e-12):
@@ -264,11 +266,13 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
             factor = control.max_growth if err == 0.0 else control.safety * err ** -0.5
             dt = step * min(control.max_growth, max(1.0 / control.max_growth, factor))
         t = target
+        U_kink = U_last  # None if no step was taken since the last breakpoint
         U_last = U_older = None  # a breakpoint: the next step starts without history
         if on_checkpoint is not None and np.any(np.abs(checkpoint_times - t) <= 1e-9 * max(1.0, abs(t))):
             stats["factorisations"] = factorisations_before + cache.factorisations
             factorisations_before, cache = stats["factorisations"], NewtonCache(control.lu_ordering)
-            on_checkpoint({"U": U.copy(), "t_s": t, "dt_s": dt, "dt_last_s": dt_last, "out_index": out_index,
+            on_checkpoint({"U": U.copy(), "U_before": None if U_kink is None else U_kink.copy(), "t_s": t,
+                           "dt_s": dt, "dt_last_s": dt_last, "out_index": out_index,
                            "observations": list(observations), "stats": dict(stats)})
     emit(U, t, U, t)
     stats["factorisations"] = factorisations_before + cache.factorisations

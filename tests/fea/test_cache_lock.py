@@ -107,6 +107,7 @@ def test_waiter_loads_the_entry_stored_while_it_waited(tmp_path, nominal_schedul
 
     class NoRun:
         canonical_settings = staticmethod(plant.canonical_settings)
+        revision = plant.revision
 
         @staticmethod
         def run(*args):

@@ -74,3 +74,4 @@ def test_an_unknown_lu_ordering_is_named():
 
     with pytest.raises(ValueError, match=r"LU ordering 'AMD'; expected one of \['COLAMD', 'MMD_AT_PLUS_A'"):
         NewtonCache("AMD")
+

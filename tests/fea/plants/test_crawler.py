@@ -141,7 +141,7 @@ def one_cycle_moves():
 
 def test_the_mirrored_crawler_moves_the_same_amount_the_other_way(one_cycle_moves):
     base, mirrored = one_cycle_moves["base"], one_cycle_moves["mirrored"]
-    assert abs(base) > 1e-6  # it moves (micrometres a cycle) ...
+    assert base > 1e-6  # it moves (micrometres a cycle) towards A, the larger bilayer, which lies at +x ...
     assert mirrored == pytest.approx(-base, rel=0.02)  # ... and its mirror image moves back
 
 
