@@ -169,6 +169,15 @@ def test_the_tiny_crawler_config_plans_every_simulation(workdir):
     assert counts == {"simulate": "6", "simulate_check": "3"}, counts
 
 
+def test_the_crawler_main_job_plans_the_dissertation_budget(workdir):
+    """config/crawler.yaml on config/config.yaml: 4 iterations x (10 + 2) sampled, 4 optima + the centre checked."""
+    out = snakemake(workdir, "-n", "--quiet", "host", configs=("config/crawler.yaml",))
+    assert out.returncode == 0, out.stderr
+    counts = dict(line.split() for line in (out.stdout + out.stderr).splitlines()
+                  if line.split()[:1] in (["simulate"], ["simulate_check"]) and len(line.split()) == 2)
+    assert counts == {"simulate": "48", "simulate_check": "5"}, counts
+
+
 def test_hydrogel_plant_runs_the_tiny_config(workdir):
     """plant: hydrogel with a hydrogel: section (generated from HydrogelSettings) runs every step."""
     out = snakemake(workdir, configs=("config/test.yaml", "config/test_hydrogel.yaml"))

@@ -1,0 +1,12 @@
+# The crawler main job: config/config.yaml's budget (the dissertation's: 10 training and 2 held-out
+# simulations of 10 cycles per iteration, 4 iterations, 35 % shrink) on the default FE crawler
+# (fea/plants/crawler.py, docs/crawler.md) with the six-parameter waveform:
+#   snakemake --workflow-profile workflow/profiles/default --configfile config/crawler.yaml
+# It merges onto config/config.yaml. About 2 h on 2 cores today (48 + 5 simulations, 11 and 4 cycles,
+# about 25 s of CPU per default cycle); it becomes the default main job once the crawler meets the
+# issue's speed target (45 min for the whole job). The crawler section takes any key of
+# `python -m analysis schema`'s crawler part; the defaults are the design study's pick.
+plant: crawler
+waveform:
+  parameterisation: six
+crawler: {}
