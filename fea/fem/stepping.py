@@ -218,23 +218,36 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
                 step = remaining
             elif remaining < 2.0 * step:
                 step = 0.5 * remaining
+            from_last = False  # Newton from the last state instead of the predictor (the last resort)
             while True:
                 T_end = float(schedule.temperature_at([t + step])[0]) + C_TO_K
                 guess = U.copy()
-                if U_last is None and U_kink is not None:
+                if U_last is None and U_kink is not None and not from_last:
                     guess[free] += (step / dt_last) * (U[free] - U_kink[free])
                 if U_last is not None:
-                    guess[free] += (step / dt_last) * (U[free] - U_last[free])
-                    linear = guess[free].copy()
-                    if U_older is not None:  # quadratic through the last three states starts Newton closer
+                    linear = U[free] + (step / dt_last) * (U[free] - U_last[free])
+                    if not from_last:
+                        guess[free] = linear
+                    if U_older is not None and not from_last:  # quadratic through the last three states
                         d1 = (U[free] - U_last[free]) / dt_last
                         d0 = (U_last[free] - U_older[free]) / dt_older
                         guess[free] += step * (step + dt_last) * (d1 - d0) / (dt_last + dt_older)
                 try:
-                    res = solve_step(disc, guess, U, T_end, step, fixed, body_force, cache=cache, kernels=kernels)
+                    # the retry is full Newton: a factorisation from the failed start would mislead it again
+                    res = solve_step(disc, guess, U, T_end, step, fixed, body_force,
+                                     cache=None if from_last else cache, kernels=kernels)
+                    if from_last:
+                        factorisations_before += res.factorisations
                 except ConvergenceError as exc:
                     stats["rejected_newton"] += 1
-                    if step <= control.min_dt_s * (1 + 1e-12):
+                    at_minimum = step <= control.min_dt_s * (1 + 1e-12)
+                    if at_minimum and not from_last and np.any(guess[free] != U[free]):
+                        # a predictor can lead Newton into a basin it cannot leave (a body tipping over a
+                        # contact point); from the last state it may converge
+                        log.debug("Newton failed at the minimum step at t = %g s; retrying from the last state", t)
+                        from_last = True
+                        continue
+                    if at_minimum:
                         error = ConvergenceError(f"step failed at the minimum step {step:g} s from t = {t:g} s "
                                                  f"(T = {T_end - C_TO_K:.3f} C): {exc}")
                         error.state = (U.copy(), t, T_end)  # the last accepted state, for diagnostics

@@ -48,6 +48,27 @@ def test_hydrogel_runs_through_the_cli_and_the_cache(tmp_path):
     assert "cache hit" in again.stderr
 
 
+def test_at_the_minimum_step_a_failed_newton_start_is_retried_from_the_last_state(monkeypatch):
+    solve = fea.fem.stepping.solve_step
+    starts = {"predicted": 0, "last state": 0}
+
+    def predictor_fails(disc, guess, U_prev, T_K, dt_s, fixed, body_force=None, **kwargs):
+        if np.array_equal(guess, U_prev):
+            starts["last state"] += 1
+            return solve(disc, guess, U_prev, T_K, dt_s, fixed, body_force, **kwargs)
+        starts["predicted"] += 1  # a predictor that leads Newton astray, at every step length
+        raise ConvergenceError(f"residual history [1.0, 2.0] at dt = {dt_s:g} s")
+
+    monkeypatch.setattr(fea.fem.stepping, "solve_step", predictor_fails)
+    settings = HydrogelSettings(problem="free_block", nx=1, ny_active=1, output_dt_s=0.005)
+    rec = simulate_hydrogel(Schedule([0.0, 0.01, 0.02], [50.0, 49.9, 49.9]), settings)
+    assert rec.time_s[-1] == pytest.approx(0.02)
+    # the steps with a predictor fall to the minimum step and are then solved from the last state (without
+    # the retry the first of them raises)
+    assert starts["last state"] >= 5 and starts["predicted"] >= starts["last state"] - 2
+    assert rec.solver_stats["rejected_newton"] == starts["predicted"]
+
+
 def test_newton_failure_at_the_minimum_step_leaves_nothing(tmp_path, monkeypatch):
     def always_fails(disc, U, U_prev, T_K, dt_s, fixed, body_force, **kwargs):
         raise ConvergenceError(f"residual history [1.0, 2.0] at dt = {dt_s:g} s")
