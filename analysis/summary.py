@@ -156,11 +156,35 @@ def final_table(summary: dict) -> Table:
     ]
     if "margin_over_centre_F" in f:
         rows.append(("margin in F over the verified iteration-0 box centre", f"{f['margin_over_centre_F']:+.4f}"))
+    note = _extrapolation_note(summary)
+    if note:
+        rows.append(("warning", note))
     b = f["best_verified"]
     rows.append(("best verified optimum of any iteration",
                  f"iteration {b['iteration']}: F = {b['F_verified']:.4f}, dx = {b['dx_verified_percent']:.4f} %BL "
                  f"({_fmt_params(b['params'], order)})"))
     return Table(f"Final optimum of run {summary['run']}", ("quantity", "value"), tuple(rows))
+
+
+def _extrapolation_note(summary: dict) -> str | None:
+    """A warning when the final optimum's predicted dx lies far outside the dx its iteration sampled.
+
+    "Far": beyond the sampled range by more than the range's own width. The
+    model was fitted to those cycles; so far outside them its prediction is an
+    extrapolation (the optimiser seeks out exactly such places).
+    """
+    f = summary["final"]
+    sampled = summary["iterations"].get(str(f["iteration"]), {}).get("results", {}).get("sampled", {})
+    dx = sampled.get("dx_percent_per_cycle")
+    if not dx:
+        return None
+    low, high = dx["min"], dx["max"]
+    width = high - low
+    predicted = f["dx_pred_percent"]
+    if low - width <= predicted <= high + width:
+        return None
+    return (f"the predicted dx ({predicted:.4g} %BL per cycle) lies far outside the dx sampled in iteration "
+            f"{f['iteration']} ([{low:.4g}, {high:.4g}] %BL): the model extrapolates there; trust the verified value")
 
 
 def run_tables(summary: dict) -> list[Table]:

@@ -32,6 +32,18 @@ def test_final_table_states_the_optimum_and_both_margins(summary):
     assert cells["margin in F over the verified iteration-0 box centre"] == "+0.5590"
 
 
+def test_final_table_warns_when_the_prediction_lies_far_outside_the_samples(summary):
+    assert not any(row[0] == "warning" for row in final_table(summary).rows)  # 0.77 within the sampled dx
+    k = str(summary["final"]["iteration"])
+    dx = summary["iterations"][k]["results"]["sampled"]["dx_percent_per_cycle"]
+    summary["final"]["dx_pred_percent"] = dx["max"] + 1.01 * (dx["max"] - dx["min"])
+    cells = dict(final_table(summary).rows)
+    assert re.search(rf"predicted dx \([0-9.]+ %BL per cycle\) lies far outside the dx sampled in iteration {k} "
+                     r"\(\[-0\.1, [0-9.]+\] %BL\): the model extrapolates", cells["warning"]), cells["warning"]
+    summary["final"]["dx_pred_percent"] = dx["max"] + 0.99 * (dx["max"] - dx["min"])
+    assert "warning" not in dict(final_table(summary).rows)
+
+
 def test_final_table_leaves_out_a_missing_centre(summary):
     del summary["iterations"]["0"]["results"]["centre"]
     summary["final"] = final_summary(summary["iterations"])
