@@ -20,14 +20,19 @@ Step control
   step is retried at ``dt * max(0.2, safety * err^(-1/2))``.
 * **Kinks.** A breakpoint of the schedule is a kink of ``T(t)`` and hence of
   ``U(t)``. Steps land on every breakpoint, and the first step after one has no
-  history across the kink: it starts from the last state (zeroth-order
-  predictor) with at most a quarter of the last step, and is accepted on its
-  Newton convergence alone; the error control takes over from the next step.
+  error estimate across the kink: it takes at most a quarter of the last step,
+  starts Newton from the last step's rate (the solvent and the network's
+  viscous stress do not kink with the bath; a zeroth-order start sets the
+  viscous stress to zero, which Newton could not undo at any step after the
+  crawler's fastest heating ramp), and is accepted on its Newton convergence
+  alone; the error control takes over from the next step.
 * **Temperature cap.** The bath may change by at most ``max_dT_K`` per step,
   which keeps Newton's starting point close on steep ramps.
-* **Failures.** A Newton failure cuts the step by ``4`` and retries. Only a
-  failure at ``min_dt_s`` raises :class:`ConvergenceError`, with the time, the
-  temperature, the step and the residual history.
+* **Failures.** A Newton failure cuts the step by ``4`` and retries. At
+  ``min_dt_s`` a solve that started from a predictor is retried once from the
+  last state with full Newton (a predictor can lead Newton into a basin it
+  cannot leave); only a failure of that raises :class:`ConvergenceError`, with
+  the time, the temperature, the step and the residual history.
 * **Output.** The observer is called on the output grid with the state
   interpolated linearly between the accepted steps around each output time
   (consistent with the first-order scheme); outputs never force a step.
