@@ -28,7 +28,7 @@ point is held elastically: its slip stays below ``s_e`` and is recovered
 when the load is removed, so it does not creep step after step as a
 slip-rate regularisation does (``s_0 r / sqrt(1 - r^2)`` per step, which made
 the crawler's displacement depend on the number of steps). ``s_e`` (50 nm by
-default, 4e-4 of the crawler's element length; commercial codes default to
+default, 8e-4 of the crawler's element length; commercial codes default to
 5e-3 of it) is the law's regularisation: with a much stiffer stick spring
 the stick-slip kink lies far below the size of Newton's corrections, and
 Newton cycles between stick and slip. Rate-independent Coulomb friction has

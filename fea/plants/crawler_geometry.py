@@ -26,8 +26,9 @@ The defaults are the design study's pick (``benchmarks/crawler_design.py``,
 docs/crawler.md): the pNIPAM layers face the floor; A is twice as long as B
 and its pNIPAM layer is thicker (125 against 100 um, on 200 um of pAAm
 each), so the two bilayers swell with a lag and the body crawls towards A (+x).
-The mesh (125 um along x, two elements through the thinnest layer) is
-within about 1 % of one with half the element length.
+The mesh (62.5 um along x, two elements through every layer): halving or
+doubling the element length or the elements per layer moves the displacement
+per cycle by under 3 % (docs/crawler.md, "Session 6").
 """
 
 from __future__ import annotations
