@@ -48,6 +48,30 @@ def test_hydrogel_runs_through_the_cli_and_the_cache(tmp_path):
     assert "cache hit" in again.stderr
 
 
+def test_the_first_step_after_a_kink_starts_newton_from_the_last_steps_rate(monkeypatch):
+    solve = fea.fem.stepping.solve_step
+    calls = []  # (guess, start state, step) of every solve, with its result
+
+    def recording(disc, guess, U_prev, T_K, dt_s, fixed, body_force=None, **kwargs):
+        res = solve(disc, guess, U_prev, T_K, dt_s, fixed, body_force, **kwargs)
+        calls.append((guess.copy(), U_prev.copy(), dt_s, res.U.copy()))
+        return res
+
+    monkeypatch.setattr(fea.fem.stepping, "solve_step", recording)
+    settings = HydrogelSettings(problem="free_block", nx=1, ny_active=1, output_dt_s=300.0, max_dt_s=120.0)
+    simulate_hydrogel(Schedule([0.0, 600.0, 1200.0], [50.0, 45.0, 45.0]), settings)
+    accepted, t = [], 0.0  # (start state, step, start time) of the accepted steps, from the chain of states
+    for (_, U0, dt, _), (_, U1, _, _) in zip(calls, calls[1:] + [(None, None, None, None)]):
+        if U1 is None or not np.array_equal(U0, U1):
+            accepted.append((U0, dt, t))
+            t += dt
+    k = next(i for i, (_, _, start) in enumerate(accepted) if abs(start - 600.0) < 1e-6)  # the step after the kink
+    (U_before, dt_last, _), (U, dt, _) = accepted[k - 1], accepted[k]
+    first = next(c for c in calls if np.array_equal(c[1], U) and c[2] == dt)
+    np.testing.assert_allclose(first[0], U + (dt / dt_last) * (U - U_before), rtol=0, atol=1e-15)
+    assert np.abs(first[0] - U).max() > 0 and dt <= 0.25 * dt_last * (1 + 1e-12)
+
+
 def test_at_the_minimum_step_a_failed_newton_start_is_retried_from_the_last_state(monkeypatch):
     solve = fea.fem.stepping.solve_step
     starts = {"predicted": 0, "last state": 0}
