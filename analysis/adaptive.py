@@ -368,6 +368,8 @@ class AdaptiveActuatorModel(_RLSWindows, ActuatorModel):
     """
 
     name = "adaptive actuator model"
+    input_order = 1  # fixed terms: no input powers and no input rate (the batch model's options)
+    input_rate = False
 
     def _n_regressors(self, d: int) -> int:
         return 2 + 2 * d
@@ -399,13 +401,14 @@ class AdaptiveActuatorModel(_RLSWindows, ActuatorModel):
         """See :meth:`_RLSWindows.fit`."""
         return _RLSWindows.fit(self, samples, y, limit_cycle, rdot_series)
 
-    def rate(self, phase: np.ndarray, r: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Predicted ``r_dot`` (..., d) at phases (...), shapes (..., d) and inputs (...)."""
+    def rate(self, phase: np.ndarray, r: np.ndarray, u: np.ndarray, u_dot: np.ndarray | None = None) -> np.ndarray:
+        """Predicted ``r_dot`` (..., d) at phases (...), shapes (..., d) and inputs (...); ``u_dot`` is unused."""
         u = np.asarray(u, dtype=float)[..., None]
         return self._apply(phase, np.concatenate([r, u, r * u], axis=-1))
 
-    def affine_terms(self, phase: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``r_dot = a + E r`` at fixed phase and input: ``a`` (..., d) and ``E`` (..., d, d)."""
+    def affine_terms(self, phase: np.ndarray, u: np.ndarray,
+                     u_dot: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """``r_dot = a + E r`` at fixed phase and input: ``a`` (..., d) and ``E`` (..., d, d); ``u_dot`` is unused."""
         c = self.coefficients(phase)
         d = c.shape[-1]
         u = np.asarray(u, dtype=float)

@@ -34,7 +34,7 @@ from analysis.waveforms import parameterisation_of, to_six
 from fea.core import se2
 from fea.core.schedule import Schedule
 
-__all__ = ["ChainedModel", "ChainedPrediction", "chained_model_from_config", "phase_grid"]
+__all__ = ["ChainedModel", "ChainedPrediction", "chained_model_from_config", "input_rate", "phase_grid"]
 
 _HOUR = 3600.0
 
@@ -77,6 +77,20 @@ def phase_grid(params: np.ndarray, parameterisation: str, initial_temperature_C,
     end = (start[:, -1] + (t_cool[:, -1] + t_heat[:, -1]) * _HOUR)[:, None]
     return (np.concatenate([time_s, end], axis=1), np.concatenate([phase, np.zeros((B, 1))], axis=1),
             np.concatenate([u, T_high[:, -1:]], axis=1))
+
+
+def input_rate(time_s: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Input rate on a grid, K/s: central differences (one-sided at the ends), shape of ``u`` (B, n).
+
+    On the piecewise-linear schedule this is the exact ramp rate except at the two nodes around a
+    ramp's end, which get the mean rate over their two intervals (the features' rate is low-passed
+    there too).
+    """
+    rate = np.empty_like(u)
+    rate[:, 1:-1] = (u[:, 2:] - u[:, :-2]) / (time_s[:, 2:] - time_s[:, :-2])
+    rate[:, 0] = (u[:, 1] - u[:, 0]) / (time_s[:, 1] - time_s[:, 0])
+    rate[:, -1] = (u[:, -1] - u[:, -2]) / (time_s[:, -1] - time_s[:, -2])
+    return rate
 
 
 @dataclass(frozen=True)
@@ -221,7 +235,7 @@ class ChainedModel(BaseEstimator):
             raise ValueError(f"params must have shape (B, k, p) or (k, p), got {params.shape}")
         half = self.steps_per_cycle // 2
         t, phase, u = phase_grid(params, parameterisation, initial_temperature_C, 2 * half)
-        a, E = self.actuator_.affine_terms(phase, u)  # fine grid: coarse nodes are the even ones
+        a, E = self.actuator_.affine_terms(phase, u, input_rate(t, u))  # fine grid: coarse nodes are the even ones
         h = (t[:, 2::2] - t[:, :-2:2])[..., None, None]  # (B, N, 1, 1)
         E1, E2, E3 = E[:, :-2:2], E[:, 1::2], E[:, 2::2]
         c1, c2, c3 = a[:, :-2:2, :, None], a[:, 1::2, :, None], a[:, 2::2, :, None]
@@ -263,7 +277,8 @@ def chained_model_from_config(model: dict) -> ChainedModel:
     """The chained model of a config's ``model`` section (validated; ``phase_bins`` is the metrics').
 
     ``estimator: batch``: both local models get the section's window, smoothing and ridge settings;
-    the locomotion model's form is :func:`analysis.forms.form_named` of ``locomotion_form``.
+    the actuator its ``actuator_input_order`` and ``actuator_input_rate``, the locomotion model the form
+    :func:`analysis.forms.form_named` of ``locomotion_form``.
     ``estimator: rls``: the adaptive models of :mod:`analysis.adaptive` with the window and smoothing
     settings and ``lambda_rls``, ``lambda_gamma``, ``initial_covariance``, ``rls_samples_per_cycle`` (as
     ``samples_per_cycle``; the ridge settings and the
@@ -281,7 +296,8 @@ def chained_model_from_config(model: dict) -> ChainedModel:
         actuator, locomotion = AdaptiveActuatorModel(**rls), AdaptiveLocomotionModel(**rls)
     elif estimator == "batch":
         local = {**windows, "alphas": tuple(model["alphas"]), "cv_folds": model["cv_folds"]}
-        actuator = ActuatorModel(**local)
+        actuator = ActuatorModel(**local, input_order=model.get("actuator_input_order", 1),
+                                 input_rate=model.get("actuator_input_rate", False))
         locomotion = LocomotionModel(**local, form=form_named(model["locomotion_form"]))
     else:
         raise ValueError(f"model.estimator must be 'batch' or 'rls', got {estimator!r}")

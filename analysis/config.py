@@ -365,6 +365,12 @@ def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -
                             model["alphas"], model["cv_folds"])
     except ValueError as exc:
         raise ConfigError(f"{where}: {exc}") from None
+    if model["estimator"] == "rls" and (model["actuator_input_order"] != 1 or model["actuator_input_rate"]):
+        raise ConfigError(
+            f"{where}: config keys 'model.actuator_input_order' = {model['actuator_input_order']!r} and "
+            f"'model.actuator_input_rate' = {model['actuator_input_rate']!r} need model.estimator: batch; the "
+            f"adaptive (rls) actuator has fixed first-order terms: expected 1 and false with estimator rls"
+        )
     spc = model["rls_samples_per_cycle"]
     if model["estimator"] == "rls" and spc is not None and spc < model["n_windows"]:
         raise ConfigError(

@@ -65,6 +65,11 @@ class Features:
     warmup_cycles: int
 
     @property
+    def u_dot(self) -> np.ndarray:
+        """Input rate (n,), K/s: the derivative of the smoothed input, as ``r_dot`` is of ``r``."""
+        return np.gradient(self.u, self.time_s)
+
+    @property
     def dx_percent(self) -> np.ndarray:
         """Forward displacement of each cycle in per cent of body length, shape (k,)."""
         return 100.0 * self.cycle_displacement[:, 0] / self.body_length_m

@@ -1,6 +1,6 @@
 """Save and load a fitted :class:`~analysis.chained.ChainedModel` as HDF5 (``model.h5``).
 
-Layout (format ``gelcrawl-model/2``)::
+Layout (format ``gelcrawl-model/3``)::
 
     attrs: format, class, params (JSON of describe(model)), body_length_m_
     /limit_cycle/{r_series_, u_series_}
@@ -34,7 +34,7 @@ from fea.core.atomic import atomic_path
 
 __all__ = ["MODEL_FORMAT", "describe", "build", "save_model", "load_model"]
 
-MODEL_FORMAT = "gelcrawl-model/2"
+MODEL_FORMAT = "gelcrawl-model/3"
 _CLASSES = {cls.__name__: cls for cls in (ChainedModel, LimitCycle, ActuatorModel, LocomotionModel, KinematicForm,
                                           FreeForm, AdaptiveActuatorModel, AdaptiveLocomotionModel)}
 _PARTS = ("limit_cycle", "actuator", "locomotion")

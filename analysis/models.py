@@ -7,7 +7,8 @@ makes neighbouring windows overlap). Each window is a Taylor expansion about
 a fixed point on the limit cycle, ``theta_r(phi_m)`` and ``theta_u(phi_m)``:
 
 * actuator:   ``r_dot ~ D + E_r dr + E_u du`` with ``dr = r - theta_r(phi_m)``,
-  ``du = u - theta_u(phi_m)``;
+  ``du = u - theta_u(phi_m)``, optionally with polynomial terms in the input and
+  its rate (:mod:`analysis.input_terms`);
 * locomotion: ``xi_k ~ C_k + B_k dr + G_k drdot + H_k : (dr outer drdot)`` with
   ``drdot = r_dot - mean_window(r_dot)``. For ``xi = -A(r) r_dot`` the
   coefficient ``G_k`` estimates ``-A_k`` at the window's limit-cycle shape, so
@@ -43,6 +44,7 @@ from sklearn.base import BaseEstimator
 
 from analysis.forms import KinematicForm, LocomotionForm
 from analysis.fourier import evaluate_series, fit_series
+from analysis.input_terms import MAX_INPUT_ORDER, cross_exponents, input_exponents, monomials
 from analysis.ridge import grouped_cv_errors, ridge_path
 from analysis.samples import PhaseSamples
 from analysis.windows import DEFAULT_ALPHAS, check_window_params, window_centres, window_members
@@ -179,52 +181,126 @@ class _WindowedModel(BaseEstimator):
 
 
 class ActuatorModel(_WindowedModel):
-    """Shape velocity from shape and input: ``r_dot ~ D + E_r dr + E_u du`` per phase window.
+    """Shape velocity from shape and input, per phase window (eq. 4.6, optionally to higher order).
 
-    Learned attributes: ``limit_cycle_``, ``alpha_``, ``cv_errors_``, ``window_coef_`` (M, 1 + d + 1, d),
-    ``coef_series_``, ``mean_series_``.
+    With the defaults (``input_order=1``, ``input_rate=False``) each window fits
+    ``r_dot ~ D + E_r dr + E_u du``. A higher ``input_order`` and the input rate
+    add polynomial input terms, each also multiplying the shape, so the model
+    stays affine in the shape (:mod:`analysis.input_terms`).
 
-    Across phase the model smooths the absolute intercept
-    ``D' = D - E_r theta_r - E_u theta_u`` rather than ``D``: each window's fit is
-    unchanged, but ``D`` inherits the sharp features of a near-square input's
-    limit cycle, which a low-order series cannot follow, while ``D'`` is
-    constant for a linear time-invariant actuator. Predictions are then
-    ``r_dot = D'(phi) + E_r(phi) r + E_u(phi) u``.
+    Parameters
+    ----------
+    n_windows, window_width, coefficient_order, alphas, cv_folds, cv_seed
+        As for every windowed model.
+    input_order : int
+        Total order of the input terms, ``1 .. MAX_INPUT_ORDER``.
+    input_rate : bool
+        Whether the input rate ``u_dot`` (K/s) is an input variable besides ``u``.
+
+    Learned attributes: ``limit_cycle_``, ``alpha_``, ``cv_errors_``, ``input_centre_`` (degC),
+    ``input_scale_`` (K), ``rate_scale_`` (K/s), ``window_coef_`` (M, 1 + d L + K, d) ordered
+    ``[1, dr (x) psi, phi]`` (``L`` cross and ``K`` input monomials), ``coef_series_``, ``mean_series_``.
+
+    Across phase the model smooths the absolute coefficients (of ``r`` rather than ``dr``): each
+    window's fit is unchanged, but the intercept of ``dr`` inherits the sharp features of a
+    near-square input's limit cycle, which a low-order series cannot follow, while the absolute
+    intercept is constant for a linear time-invariant actuator. Predictions are
+    ``r_dot = a(phi, u, u_dot) + E(phi, u, u_dot) r``.
     """
 
     name = "actuator model"
 
-    def _to_smoothed(self, coef: np.ndarray, theta_r: np.ndarray, theta_u: np.ndarray) -> np.ndarray:
-        d = theta_r.shape[1]
-        out = coef.copy()
-        out[:, 0, :] -= np.einsum("mj,mji->mi", theta_r, coef[:, 1:1 + d, :]) + theta_u[:, None] * coef[:, 1 + d, :]
-        return out
+    def __init__(self, n_windows: int = 48, window_width: float = 2.0, coefficient_order: int = 16,
+                 alphas: tuple[float, ...] = DEFAULT_ALPHAS, cv_folds: int = 10, cv_seed: int = 0,
+                 input_order: int = 1, input_rate: bool = False):
+        super().__init__(n_windows, window_width, coefficient_order, alphas, cv_folds, cv_seed)
+        self.input_order = input_order
+        self.input_rate = input_rate
+
+    def check_params(self) -> None:
+        super().check_params()
+        order = self.input_order
+        if isinstance(order, bool) or int(order) != order or not 1 <= order <= MAX_INPUT_ORDER:
+            raise ValueError(f"{self.name}: input_order must be an integer in [1, {MAX_INPUT_ORDER}], got {order!r}")
+        if not isinstance(self.input_rate, (bool, np.bool_)):
+            raise ValueError(f"{self.name}: input_rate must be true or false, got {self.input_rate!r}")
+
+    def _exponents(self) -> tuple[list, list]:
+        order, rate = int(self.input_order), bool(self.input_rate)
+        return input_exponents(order, rate), cross_exponents(order, rate)
+
+    def _input_terms(self, u: np.ndarray, u_dot: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """Input monomials ``phi`` (..., K) and cross monomials ``psi`` (..., L) at inputs (...)."""
+        if self.input_rate and u_dot is None:
+            raise ValueError(f"the {self.name} has input_rate=True, so it needs the input rate u_dot (K/s); "
+                             "these samples or this call carry none")
+        u_s = (np.asarray(u, dtype=float) - self.input_centre_) / self.input_scale_
+        v_s = None if not self.input_rate else np.asarray(u_dot, dtype=float) / self.rate_scale_
+        phi_exp, psi_exp = self._exponents()
+        return monomials(u_s, v_s, phi_exp), monomials(u_s, v_s, psi_exp)
 
     def _design(self, s: PhaseSamples, theta_r, theta_u, rdot_ref) -> np.ndarray:
-        return np.column_stack([s.r - theta_r, s.u - theta_u])
+        phi, psi = self._input_terms(s.u, s.u_dot)
+        dr = s.r - theta_r
+        cross = (dr[:, :, None] * psi[:, None, :]).reshape(s.n, dr.shape[1] * psi.shape[1])
+        return np.column_stack([cross, phi])
 
     def _target(self, s: PhaseSamples) -> np.ndarray:
         return s.r_dot
 
+    def _to_smoothed(self, coef: np.ndarray, theta_r: np.ndarray, theta_u: np.ndarray) -> np.ndarray:
+        # dr_j psi_l = r_j psi_l - theta_r_j psi_l, and every psi_l is the constant or one of the phi
+        d = theta_r.shape[1]
+        phi_exp, psi_exp = self._exponents()
+        L = len(psi_exp)
+        target = [0] + [1 + d * L + phi_exp.index(e) for e in psi_exp[1:]]
+        out = coef.copy()
+        cross = coef[:, 1:1 + d * L, :].reshape(coef.shape[0], d, L, -1)  # (M, j, l, i)
+        for l, row in enumerate(target):
+            out[:, row, :] -= np.einsum("mj,mji->mi", theta_r, cross[:, :, l, :])
+        return out
+
+    def _check_samples(self, samples: PhaseSamples) -> None:
+        if self.input_rate and samples.u_dot is None:
+            raise ValueError(f"the {self.name} has input_rate=True, but the samples carry no input rate u_dot; "
+                             "build them with PhaseSamples.from_features")
+
     def fit(self, samples: PhaseSamples, y=None, limit_cycle: LimitCycle | None = None) -> "ActuatorModel":
         """Fit every window about the fitted ``limit_cycle`` (default: ``LimitCycle()`` fitted on ``samples``)."""
+        self.check_params()
+        self._check_samples(samples)
+        self.input_centre_ = float(samples.u.mean()) if samples.n else 0.0
+        spread = float(samples.u.std()) if samples.n else 0.0
+        self.input_scale_ = spread if spread > 0 else 1.0
+        rate_spread = float(samples.u_dot.std()) if samples.u_dot is not None and samples.n else 0.0
+        self.rate_scale_ = rate_spread if rate_spread > 0 else 1.0
         self._fit_windows(samples, limit_cycle)
         return self
 
-    def rate(self, phase: np.ndarray, r: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Predicted ``r_dot`` (..., d) at phases (...), shapes (..., d) and inputs (...)."""
-        return self._apply(phase, np.concatenate([r, np.asarray(u)[..., None]], axis=-1))
+    def affine_terms(self, phase: np.ndarray, u: np.ndarray,
+                     u_dot: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """``r_dot = a + E r`` at fixed phase, input and input rate: ``a`` (..., d) and ``E`` (..., d, d).
 
-    def affine_terms(self, phase: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``r_dot = a + E r`` at fixed phase and input: ``a`` (..., d) and ``E`` (..., d, d)."""
+        ``u_dot`` (K/s, shape of ``u``) is needed only with ``input_rate=True``.
+        """
         c = self.coefficients(phase)
         d = c.shape[-1]
-        E = np.swapaxes(c[..., 1:1 + d, :], -1, -2)  # E[i, j] = d r_dot_i / d r_j
-        return c[..., 0, :] + c[..., 1 + d, :] * np.asarray(u)[..., None], E
+        phi, psi = self._input_terms(u, u_dot)
+        L = psi.shape[-1]
+        cross = c[..., 1:1 + d * L, :].reshape(c.shape[:-2] + (d, L, d))  # (..., j, l, i)
+        E = np.einsum("...jli,...l->...ij", cross, psi)  # E[i, j] = d r_dot_i / d r_j
+        a = c[..., 0, :] + np.einsum("...k,...ki->...i", phi, c[..., 1 + d * L:, :])
+        return a, E
+
+    def rate(self, phase: np.ndarray, r: np.ndarray, u: np.ndarray, u_dot: np.ndarray | None = None) -> np.ndarray:
+        """Predicted ``r_dot`` (..., d) at phases (...), shapes (..., d), inputs (...) and input rates (...)."""
+        a, E = self.affine_terms(phase, u, u_dot)
+        return a + np.einsum("...ij,...j->...i", E, r)
 
     def predict(self, samples: PhaseSamples) -> np.ndarray:
-        """One-step ``r_dot`` predictions (n, d) from measured shape, input and phase."""
-        return self.rate(samples.phase, samples.r, samples.u)
+        """One-step ``r_dot`` predictions (n, d) from measured shape, input (and its rate) and phase."""
+        self._check_samples(samples)
+        return self.rate(samples.phase, samples.r, samples.u, samples.u_dot)
 
     def score(self, samples: PhaseSamples, y=None) -> float:
         """``Gamma`` of the shape velocity against the phase-average baseline."""

@@ -44,6 +44,9 @@ class PhaseSamples:
         Cycle label; cross-validation never splits a group.
     body_length_m : float
         Body length of the simulated body, m (> 0): the unit of the displacement in % body length.
+    u_dot : ndarray, shape (n,), optional
+        Input rate, K/s (the derivative of the smoothed input); needed only by an actuator model
+        with ``input_rate=True``.
     """
 
     phase: np.ndarray
@@ -53,6 +56,7 @@ class PhaseSamples:
     xi: np.ndarray
     group: np.ndarray
     body_length_m: float = 1.0
+    u_dot: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         phase = np.asarray(self.phase, dtype=float)
@@ -74,6 +78,8 @@ class PhaseSamples:
         if isinstance(length, bool) or not isinstance(length, (int, float)) or not np.isfinite(length) or length <= 0:
             raise ValueError(f"samples 'body_length_m' must be a finite length > 0 (m), got {length!r}")
         fields["body_length_m"] = float(length)
+        if self.u_dot is not None:
+            fields["u_dot"] = _check("u_dot", self.u_dot, n, 1)
         for key, value in fields.items():
             object.__setattr__(self, key, value)
 
@@ -88,7 +94,8 @@ class PhaseSamples:
     def subset(self, mask: np.ndarray) -> "PhaseSamples":
         """The samples where ``mask`` holds."""
         return PhaseSamples(self.phase[mask], self.r[mask], self.r_dot[mask], self.u[mask], self.xi[mask],
-                            self.group[mask], self.body_length_m)
+                            self.group[mask], self.body_length_m,
+                            None if self.u_dot is None else self.u_dot[mask])
 
     @classmethod
     def from_features(cls, features: list[Features]) -> "PhaseSamples":
@@ -109,5 +116,6 @@ class PhaseSamples:
             k = f.cycle_params.shape[0]
             keep = (f.cycle >= f.warmup_cycles) & (f.cycle < k)
             group = s * 100_000 + f.cycle[keep]
-            parts.append((f.phase[keep], f.r[keep], f.r_dot[keep], f.u[keep], f.xi[keep], group))
-        return cls(*(np.concatenate(p) for p in zip(*parts)), body_length_m=lengths[0])
+            parts.append((f.phase[keep], f.r[keep], f.r_dot[keep], f.u[keep], f.xi[keep], group, f.u_dot[keep]))
+        *fields, u_dot = (np.concatenate(p) for p in zip(*parts))
+        return cls(*fields, body_length_m=lengths[0], u_dot=u_dot)

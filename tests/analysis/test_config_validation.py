@@ -147,6 +147,12 @@ def test_check_config_prints_strict_json(tmp_path, capsys):
     ({"model": {"rls_samples_per_cycle": 100_001}},
      "config key 'model.rls_samples_per_cycle': 100001 is greater than the maximum of 100000"),
     ({"model": {"rls_samples_per_cycle": 96.5}}, "config key 'model.rls_samples_per_cycle': 96.5 is not of type"),
+    ({"model": {"actuator_input_order": 5}},
+     "config key 'model.actuator_input_order': 5 is greater than the maximum of 4"),
+    ({"model": {"actuator_input_rate": "yes"}}, "config key 'model.actuator_input_rate': 'yes' is not of type"),
+    ({"model": {"estimator": "rls", "actuator_input_order": 3}},
+     "runs.main: config keys 'model.actuator_input_order' = 3 and 'model.actuator_input_rate' = False need "
+     "model.estimator: batch"),
     ({"model": {"estimator": "rls", "rls_samples_per_cycle": 24}},
      "runs.main: config key 'model.rls_samples_per_cycle' = 24 would leave phase windows without an update in a "
      "cycle; expected null or an integer in [model.n_windows = 48, 100000]"),

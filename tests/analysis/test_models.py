@@ -37,9 +37,12 @@ def test_actuator_recovers_the_joint_dynamics(fitted_model, swimmer_dataset):
     s = swimmer_dataset["settings"]
     c = np.asarray(s.joint_rate_per_h) / 3600
     g = np.asarray(s.gain_rad_per_C)
-    coef = fitted_model.actuator_.coefficients(np.linspace(0, 2 * np.pi, 48, endpoint=False))
-    E_r = np.swapaxes(coef[:, 1:3, :], 1, 2).mean(0)
-    E_u = coef[:, 3, :].mean(0)
+    phase = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+    u = np.full(48, 30.0)
+    a_lo, E = fitted_model.actuator_.affine_terms(phase, u - 1.0)
+    a_hi, _ = fitted_model.actuator_.affine_terms(phase, u + 1.0)
+    E_r = E.mean(0)
+    E_u = ((a_hi - a_lo) / 2.0).mean(0)  # the default model is linear in u: exact difference
     np.testing.assert_allclose(E_r, -np.diag(c), atol=0.1 * c.max())
     np.testing.assert_allclose(E_u, c * g, rtol=0.1)
 

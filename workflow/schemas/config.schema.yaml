@@ -208,6 +208,16 @@ properties:
         minimum: 2
         maximum: 1000
         default: 10
+      actuator_input_order:
+        description: "Total order of the actuator model's input terms (analysis/input_terms.py): 1 is the dissertation's first-order model (eq. 4.6); 2 or 3 add powers of the input (and of its rate, with actuator_input_rate), each also multiplying the shape, so the model stays affine in the shape. The crawler needs 3 (config/crawler.yaml, docs/crawler.md 'The actuator model on the crawler')."
+        type: integer
+        minimum: 1
+        maximum: 4
+        default: 1
+      actuator_input_rate:
+        description: "Whether the input rate u_dot (K/s) is an input variable of the actuator model besides u: a fast actuator (the crawler's deswelling takes minutes, its heating ramps hours) follows the ramp, so its shape rate is set by u_dot. Batch estimator only."
+        type: boolean
+        default: false
       locomotion_form:
         description: "kinematic (C and B derived from the connection, as in the dissertation) or free (all terms fitted)."
         type: string

@@ -1,0 +1,69 @@
+"""Polynomial input terms of the actuator model (DESIGN section 7.4, extended).
+
+The dissertation's actuator model is the first-order Taylor expansion of
+``r_dot = f(r, u)`` about the limit cycle (its eq. 4.5). Two things break it
+on the hydrogel crawler over the full temperature box: the response is
+strongly nonlinear in the temperature (the chi and diffusivity sigmoids
+around the transition), and a thin gel deswells within minutes, so during
+a heating ramp the shape follows the temperature and ``r_dot`` is set by the
+ramp's rate ``u_dot`` more than by ``u``. The extension keeps the model
+affine in the shape (so the chained prediction's affine RK4 stays exact) and
+expands in the input variables to a higher total order:
+
+``r_dot ~ sum_k c_k phi_k(w) + sum_j dr_j sum_l E_jl psi_l(w)``
+
+with ``w = (u~)`` or ``w = (u~, v~)``, ``u~ = (u - u_0) / s_u`` and
+``v~ = u_dot / s_v`` (centre and scales learned from the training samples),
+``phi`` every monomial of total degree ``1 .. order`` and ``psi`` every
+monomial of degree ``0 .. order - 1``, the rate at most linear in each:
+``r_dot ~ alpha(u, r) u_dot + beta(u, r)``, the form of an actuator that
+follows its quasi-static equilibrium (``alpha = d r_eq / d u``) while it
+relaxes towards it. Fast ramps are short, so few samples have a large rate;
+with its square and cube the crawler's cross-validated Gamma was no better and
+two of seven variants blew up on the held-out simulations (free-run errors of
+84 % and 538 %, docs/model.md). Order 1 without the rate is the dissertation's model.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+__all__ = ["input_exponents", "cross_exponents", "monomials", "MAX_INPUT_ORDER"]
+
+MAX_INPUT_ORDER = 4
+"""Highest total order accepted (order 4 with the rate has 8 input and 6 cross monomials)."""
+
+
+def input_exponents(order: int, rate: bool) -> list[tuple[int, int]]:
+    """Exponents ``(i, j)`` of ``u~^i v~^j`` with total degree ``1 .. order``, ``j <= 1`` (``j = 0`` without the rate).
+
+    Sorted by degree, then by decreasing ``i``: order 3 with the rate gives
+    ``[(1, 0), (0, 1), (2, 0), (1, 1), (3, 0), (2, 1)]``.
+    """
+    top = 1 if rate else 0
+    exps = [(i, j) for i, j in itertools.product(range(order + 1), range(top + 1)) if 1 <= i + j <= order]
+    return sorted(exps, key=lambda e: (e[0] + e[1], -e[0]))
+
+
+def cross_exponents(order: int, rate: bool) -> list[tuple[int, int]]:
+    """Exponents of the monomials that multiply the shape: degree ``0 .. order - 1``, constant first."""
+    return [(0, 0)] + input_exponents(order - 1, rate)
+
+
+def monomials(u_scaled: np.ndarray, v_scaled: np.ndarray | None, exponents: list[tuple[int, int]]) -> np.ndarray:
+    """``u~^i v~^j`` for every exponent pair: shape ``u_scaled.shape + (len(exponents),)``.
+
+    ``v_scaled`` may be None when no exponent has ``j > 0``.
+    """
+    u = np.asarray(u_scaled, dtype=float)
+    cols = []
+    for i, j in exponents:
+        term = u**i
+        if j:
+            if v_scaled is None:
+                raise ValueError("an input-rate term needs the input rate u_dot")
+            term = term * np.asarray(v_scaled, dtype=float) ** j
+        cols.append(np.broadcast_to(term, u.shape))
+    return np.stack(cols, axis=-1) if cols else np.zeros(u.shape + (0,))
