@@ -121,6 +121,11 @@ class CrawlerGeometry:
         passive, active = (self.passive_A_m, self.active_A_m) if segment == "A" else (self.passive_B_m, self.active_B_m)
         return passive if self.floor_layer == "passive" else active
 
+    def layer_is_passive(self, segment: str, y: float) -> bool:
+        """Whether height ``y`` (m) of bilayer ``segment`` ("A" or "B") lies in its pAAm layer."""
+        below = y < self.interface_height_m(segment)
+        return below == (self.floor_layer == "passive")
+
     def layer_thicknesses_at(self, y: float) -> list[float]:
         """Thicknesses (m) of the layers, of any segment, that contain height ``y`` (m)."""
         found = []
@@ -129,9 +134,7 @@ class CrawlerGeometry:
         for name, passive, active in (("A", self.passive_A_m, self.active_A_m),
                                       ("B", self.passive_B_m, self.active_B_m)):
             if y < passive + active:
-                below = y < self.interface_height_m(name)
-                lower, upper = (passive, active) if self.floor_layer == "passive" else (active, passive)
-                found.append(lower if below else upper)
+                found.append(passive if self.layer_is_passive(name, y) else active)
         return found
 
     def element_height_at(self, y: float) -> float:
@@ -185,9 +188,7 @@ def crawler_mesh(geometry: CrawlerGeometry) -> Mesh:
             else:
                 name = SEGMENTS[seg]
                 inside = y < (g.thickness_A_m if name == "A" else g.thickness_B_m)
-                below = y < g.interface_height_m(name)
-                material = (PASSIVE if below else ACTIVE) if g.floor_layer == "passive" else (
-                    ACTIVE if below else PASSIVE)
+                material = PASSIVE if g.layer_is_passive(name, y) else ACTIVE
             if inside:
                 layer[j, i], segment[j, i] = material, seg
     mesh = block_mesh(xb, nx, yb, ny, layer, segment)
