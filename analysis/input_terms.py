@@ -6,22 +6,24 @@ on the hydrogel crawler over the full temperature box: the response is
 strongly nonlinear in the temperature (the chi and diffusivity sigmoids
 around the transition), and a thin gel deswells within minutes, so during
 a heating ramp the shape follows the temperature and ``r_dot`` is set by the
-ramp's rate ``u_dot`` more than by ``u``. The extension keeps the model
-affine in the shape (so the chained prediction's affine RK4 stays exact) and
-expands in the input variables to a higher total order:
+ramp's rate ``u_dot`` more than by ``u``. The extension replaces the input
+term ``E_u du`` by a polynomial in the input variables and keeps the shape
+term as it was:
 
-``r_dot ~ sum_k c_k phi_k(w) + sum_j dr_j sum_l E_jl psi_l(w)``
+``r_dot ~ D + E_r dr + sum_k c_k phi_k(w)``
 
 with ``w = (u~)`` or ``w = (u~, v~)``, ``u~ = (u - u_0) / s_u`` and
 ``v~ = u_dot / s_v`` (centre and scales learned from the training samples),
-``phi`` every monomial of total degree ``1 .. order`` and ``psi`` every
-monomial of degree ``0 .. order - 1``, the rate at most linear in each:
-``r_dot ~ alpha(u, r) u_dot + beta(u, r)``, the form of an actuator that
-follows its quasi-static equilibrium (``alpha = d r_eq / d u``) while it
-relaxes towards it. Fast ramps are short, so few samples have a large rate;
-with its square and cube the crawler's cross-validated Gamma was no better and
-two of seven variants blew up on the held-out simulations (free-run errors of
-84 % and 538 %, docs/model.md). Order 1 without the rate is the dissertation's model.
+and ``phi`` every monomial of total degree ``1 .. order``, the rate at most
+linear: the form ``r_dot ~ alpha(u) u_dot + beta(u) + E_r dr`` of an
+actuator that follows its quasi-static equilibrium (``alpha = d r_eq / d u``)
+while it relaxes towards it. Two richer forms were tried on the crawler
+(docs/model.md): powers of the rate (fast ramps are short, so few samples have
+a large rate; two of seven variants blew up on held-out simulations), and
+input monomials multiplying ``dr`` (an input-dependent relaxation ``E_r(u)``:
+best on the full box, but on the first shrunk box its free runs diverged, with
+displacement errors of 300-7,000 %). Order 1 without the rate is the
+dissertation's model.
 """
 
 from __future__ import annotations
@@ -30,10 +32,10 @@ import itertools
 
 import numpy as np
 
-__all__ = ["input_exponents", "cross_exponents", "monomials", "MAX_INPUT_ORDER"]
+__all__ = ["input_exponents", "monomials", "MAX_INPUT_ORDER"]
 
 MAX_INPUT_ORDER = 4
-"""Highest total order accepted (order 4 with the rate has 8 input and 6 cross monomials)."""
+"""Highest total order accepted (order 4 with the rate has 8 input monomials)."""
 
 
 def input_exponents(order: int, rate: bool) -> list[tuple[int, int]]:
@@ -45,11 +47,6 @@ def input_exponents(order: int, rate: bool) -> list[tuple[int, int]]:
     top = 1 if rate else 0
     exps = [(i, j) for i, j in itertools.product(range(order + 1), range(top + 1)) if 1 <= i + j <= order]
     return sorted(exps, key=lambda e: (e[0] + e[1], -e[0]))
-
-
-def cross_exponents(order: int, rate: bool) -> list[tuple[int, int]]:
-    """Exponents of the monomials that multiply the shape: degree ``0 .. order - 1``, constant first."""
-    return [(0, 0)] + input_exponents(order - 1, rate)
 
 
 def monomials(u_scaled: np.ndarray, v_scaled: np.ndarray | None, exponents: list[tuple[int, int]]) -> np.ndarray:

@@ -7,8 +7,8 @@ makes neighbouring windows overlap). Each window is a Taylor expansion about
 a fixed point on the limit cycle, ``theta_r(phi_m)`` and ``theta_u(phi_m)``:
 
 * actuator:   ``r_dot ~ D + E_r dr + E_u du`` with ``dr = r - theta_r(phi_m)``,
-  ``du = u - theta_u(phi_m)``, optionally with polynomial terms in the input and
-  its rate (:mod:`analysis.input_terms`);
+  ``du = u - theta_u(phi_m)``, optionally with ``E_u du`` replaced by a polynomial
+  in the input and its rate (:mod:`analysis.input_terms`);
 * locomotion: ``xi_k ~ C_k + B_k dr + G_k drdot + H_k : (dr outer drdot)`` with
   ``drdot = r_dot - mean_window(r_dot)``. For ``xi = -A(r) r_dot`` the
   coefficient ``G_k`` estimates ``-A_k`` at the window's limit-cycle shape, so
@@ -44,7 +44,7 @@ from sklearn.base import BaseEstimator
 
 from analysis.forms import KinematicForm, LocomotionForm
 from analysis.fourier import evaluate_series, fit_series
-from analysis.input_terms import MAX_INPUT_ORDER, cross_exponents, input_exponents, monomials
+from analysis.input_terms import MAX_INPUT_ORDER, input_exponents, monomials
 from analysis.ridge import grouped_cv_errors, ridge_path
 from analysis.samples import PhaseSamples
 from analysis.windows import DEFAULT_ALPHAS, check_window_params, window_centres, window_members
@@ -185,8 +185,9 @@ class ActuatorModel(_WindowedModel):
 
     With the defaults (``input_order=1``, ``input_rate=False``) each window fits
     ``r_dot ~ D + E_r dr + E_u du``. A higher ``input_order`` and the input rate
-    add polynomial input terms, each also multiplying the shape, so the model
-    stays affine in the shape (:mod:`analysis.input_terms`).
+    replace ``E_u du`` by a polynomial in the input (and its rate); ``E_r`` stays
+    independent of the input, so the model is affine in the shape with a
+    phase-dependent relaxation (:mod:`analysis.input_terms`).
 
     Parameters
     ----------
@@ -198,14 +199,14 @@ class ActuatorModel(_WindowedModel):
         Whether the input rate ``u_dot`` (K/s) is an input variable besides ``u``.
 
     Learned attributes: ``limit_cycle_``, ``alpha_``, ``cv_errors_``, ``input_centre_`` (degC),
-    ``input_scale_`` (K), ``rate_scale_`` (K/s), ``window_coef_`` (M, 1 + d L + K, d) ordered
-    ``[1, dr (x) psi, phi]`` (``L`` cross and ``K`` input monomials), ``coef_series_``, ``mean_series_``.
+    ``input_scale_`` (K), ``rate_scale_`` (K/s), ``window_coef_`` (M, 1 + d + K, d) ordered
+    ``[1, dr, phi]`` (``K`` input monomials), ``coef_series_``, ``mean_series_``.
 
-    Across phase the model smooths the absolute coefficients (of ``r`` rather than ``dr``): each
-    window's fit is unchanged, but the intercept of ``dr`` inherits the sharp features of a
-    near-square input's limit cycle, which a low-order series cannot follow, while the absolute
-    intercept is constant for a linear time-invariant actuator. Predictions are
-    ``r_dot = a(phi, u, u_dot) + E(phi, u, u_dot) r``.
+    Across phase the model smooths the absolute intercept
+    ``D' = D - E_r theta_r`` rather than ``D`` (the input terms are absolute already): each
+    window's fit is unchanged, but ``D`` inherits the sharp features of a near-square input's
+    limit cycle, which a low-order series cannot follow, while ``D'`` is constant for a linear
+    time-invariant actuator. Predictions are ``r_dot = a(phi, u, u_dot) + E_r(phi) r``.
     """
 
     name = "actuator model"
@@ -225,39 +226,25 @@ class ActuatorModel(_WindowedModel):
         if not isinstance(self.input_rate, (bool, np.bool_)):
             raise ValueError(f"{self.name}: input_rate must be true or false, got {self.input_rate!r}")
 
-    def _exponents(self) -> tuple[list, list]:
-        order, rate = int(self.input_order), bool(self.input_rate)
-        return input_exponents(order, rate), cross_exponents(order, rate)
-
-    def _input_terms(self, u: np.ndarray, u_dot: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-        """Input monomials ``phi`` (..., K) and cross monomials ``psi`` (..., L) at inputs (...)."""
+    def _input_terms(self, u: np.ndarray, u_dot: np.ndarray | None) -> np.ndarray:
+        """Input monomials ``phi`` (..., K) at inputs (...)."""
         if self.input_rate and u_dot is None:
             raise ValueError(f"the {self.name} has input_rate=True, so it needs the input rate u_dot (K/s); "
                              "these samples or this call carry none")
         u_s = (np.asarray(u, dtype=float) - self.input_centre_) / self.input_scale_
         v_s = None if not self.input_rate else np.asarray(u_dot, dtype=float) / self.rate_scale_
-        phi_exp, psi_exp = self._exponents()
-        return monomials(u_s, v_s, phi_exp), monomials(u_s, v_s, psi_exp)
+        return monomials(u_s, v_s, input_exponents(int(self.input_order), bool(self.input_rate)))
 
     def _design(self, s: PhaseSamples, theta_r, theta_u, rdot_ref) -> np.ndarray:
-        phi, psi = self._input_terms(s.u, s.u_dot)
-        dr = s.r - theta_r
-        cross = (dr[:, :, None] * psi[:, None, :]).reshape(s.n, dr.shape[1] * psi.shape[1])
-        return np.column_stack([cross, phi])
+        return np.column_stack([s.r - theta_r, self._input_terms(s.u, s.u_dot)])
 
     def _target(self, s: PhaseSamples) -> np.ndarray:
         return s.r_dot
 
     def _to_smoothed(self, coef: np.ndarray, theta_r: np.ndarray, theta_u: np.ndarray) -> np.ndarray:
-        # dr_j psi_l = r_j psi_l - theta_r_j psi_l, and every psi_l is the constant or one of the phi
         d = theta_r.shape[1]
-        phi_exp, psi_exp = self._exponents()
-        L = len(psi_exp)
-        target = [0] + [1 + d * L + phi_exp.index(e) for e in psi_exp[1:]]
         out = coef.copy()
-        cross = coef[:, 1:1 + d * L, :].reshape(coef.shape[0], d, L, -1)  # (M, j, l, i)
-        for l, row in enumerate(target):
-            out[:, row, :] -= np.einsum("mj,mji->mi", theta_r, cross[:, :, l, :])
+        out[:, 0, :] -= np.einsum("mj,mji->mi", theta_r, coef[:, 1:1 + d, :])
         return out
 
     def _check_samples(self, samples: PhaseSamples) -> None:
@@ -285,11 +272,8 @@ class ActuatorModel(_WindowedModel):
         """
         c = self.coefficients(phase)
         d = c.shape[-1]
-        phi, psi = self._input_terms(u, u_dot)
-        L = psi.shape[-1]
-        cross = c[..., 1:1 + d * L, :].reshape(c.shape[:-2] + (d, L, d))  # (..., j, l, i)
-        E = np.einsum("...jli,...l->...ij", cross, psi)  # E[i, j] = d r_dot_i / d r_j
-        a = c[..., 0, :] + np.einsum("...k,...ki->...i", phi, c[..., 1 + d * L:, :])
+        E = np.swapaxes(c[..., 1:1 + d, :], -1, -2)  # E[i, j] = d r_dot_i / d r_j
+        a = c[..., 0, :] + np.einsum("...k,...ki->...i", self._input_terms(u, u_dot), c[..., 1 + d:, :])
         return a, E
 
     def rate(self, phase: np.ndarray, r: np.ndarray, u: np.ndarray, u_dot: np.ndarray | None = None) -> np.ndarray:

@@ -31,9 +31,9 @@ from fea.core.atomic import write_text_atomic
 log = logging.getLogger("actuator_terms")
 
 # (input order, input rate, windows, width, Fourier order)
-VARIANTS = [(1, False, 48, 2.0, 16), (1, True, 48, 2.0, 16), (2, False, 48, 2.0, 16), (2, True, 48, 2.0, 16),
-            (3, False, 48, 2.0, 16), (3, True, 48, 2.0, 16), (3, True, 48, 3.0, 23), (3, True, 48, 4.0, 23),
-            (3, True, 32, 3.0, 15), (3, True, 96, 4.0, 24), (4, True, 48, 4.0, 23)]
+VARIANTS = [(1, False, 48, 2.0, 16), (1, True, 48, 2.0, 16), (2, False, 48, 4.0, 23), (2, True, 48, 2.0, 16),
+            (2, True, 48, 3.0, 23), (2, True, 48, 4.0, 23), (2, True, 96, 4.0, 24), (3, True, 48, 3.0, 23),
+            (3, True, 48, 4.0, 23), (3, True, 96, 4.0, 24), (4, True, 48, 4.0, 23)]
 
 
 def model_of(order: int, rate: bool, windows: int, width: float, fourier: int) -> ChainedModel:

@@ -46,7 +46,7 @@ model:                          # chained data-driven model
   limit_cycle_order: 10         # Fourier order of the phase-averaged shape and input
   alphas: [1.0e-8, 1.0e-6, 1.0e-4, 1.0e-3, 1.0e-2, 1.0e-1, 1.0, 10.0, 100.0]  # ridge penalties for grouped CV
   cv_folds: 10                  # cross-validation folds, grouped by cycle
-  actuator_input_order: 1       # total order of the actuator's input terms (1: eq. 4.6; the crawler uses 3)
+  actuator_input_order: 1       # total order of the actuator's input terms (1: eq. 4.6; the crawler uses 2)
   actuator_input_rate: false    # input rate u_dot as an actuator input (batch only; the crawler uses true)
   locomotion_form: kinematic    # kinematic (C, B from the connection) or free (all terms fitted)
   steps_per_cycle: 120          # RK4 steps per cycle of the chained prediction (even)

@@ -12,12 +12,12 @@ waveform:
 crawler: {}
 # The crawler's actuator is nonlinear in the temperature and fast when it deswells, so the first-order
 # actuator model explains a quarter of the shape-rate variation (Gamma 0.27 on iteration 0's held-out
-# simulations); third-order input terms with the input rate, in wider windows with finer smoothing,
-# explain 0.79 (chosen by cross-validation on the training simulations:
-# python benchmarks/actuator_terms.py results/main/iter0/features; docs/model.md, "The actuator model
-# on the crawler").
+# simulations); second-order input terms with the input rate, in wider windows with finer smoothing,
+# explain 0.64 there and on the first shrunk box (chosen by cross-validation on the training simulations
+# of both: python benchmarks/actuator_terms.py results/main/iter0/features; docs/model.md, "The actuator
+# model on the crawler").
 model:
-  actuator_input_order: 3
+  actuator_input_order: 2
   actuator_input_rate: true
   window_width: 4.0
   coefficient_order: 23

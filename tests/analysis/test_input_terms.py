@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from analysis.chained import ChainedModel, input_rate, phase_grid
-from analysis.input_terms import cross_exponents, input_exponents, monomials
+from analysis.input_terms import input_exponents, monomials
 from analysis.model_io import load_model, save_model
 from analysis.models import ActuatorModel, LocomotionModel
 from analysis.samples import PhaseSamples
@@ -15,7 +15,6 @@ def test_exponents_and_monomials():
     assert input_exponents(2, True) == [(1, 0), (0, 1), (2, 0), (1, 1)]  # the rate enters linearly
     assert input_exponents(3, False) == [(1, 0), (2, 0), (3, 0)]
     assert input_exponents(3, True) == [(1, 0), (0, 1), (2, 0), (1, 1), (3, 0), (2, 1)]
-    assert cross_exponents(1, True) == [(0, 0)] and cross_exponents(2, False) == [(0, 0), (1, 0)]
     u, v = np.array([2.0, -1.0]), np.array([3.0, 0.5])
     np.testing.assert_array_equal(monomials(u, v, [(1, 0), (1, 1), (0, 2)]),
                                   [[2.0, 6.0, 9.0], [-1.0, -0.5, 0.25]])
@@ -43,9 +42,9 @@ def slaved(r, u, u_dot):
 
 
 def curved(r, u, u_dot):
-    # a quadratic equilibrium and a rate that grows with u: exact at input order 3 with cross terms
-    g = np.column_stack([1e-3 * (u - 40) ** 2, 0.01 * u])
-    return (C * (1 + 0.04 * (u - 40))[:, None]) * (g - r)
+    # a cubic equilibrium: exact at input order 3, not below
+    g = np.column_stack([1e-4 * (u - 40) ** 3 + 1e-3 * (u - 40) ** 2, 0.01 * u])
+    return C * (g - r)
 
 
 def test_the_input_rate_term_recovers_a_slaved_actuator():

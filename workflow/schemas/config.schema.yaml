@@ -209,7 +209,7 @@ properties:
         maximum: 1000
         default: 10
       actuator_input_order:
-        description: "Total order of the actuator model's input terms (analysis/input_terms.py): 1 is the dissertation's first-order model (eq. 4.6); 2 or 3 add powers of the input (and of its rate, with actuator_input_rate), each also multiplying the shape, so the model stays affine in the shape. The crawler needs 3 (config/crawler.yaml, docs/crawler.md 'The actuator model on the crawler')."
+        description: "Total order of the actuator model's input terms (analysis/input_terms.py): 1 is the dissertation's first-order model (eq. 4.6); higher orders replace its E_u du by a polynomial in the input (and, with actuator_input_rate, the input rate times powers of the input); the shape term stays E_r dr. The crawler uses 2 (config/crawler.yaml, docs/model.md 'The actuator model on the crawler')."
         type: integer
         minimum: 1
         maximum: 4
