@@ -14,6 +14,9 @@
     /cycle_params    (k, p)            attrs: names
     attrs: sim_id, record_key, body_length_m, warmup_cycles, plant
 
+``Features.u_dot``, the input rate (K/s), is the derivative of the smoothed
+``u``, computed on access (it is not stored).
+
 ``r``, ``u`` and the derivatives ``r_dot`` and ``xi`` come from the zero-phase
 low-passed signals of :mod:`analysis.smoothing` (cutoff ``cutoff_harmonics``
 over the shortest cycle time). Input and shape are filtered with the same
