@@ -259,7 +259,7 @@ class ActuatorModel(_WindowedModel):
         self.input_centre_ = float(samples.u.mean()) if samples.n else 0.0
         spread = float(samples.u.std()) if samples.n else 0.0
         self.input_scale_ = spread if spread > 0 else 1.0
-        rate_spread = float(samples.u_dot.std()) if samples.u_dot is not None and samples.n else 0.0
+        rate_spread = float(samples.u_dot.std()) if self.input_rate and samples.n else 0.0
         self.rate_scale_ = rate_spread if rate_spread > 0 else 1.0
         self._fit_windows(samples, limit_cycle)
         return self
@@ -283,7 +283,6 @@ class ActuatorModel(_WindowedModel):
 
     def predict(self, samples: PhaseSamples) -> np.ndarray:
         """One-step ``r_dot`` predictions (n, d) from measured shape, input (and its rate) and phase."""
-        self._check_samples(samples)
         return self.rate(samples.phase, samples.r, samples.u, samples.u_dot)
 
     def score(self, samples: PhaseSamples, y=None) -> float:

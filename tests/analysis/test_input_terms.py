@@ -85,6 +85,8 @@ def test_bad_input_settings_are_named():
     model = ActuatorModel(n_windows=12, coefficient_order=3, input_rate=True).fit(s)
     with pytest.raises(ValueError, match="has input_rate=True, so it needs the input rate u_dot"):
         model.affine_terms(np.zeros(2), np.full(2, 30.0))
+    with pytest.raises(ValueError, match="has input_rate=True, so it needs the input rate u_dot"):
+        model.predict(no_rate)
 
 
 def test_input_rate_on_the_grid_is_the_ramp_rate():
