@@ -68,10 +68,16 @@ __all__ = ["LOBATTO", "FloorContact", "FloorKernel", "floor_kernel", "normal_tra
 
 #: Element edges as (corner, mid-side, corner) positions in the element, counter-clockwise (fea.fem.mesh).
 _EDGES = np.array([[0, 4, 1], [1, 5, 2], [2, 6, 3], [3, 7, 0]])
-#: Gauss-Lobatto points and weights on [-1, 1] by number of points (exact for degree 2 n - 3)
-LOBATTO = {3: (np.array([-1.0, 0.0, 1.0]), np.array([1.0, 4.0, 1.0]) / 3.0),
-           5: (np.array([-1.0, -np.sqrt(3 / 7), 0.0, np.sqrt(3 / 7), 1.0]),
-               np.array([9.0, 49.0, 64.0, 49.0, 9.0]) / 90.0)}
+def _gauss_lobatto(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``n``-point Gauss-Lobatto rule on [-1, 1]: the ends and the roots of ``P'_{n-1}``, weights
+    ``2 / (n (n - 1) P_{n-1}(t)^2)`` (exact for polynomials of degree ``2 n - 3``)."""
+    legendre = np.polynomial.legendre.Legendre.basis(n - 1)
+    t = np.concatenate([[-1.0], np.sort(legendre.deriv().roots().real), [1.0]])
+    return t, 2.0 / (n * (n - 1) * legendre(t) ** 2)
+
+
+#: Gauss-Lobatto points and weights on [-1, 1] by number of points
+LOBATTO = {n: _gauss_lobatto(n) for n in (3, 5, 7, 9)}
 
 
 @dataclass(frozen=True)
@@ -306,6 +312,86 @@ class FloorKernel:
                                     self.edges.dS.ravel(), dt_s, float(applied_force[0]), drag)
         V = U.copy()
         V[0: 2 * self.mesh.n_nodes: 2] += shift
+        return V
+
+    def settle(self, disc, U: np.ndarray, body_force: np.ndarray, max_rotation: float = 1e-2) -> np.ndarray:
+        """``U`` moved rigidly (a vertical shift and a rotation) so that the floor carries the dead load
+        with no net moment about the load's centroid; ``U`` itself if no such motion lies within
+        ``max_rotation`` (rad).
+
+        Newton's starting point. A bilayer's heights are set by the force and moment balance alone,
+        and an extrapolated state can rest on one contact point with the others a few nanometres
+        off the floor: its tangent then has no stiffness against tipping (the drag only), and the
+        first correction rotates the body tens of micrometres into the floor. Settling the
+        predictor rigidly is a problem in two unknowns: for each rotation the floor's force is
+        monotone in the shift (one root), and the moment is then monotone in the rotation (a
+        rotation that lowers one side loads it). The friction that holds a horizontal load is
+        taken to act at the floor (its moment about the centroid is ``-c_y F_x``); the drag is left
+        out (a starting point need not balance it: Newton's rigid x balance takes care of x).
+
+        Parameters
+        ----------
+        disc : Discretisation
+        U : ndarray, shape (n_dof,)
+        body_force : ndarray, shape (2,)
+            The dead load per reference volume, N/m^3 (its y part is the weight).
+        max_rotation : float
+            Largest rotation tried, rad.
+
+        Returns
+        -------
+        ndarray, shape (n_dof,)
+        """
+        from scipy.optimize import brentq  # lazy, as the rest of fea's SciPy use
+
+        n = self.mesh.n_nodes
+        weight = -float(body_force[1]) * float(disc.dV.sum())  # N/m, > 0 for a load towards the floor
+        if not weight > 0:
+            return U
+        x = self.mesh.nodes + U[: 2 * n].reshape(n, 2)
+        centre = np.einsum("eq,qa,eai->i", disc.dV, disc.N2, x[self.mesh.elements]) / float(disc.dV.sum())
+        u = U[2 * self.edges.nodes[..., None] + np.arange(2)]  # (m, 3, 2)
+        rx = (self._X[..., 0] + u[..., 0]) @ self.edges.N.T - centre[0]  # contact points about the centroid
+        ry = (self._X[..., 1] + u[..., 1]) @ self.edges.N.T - centre[1]
+        w = self.edges.dS
+        # the horizontal load acts at the centroid and the friction that holds it (horizontal balance) at the
+        # floor: a moment -c_y F_x that the normal forces balance
+        pull = float(body_force[0]) * float(disc.dV.sum())
+
+        def rotated(theta: float) -> tuple[np.ndarray, np.ndarray]:
+            """Lever arms about the centroid and heights of the contact points, rotated by ``theta``."""
+            cos, sin = np.cos(theta), np.sin(theta)
+            return cos * rx - sin * ry, centre[1] + sin * rx + cos * ry
+
+        def shift(y: np.ndarray) -> float:
+            """The vertical shift (m) after which the floor under the heights ``y`` carries the weight."""
+
+            def excess(down: float) -> tuple[float, float]:  # increasing in the downward shift
+                p, dp_dg = normal_traction(self.contact, y - down)
+                return float((w * p).sum()) - weight, float(-(w * dp_dg).sum())
+
+            lo, hi = float(y.min()) - 1e-6, float(y.min()) + 1e-6
+            while excess(hi)[0] < 0:
+                hi += 2.0 * (hi - lo)
+            while excess(lo)[0] > 0:
+                lo -= 2.0 * (hi - lo)
+            return -_monotone_root(excess, lo, hi, tol=1e-6 * self.contact.smoothing_m)
+
+        def moment(theta: float) -> float:  # about the centroid, of the floor's forces; decreasing in theta
+            arm, y = rotated(theta)
+            p, _ = normal_traction(self.contact, y + shift(y))
+            return float((w * p * arm).sum()) - centre[1] * pull
+
+        if not moment(-max_rotation) > 0 > moment(max_rotation):
+            return U
+        theta = brentq(moment, -max_rotation, max_rotation, xtol=1e-15, rtol=1e-12)
+        v = shift(rotated(theta)[1])
+        r = x - centre
+        cos, sin = np.cos(theta), np.sin(theta)
+        moved = centre + np.column_stack([cos * r[:, 0] - sin * r[:, 1], sin * r[:, 0] + cos * r[:, 1]])
+        moved[:, 1] += v
+        V = U.copy()
+        V[: 2 * n] = (moved - self.mesh.nodes).ravel()
         return V
 
     def statistics(self, U: np.ndarray, dt_s: float) -> dict:

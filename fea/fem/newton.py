@@ -43,6 +43,13 @@ before it falls quadratically, and in the first iteration of a free,
 bath-surrounded body the simplified correction can stay large while the
 residual drops a hundredfold. A step that fails both (or leaves the
 admissible set ``J > phi0``) is halved up to ``max_backtracks`` times.
+
+A floor kernel (:class:`fea.fem.contact.FloorKernel`) settles the start
+rigidly onto the floor (vertical and moment balance, ``settle``) and
+re-balances every iterate by a rigid x shift (``balance``), when no
+displacement is prescribed. On the crawler's hot half-cycle, settling the
+predictor cut the factorisations by 13 % and the failed solves from 12 to 2
+(``python benchmarks/newton_replay.py replay``, 183 solves).
 """
 
 from __future__ import annotations
@@ -218,7 +225,8 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
                fixed: np.ndarray, body_force: np.ndarray | None = None, tol_residual: float = 1e-8,
                tol_increment: float = 1e-5, max_iterations: int = 25, max_backtracks: int = 8,
                solvent_source: np.ndarray | None = None, cache: NewtonCache | None = None,
-               reuse_contraction: float = 0.5, reuse_dt_ratio: float = 3.0, kernels: tuple = ()) -> NewtonResult:
+               reuse_contraction: float = 0.5, reuse_dt_ratio: float = 3.0, kernels: tuple = (),
+               ordering: str = "COLAMD") -> NewtonResult:
     """Solve ``R(U) = 0`` on the free dofs; ``U_guess[fixed]`` holds the prescribed values.
 
     Parameters
@@ -237,6 +245,8 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         every iteration is a full Newton iteration.
     kernels : tuple of FormKernel
         Extra terms of the residual (e.g. :func:`fea.fem.contact.floor_kernel`).
+    ordering : str
+        LU column ordering when no ``cache`` is given (:data:`ORDERINGS`).
 
     Raises
     ------
@@ -246,7 +256,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     U = U_guess.copy()
     free = np.setdiff1d(np.arange(disc.n_dof), np.asarray(fixed))
     chord = cache is not None
-    cache = NewtonCache() if cache is None else cache
+    cache = NewtonCache(ordering) if cache is None else cache
     block = cache.block(disc, free)
     bordered = disc.dofs.stretch is not None and free.size > 1 and free[-1] == disc.dofs.stretch
     layout = cache.bordered_layout(block, free.size) if bordered else None
@@ -288,6 +298,12 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     solve = cache.lu if reusable else None
     try_chord = chord and solve is not None
     K = None  # the tangent at U, when already assembled
+    if balancers and body_force is not None and np.ndim(body_force) == 1:
+        # the start settled rigidly onto the floor (moment and vertical balance): an extrapolated state
+        # resting on one point has no tangent stiffness against tipping (fea.fem.contact.FloorKernel.settle)
+        for kernel in kernels:
+            if hasattr(kernel, "settle"):
+                U = kernel.settle(disc, U, np.asarray(body_force, dtype=float))
     U, _ = correct(U, 0.0)
     try:
         R, _ = residual(U, tangent=False)

@@ -240,7 +240,8 @@ def integrate(disc: Discretisation, schedule: Schedule, U0: np.ndarray, fixed: n
                 try:
                     # the retry is full Newton: a factorisation from the failed start would mislead it again
                     res = solve_step(disc, guess, U, T_end, step, fixed, body_force,
-                                     cache=None if from_last else cache, kernels=kernels)
+                                     cache=None if from_last else cache, kernels=kernels,
+                                     ordering=control.lu_ordering)
                     if from_last:
                         factorisations_before += res.factorisations
                 except ConvergenceError as exc:

@@ -80,8 +80,10 @@ PLANTS: dict[str, Plant] = {
     "swimmer": Plant("swimmer", "fea.plants.swimmer", "SwimmerSettings", "simulate_swimmer"),
     "hydrogel": Plant("hydrogel", "fea.plants.hydrogel", "HydrogelSettings", "simulate_hydrogel"),
     # crawler revision 2: the body laid out B, linker, A (A, the larger bilayer, on the right: its crawl is +x);
-    # each layer meshed at its own thickness over elements_per_layer (not the thinnest layer's)
-    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=2),
+    # each layer meshed at its own thickness over elements_per_layer (not the thinnest layer's); revision 3:
+    # Newton starts from the predictor settled rigidly onto the floor (FloorKernel.settle), and the last-resort
+    # retry factorises with the crawler's LU ordering
+    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=3),
 }
 
 

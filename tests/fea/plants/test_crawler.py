@@ -55,7 +55,7 @@ def test_crawler_is_a_plant_with_named_setting_errors():
         plant.settings_from_mapping({"mixing": "smooth"})
     with pytest.raises(SettingsError, match=r"'linker_height_m' = 0\.0: the linker must be suspended"):
         CrawlerSettings(linker_height_m=0.0)
-    with pytest.raises(SettingsError, match=r"'contact_points_per_edge' = 4; expected one of \[3, 5\]"):
+    with pytest.raises(SettingsError, match=r"'contact_points_per_edge' = 4; expected one of \[3, 5, 7, 9\]"):
         plant.settings_from_mapping({"contact_points_per_edge": 4})
     schema = plant.config_section()["properties"]
     assert schema["friction_coefficient"]["default"] == 0.1 and "linker_height_m" in schema
