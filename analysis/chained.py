@@ -273,8 +273,12 @@ class ChainedModel(BaseEstimator):
                              float(schedule.temperature_C[0]))
 
 
-def chained_model_from_config(model: dict) -> ChainedModel:
+def chained_model_from_config(model: dict, input_order: int | None = None) -> ChainedModel:
     """The chained model of a config's ``model`` section (validated; ``phase_bins`` is the metrics').
+
+    ``input_order`` overrides ``actuator_input_order``; it is needed when the config lists candidate
+    orders (chosen per iteration by :class:`analysis.order_selection.InputOrderSearch` in
+    :func:`analysis.steps.fit_iteration`).
 
     ``estimator: batch``: both local models get the section's window, smoothing and ridge settings;
     the actuator its ``actuator_input_order`` and ``actuator_input_rate``, the locomotion model the form
@@ -296,7 +300,11 @@ def chained_model_from_config(model: dict) -> ChainedModel:
         actuator, locomotion = AdaptiveActuatorModel(**rls), AdaptiveLocomotionModel(**rls)
     elif estimator == "batch":
         local = {**windows, "alphas": tuple(model["alphas"]), "cv_folds": model["cv_folds"]}
-        actuator = ActuatorModel(**local, input_order=model.get("actuator_input_order", 1),
+        order = model.get("actuator_input_order", 1) if input_order is None else input_order
+        if isinstance(order, (list, tuple)):
+            raise ValueError(f"model.actuator_input_order = {order!r} lists candidate orders: they are chosen by "
+                             "cross-validation in analysis.steps.fit_iteration; pass input_order= to build one")
+        actuator = ActuatorModel(**local, input_order=order,
                                  input_rate=model.get("actuator_input_rate", False))
         locomotion = LocomotionModel(**local, form=form_named(model["locomotion_form"]))
     else:

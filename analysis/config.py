@@ -371,6 +371,30 @@ def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -
             f"'model.actuator_input_rate' = {model['actuator_input_rate']!r} need model.estimator: batch; the "
             f"adaptive (rls) actuator has fixed first-order terms: expected 1 and false with estimator rls"
         )
+    orders = model["actuator_input_order"]
+    if isinstance(orders, list):
+        from analysis.input_terms import check_candidate_orders
+
+        try:
+            check_candidate_orders(orders, "config key 'model.actuator_input_order'")
+        except ValueError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+        if model["input_order_folds"] > sampling["train_simulations"]:
+            raise ConfigError(
+                f"{where}: config key 'model.input_order_folds' = {model['input_order_folds']!r} folds of whole "
+                f"training simulations need at least as many, but 'sampling.train_simulations' = "
+                f"{sampling['train_simulations']}; expected an integer in [2, {sampling['train_simulations']}]"
+            )
+    optimisation = run["optimisation"]
+    if optimisation["trust_radius"] is not None:
+        cycles_fitted = sampling["train_simulations"] * sampling["cycles_per_simulation"]
+        if optimisation["trust_neighbours"] >= cycles_fitted:
+            raise ConfigError(
+                f"{where}: config key 'optimisation.trust_neighbours' = {optimisation['trust_neighbours']!r} needs "
+                f"more training cycles than that, but sampling gives {sampling['train_simulations']} x "
+                f"{sampling['cycles_per_simulation']} = {cycles_fitted}; expected an integer in [1, "
+                f"{cycles_fitted - 1}]"
+            )
     spc = model["rls_samples_per_cycle"]
     if model["estimator"] == "rls" and spc is not None and spc < model["n_windows"]:
         raise ConfigError(

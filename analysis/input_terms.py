@@ -32,7 +32,7 @@ import itertools
 
 import numpy as np
 
-__all__ = ["input_exponents", "monomials", "MAX_INPUT_ORDER"]
+__all__ = ["input_exponents", "monomials", "check_candidate_orders", "MAX_INPUT_ORDER"]
 
 MAX_INPUT_ORDER = 4
 """Highest total order accepted (order 4 with the rate has 8 input monomials)."""
@@ -64,3 +64,27 @@ def monomials(u_scaled: np.ndarray, v_scaled: np.ndarray | None, exponents: list
             term = term * np.asarray(v_scaled, dtype=float) ** j
         cols.append(np.broadcast_to(term, u.shape))
     return np.stack(cols, axis=-1) if cols else np.zeros(u.shape + (0,))
+
+
+def check_candidate_orders(orders, key: str = "candidate orders") -> tuple[int, ...]:
+    """Validate candidate input orders; return them as a tuple of int in the given order.
+
+    Raises
+    ------
+    ValueError
+        Naming ``key`` and the value: not a list, fewer than 2 entries, a repeated entry, or an entry
+        that is not an integer in ``[1, MAX_INPUT_ORDER]``.
+    """
+    if isinstance(orders, (str, bytes)) or not hasattr(orders, "__len__"):
+        raise ValueError(f"{key} must be a list of integers in [1, {MAX_INPUT_ORDER}], got {orders!r}")
+    out = []
+    for o in orders:
+        if isinstance(o, (bool, np.bool_)) or not isinstance(o, (int, np.integer)) or not 1 <= o <= MAX_INPUT_ORDER:
+            raise ValueError(f"{key} = {list(orders)!r}: entry {o!r} is not an integer in [1, {MAX_INPUT_ORDER}]")
+        out.append(int(o))
+    if len(out) < 2:
+        raise ValueError(f"{key} = {list(orders)!r} needs at least 2 distinct orders to choose from "
+                         f"(write a single integer to fix the order)")
+    if len(set(out)) != len(out):
+        raise ValueError(f"{key} = {list(orders)!r} repeats an order; expected distinct integers")
+    return tuple(out)

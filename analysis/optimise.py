@@ -12,7 +12,8 @@ objective in one batched model call. Starts: the box centre, the best sampled
 cycle, and ``random_starts`` scrambled Halton points. Every start is kept in
 the result; a start whose SLSQP run reports failure raises an
 :class:`OptimisationWarning` (logged in the workflow) and is counted in the
-result's ``message``. The result follows the field names of SciPy's
+result's ``message``. Optionally a trust region (:mod:`analysis.trust`) keeps
+every candidate within a distance of the sampled training cycles. The result follows the field names of SciPy's
 ``OptimizeResult`` (``x``, ``fun``, ``success``, ``message``, ``nfev``,
 ``nit``), with ``fun`` the maximised ``F``.
 """
@@ -29,9 +30,13 @@ from scipy.stats import qmc
 from analysis.box import Box
 from analysis.chained import ChainedModel
 from analysis.objective import Objective
+from analysis.trust import DataDistance
 
 __all__ = ["CycleObjective", "OptimisationWarning", "StartResult", "OptimisationResult", "optimise_cycle",
-           "shrink_box"]
+           "shrink_box", "TRUST_TOLERANCE"]
+
+TRUST_TOLERANCE = 1e-6
+"""How far (box-normalised) an SLSQP end point may lie outside the trust radius and still count as inside."""
 
 
 def shrink_box(box: Box, centre: np.ndarray, factor: float, full: Box) -> Box:
@@ -165,7 +170,8 @@ class OptimisationResult:
     starts: tuple[StartResult, ...]
 
 
-def _slsqp(objective: CycleObjective, box: Box, z0: np.ndarray, fd_step: float, maxiter: int, ftol: float):
+def _slsqp(objective: CycleObjective, box: Box, z0: np.ndarray, fd_step: float, maxiter: int, ftol: float,
+           trust: tuple[DataDistance, float] | None = None):
     cache: dict = {}
 
     def batch(z):
@@ -181,13 +187,42 @@ def _slsqp(objective: CycleObjective, box: Box, z0: np.ndarray, fd_step: float, 
             cache[key] = (-F[0], -grad)
         return cache[key]
 
+    constraints = ()
+    if trust is not None:
+        distance, radius = trust
+        constraints = ({"type": "ineq", "fun": lambda z: np.atleast_1d(radius - distance(z)),
+                        "jac": lambda z: -distance.gradient(z)[None, :]},)
     return minimize(lambda z: batch(z)[0], z0, jac=lambda z: batch(z)[1], method="SLSQP",
-                    bounds=[(0.0, 1.0)] * len(z0), options={"maxiter": maxiter, "ftol": ftol})
+                    bounds=[(0.0, 1.0)] * len(z0), constraints=constraints,
+                    options={"maxiter": maxiter, "ftol": ftol})
+
+
+def _pull_inside(z: np.ndarray, z0: np.ndarray, distance: DataDistance, radius: float) -> tuple[np.ndarray, bool]:
+    """The point nearest ``z`` inside the trust region on the segment to an anchor inside it.
+
+    SLSQP can stop just outside the (piecewise-smooth) constraint after a failed line search. The anchor
+    is the start ``z0`` if it lies inside, else the most interior training cycle; 40 bisections leave
+    the point within ``2^-40`` of the segment's crossing. Returns ``(z, False)`` when no anchor lies inside.
+    """
+    if distance(z0) <= radius:
+        anchor = z0
+    else:
+        anchor = distance.points[int(np.argmin(distance(distance.points)))]
+        if distance(anchor) > radius:
+            return z, False
+    lo, hi = 0.0, 1.0  # fraction of the way from the anchor to z; lo stays inside
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if distance(anchor + mid * (z - anchor)) <= radius:
+            lo = mid
+        else:
+            hi = mid
+    return np.clip(anchor + lo * (z - anchor), 0.0, 1.0), True
 
 
 def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray | None = None,
                    random_starts: int = 4, fd_step: float = 0.01, seed: int = 0, maxiter: int = 100,
-                   ftol: float = 1e-9) -> OptimisationResult:
+                   ftol: float = 1e-9, trust: tuple[DataDistance, float] | None = None) -> OptimisationResult:
     """Maximise ``objective`` inside ``box`` from several starts.
 
     Parameters
@@ -202,6 +237,13 @@ def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray
         Finite-difference step as a fraction of the box width.
     maxiter, ftol
         SLSQP's iteration limit and objective tolerance per start.
+    trust : (DataDistance, float), optional
+        A trust region (:mod:`analysis.trust`): the distance to the sampled cycles, in this box's
+        normalised coordinates, and the largest allowed distance; every SLSQP run gets the inequality
+        constraint ``radius - d_k(z) >= 0``, and the best start is chosen among those that end inside
+        it (within ``TRUST_TOLERANCE``; an end point outside is first pulled back inside along the segment
+        to its start, or to the most interior training cycle; if none ends inside, the one closest to it,
+        with a warning).
 
     Returns
     -------
@@ -222,16 +264,32 @@ def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray
         starts += [(f"halton {i}", z) for i, z in enumerate(halton.random(random_starts))]
     results = []
     for label, z0 in starts:
-        res = _slsqp(objective, box, z0, fd_step, maxiter, ftol)
+        res = _slsqp(objective, box, z0, fd_step, maxiter, ftol, trust)
         z = np.clip(res.x, 0.0, 1.0)
+        message = str(res.message)
+        if trust is not None and trust[0](z) > trust[1] + TRUST_TOLERANCE:
+            z, pulled = _pull_inside(z, z0, *trust)
+            if pulled:
+                message += " (end point pulled back inside the trust region)"
         x = box.low + z * box.width
         F = float(objective(x[None])[0])
         if not res.success:
             warnings.warn(f"SLSQP from the {label} did not converge: {res.message} (F = {F:.5g} at "
                           f"{dict(zip(box.names, np.round(x, 4).tolist()))})", OptimisationWarning, stacklevel=2)
         results.append(StartResult(label, box.low + z0 * box.width, x, F, bool(res.success), int(res.status),
-                                   str(res.message), int(res.nit), int(res.nfev)))
-    best = max(results, key=lambda r: r.fun)
+                                   message, int(res.nit), int(res.nfev)))
+    candidates = results
+    if trust is not None:
+        distance, radius = trust
+        excess = np.array([distance((r.x - box.low) / box.width) - radius for r in results])
+        inside = [r for r, e in zip(results, excess) if e <= TRUST_TOLERANCE]
+        if inside:
+            candidates = inside
+        else:
+            candidates = [results[int(np.argmin(excess))]]
+            warnings.warn(f"no SLSQP start ended inside the trust region (radius {radius:.4g}); keeping the one "
+                          f"closest to it ({excess.min():.3g} outside)", OptimisationWarning, stacklevel=2)
+    best = max(candidates, key=lambda r: r.fun)
     dx = float(objective.displacement(best.x[None])[0])
     failed = [r.label for r in results if not r.success]
     message = (f"best of {len(results)} starts (from the {best.label}): {best.message}; "

@@ -141,7 +141,14 @@ def simulation_job(schedule: str | Path, *, plant: str, settings: str | Path, ca
 
 def fit_iteration(train: list[str], test: list[str], model_config: dict, out_model: str | Path,
                   out_metrics: str | Path) -> dict:
-    """Fit the chained model on the training features, score it on the test features, write both."""
+    """Fit the chained model on the training features, score it on the test features, write both.
+
+    With a list of candidate orders in ``model_config["actuator_input_order"]``, the order is chosen by
+    ``input_order_folds``-fold cross-validation over whole training simulations
+    (:class:`analysis.order_selection.InputOrderSearch`) and the chosen model is fitted on all of them;
+    ``metrics.json`` then holds the CV table and the choice under ``input_order_selection``, and the
+    fit time includes the search.
+    """
     # imported here, not at the top: scikit-learn takes about 1 s to import, and the
     # CLI's schedule and features commands need none of it
     from analysis.chained import chained_model_from_config
@@ -152,9 +159,26 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
     train_f = [read_features(p) for p in train]
     test_f = [read_features(p) for p in test]
     start = time.perf_counter()
-    model = chained_model_from_config(model_config).fit(PhaseSamples.from_features(train_f))
+    orders = model_config.get("actuator_input_order", 1)
+    selection = None
+    if isinstance(orders, (list, tuple)):
+        from analysis.order_selection import InputOrderSearch
+
+        search = InputOrderSearch(chained_model_from_config(model_config, input_order=orders[0]), orders,
+                                  model_config.get("input_order_folds", 5)).fit(train_f)
+        model, selection = search.best_model_, search.cv_table()
+        log.info("actuator input order by %d-fold CV over the training simulations:", search.folds)
+        for row in selection["table"]:
+            log.info("  order %d: CV Gamma r_dot %.3f +- %.3f, chained xi %.3f +- %.3f, score %.3f", row["order"],
+                     row["cv_gamma_r_dot"], row["cv_gamma_r_dot_std"], row["cv_gamma_xi"], row["cv_gamma_xi_std"],
+                     row["score"])
+        log.info("  chosen: order %d", search.order_)
+    else:
+        model = chained_model_from_config(model_config).fit(PhaseSamples.from_features(train_f))
     fit_s = time.perf_counter() - start
     metrics = evaluate_model(model, test_f, n_bins=model_config["phase_bins"])
+    if selection is not None:
+        metrics["input_order_selection"] = selection
     metrics.update({
         "fit_time_s": fit_s,
         "train_simulations": len(train_f),
@@ -193,8 +217,10 @@ def write_optimum(model_path: str, box_path: str, train: list[str], test: list[s
                   out: str | Path) -> dict:
     """Optimise the cycle on the iteration's model inside its box; write ``optimum.json``.
 
-    ``optimisation`` is the config section (starts, steps, tolerances, prediction cycles); ``objective``
-    scores the candidates and the sampled cycles.
+    ``optimisation`` is the config section (starts, steps, tolerances, prediction cycles, and the trust
+    region ``trust_radius`` / ``trust_neighbours`` of :mod:`analysis.trust`, on the training cycles of
+    ``train``; off when ``trust_radius`` is None or absent); ``objective`` scores the candidates and the
+    sampled cycles. With a trust region ``optimum.json`` records it under ``trust_region``.
     """
     # scikit-learn and scipy.optimize: imported by the steps that need them, not by the CLI's commands
     from analysis.model_io import load_model
@@ -203,11 +229,32 @@ def write_optimum(model_path: str, box_path: str, train: list[str], test: list[s
     start = time.perf_counter()
     model = load_model(model_path)
     box = Box.from_json(box_path)
-    sampled = sampled_objective([read_features(p) for p in train + test], objective)
+    train_f = [read_features(p) for p in train]
+    sampled = sampled_objective(train_f + [read_features(p) for p in test], objective)
     cycle_objective = CycleObjective(model, objective, optimisation["prediction_cycles"], initial_temperature_C)
+    trust, trust_doc = None, None
+    if optimisation.get("trust_radius") is not None:
+        from analysis.trust import DataDistance
+
+        points = np.vstack([(f.cycle_params[f.warmup_cycles:] - box.low) / box.width for f in train_f])
+        distance = DataDistance(points, optimisation.get("trust_neighbours", 5))
+        radius = distance.radius(optimisation["trust_radius"])
+        trust = (distance, radius)
+        norm = lambda x: (np.asarray(x, dtype=float) - box.low) / box.width  # noqa: E731
+        trust_doc = {"neighbours": distance.neighbours, "radius_factor": optimisation["trust_radius"],
+                     "median_loo_distance": float(np.median(distance.leave_one_out())), "radius": radius,
+                     "distance_box_centre": float(distance(np.full(len(box.names), 0.5))),
+                     "distance_best_sampled": float(distance(norm(sampled["best_params"])))}
     result = optimise_cycle(cycle_objective, box, best_sampled=np.array(sampled["best_params"]),
                             random_starts=optimisation["random_starts"], fd_step=optimisation["fd_step"],
-                            seed=seed + 7919 * iteration, maxiter=optimisation["maxiter"], ftol=optimisation["ftol"])
+                            seed=seed + 7919 * iteration, maxiter=optimisation["maxiter"], ftol=optimisation["ftol"],
+                            trust=trust)
+    if trust is not None:
+        trust_doc["distance_optimum"] = float(trust[0](norm(result.x)))
+        log.info("trust region: mean distance to the %d nearest training cycles <= %.4f (%g x the median %.4f); "
+                 "optimum at %.4f, box centre %.4f, best sampled cycle %.4f", trust_doc["neighbours"], radius,
+                 trust_doc["radius_factor"], trust_doc["median_loo_distance"], trust_doc["distance_optimum"],
+                 trust_doc["distance_box_centre"], trust_doc["distance_best_sampled"])
     centre_F = float(cycle_objective(box.centre[None])[0])
     doc = {
         "names": list(box.names),
@@ -227,6 +274,8 @@ def write_optimum(model_path: str, box_path: str, train: list[str], test: list[s
                     "status": s.status, "message": s.message, "nit": s.nit, "nfev": s.nfev} for s in result.starts],
         "wall_time_s": time.perf_counter() - start,
     }
+    if trust_doc is not None:
+        doc["trust_region"] = trust_doc
     write_json_atomic(out, doc, indent=1)
     log.info("iteration %d optimum %s: F %.4f, dx %.4f %%BL (%d model evaluations; %s)", iteration,
              {k: round(v, 4) for k, v in doc["params"].items()}, result.fun, result.dx_percent, result.nfev,

@@ -46,7 +46,9 @@ model:                          # chained data-driven model
   limit_cycle_order: 10         # Fourier order of the phase-averaged shape and input
   alphas: [1.0e-8, 1.0e-6, 1.0e-4, 1.0e-3, 1.0e-2, 1.0e-1, 1.0, 10.0, 100.0]  # ridge penalties for grouped CV
   cv_folds: 10                  # cross-validation folds, grouped by cycle
-  actuator_input_order: 1       # total order of the actuator's input terms (1: eq. 4.6; the crawler uses 2)
+  actuator_input_order: 1       # total order of the actuator's input terms (1: eq. 4.6), or a list of candidate
+                                #   orders chosen per iteration by CV over whole simulations (the crawler: [2, 3, 4])
+  input_order_folds: 5          # folds of whole training simulations for that choice (list only)
   actuator_input_rate: false    # input rate u_dot as an actuator input (batch only; the crawler uses true)
   locomotion_form: kinematic    # kinematic (C, B from the connection) or free (all terms fitted)
   steps_per_cycle: 120          # RK4 steps per cycle of the chained prediction (even)
@@ -69,6 +71,9 @@ optimisation:                   # shrinking-box optimisation loop
   verify_cycles: 3              # simulated cycles after the warm-up to verify each optimum
   maxiter: 100                  # SLSQP iteration limit per start
   ftol: 1.0e-9                  # SLSQP objective tolerance
+  trust_radius: null            # trust region (null: off): mean box-normalised distance of a candidate to its
+                                #   trust_neighbours nearest training cycles <= this x their median (the crawler: 1.0)
+  trust_neighbours: 5           # nearest training cycles of that distance
 
 swimmer:                        # analytic swimmer settings (fea/plants/swimmer.py, SwimmerSettings)
   drag_ratio: 2.0               # lateral / longitudinal drag per unit length

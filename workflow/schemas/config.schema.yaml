@@ -209,11 +209,20 @@ properties:
         maximum: 1000
         default: 10
       actuator_input_order:
-        description: "Total order of the actuator model's input terms (analysis/input_terms.py): 1 is the dissertation's first-order model (eq. 4.6); higher orders replace its E_u du by a polynomial in the input (and, with actuator_input_rate, the input rate times powers of the input); the shape term stays E_r dr. The crawler uses 2 (config/crawler.yaml, docs/model.md 'The actuator model on the crawler')."
-        type: integer
+        description: "Total order of the actuator model's input terms (analysis/input_terms.py): 1 is the dissertation's first-order model (eq. 4.6); higher orders replace its E_u du by a polynomial in the input (and, with actuator_input_rate, the input rate times powers of the input); the shape term stays E_r dr. An integer fixes the order; a list of at least 2 distinct orders (e.g. [2, 3, 4]) is a set of candidates, chosen per iteration by input_order_folds-fold cross-validation over whole training simulations: the order with the highest min(mean CV Gamma r_dot, mean CV chained Gamma xi) wins, ties to the lower order (analysis/order_selection.py); metrics.json records the CV table and the choice under input_order_selection. Batch estimator only. The crawler uses [2, 3, 4] (config/crawler.yaml, docs/model.md 'The actuator model on the crawler')."
+        type: [integer, array]
         minimum: 1
         maximum: 4
+        items: {type: integer, minimum: 1, maximum: 4}
+        minItems: 2
+        uniqueItems: true
         default: 1
+      input_order_folds:
+        description: "Folds of whole training simulations for the cross-validated choice of actuator_input_order (used only when it is a list), in [2, sampling.train_simulations]; the simulations are split in order (numpy array_split), so the choice is deterministic."
+        type: integer
+        minimum: 2
+        maximum: 1000
+        default: 5
       actuator_input_rate:
         description: "Whether the input rate u_dot (K/s) is an input variable of the actuator model besides u: a fast actuator (the crawler's deswelling takes minutes, its heating ramps hours) follows the ramp, so its shape rate is set by u_dot. Batch estimator only."
         type: boolean
@@ -327,6 +336,17 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 1.0e-9
+      trust_radius:
+        description: "Trust region of the optimiser (analysis/trust.py), off when null: every candidate must lie within this radius of the sampled training cycles, measured as the mean box-normalised Euclidean distance to its trust_neighbours nearest training cycles and given as a multiple of the median of that distance over the training cycles themselves (leave-one-out); 1.0 admits cycles as close to the data as the typical training cycle. An SLSQP inequality constraint; optimum.json records it under trust_region. The crawler uses 1.0 (config/crawler.yaml)."
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: null
+      trust_neighbours:
+        description: "Nearest training cycles whose mean distance measures a candidate's distance to the data (trust_radius only), at least 1 and fewer than the training cycles."
+        type: integer
+        minimum: 1
+        maximum: 1000
+        default: 5
 $defs:
   range:
     description: "[low, high] with low < high (checked in analysis/config.py)"

@@ -1,0 +1,70 @@
+"""The per-iteration choice of the actuator's input order: the CV table of the fit step, and the held-out check.
+
+Run on an iteration's features (``train*.h5`` and ``test*.h5``), e.g. the crawler main job's:
+    python benchmarks/model_input_order.py results/main/iter0/features [--orders 2 3 4] [--folds 5] [--json out.json]
+
+The model is config/config.yaml + config/crawler.yaml's ``model`` section with the listed candidate
+orders; :class:`analysis.order_selection.InputOrderSearch` (what ``analysis.steps.fit_iteration`` runs
+when ``model.actuator_input_order`` is a list) cross-validates them over whole training simulations
+and refits the chosen one. For comparison each candidate is also fitted on all training simulations
+and scored on the held-out test simulations (which the fit step never sees).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+
+from analysis.chained import chained_model_from_config
+from analysis.config import load_config_files, resolve_runs
+from analysis.features import read_features
+from analysis.metrics import free_run_errors, one_step_gammas
+from analysis.order_selection import InputOrderSearch
+from analysis.samples import PhaseSamples
+from fea.core.atomic import write_text_atomic
+
+log = logging.getLogger("model_input_order")
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("features", type=Path, help="folder with train*.h5 and test*.h5 features")
+    parser.add_argument("--orders", type=int, nargs="+", default=[2, 3, 4])
+    parser.add_argument("--folds", type=int, default=5)
+    parser.add_argument("--config", type=Path, nargs="+",
+                        default=[ROOT / "config" / "config.yaml", ROOT / "config" / "crawler.yaml"])
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
+    train = [read_features(p) for p in sorted(args.features.glob("train*.h5"))]
+    test = [read_features(p) for p in sorted(args.features.glob("test*.h5"))]
+    if len(train) < args.folds or not test:
+        log.error("%s: need at least --folds = %d training and 1 test features file, found %d and %d",
+                  args.features, args.folds, len(train), len(test))
+        return 2
+    model_cfg = next(iter(resolve_runs(load_config_files(args.config)).values()))["model"]
+    search = InputOrderSearch(chained_model_from_config(model_cfg, input_order=args.orders[0]), args.orders,
+                              args.folds).fit(train)
+    table = search.cv_table()
+    test_samples = PhaseSamples.from_features(test)
+    log.info("order | CV r_dot   xi  score | test r_dot   xi | free-run")
+    for row in table["table"]:
+        model = (search.best_model_ if row["order"] == search.order_ else
+                 chained_model_from_config(model_cfg, input_order=row["order"]).fit(PhaseSamples.from_features(train)))
+        g = one_step_gammas(model, test_samples)
+        row.update({"test_gamma_r_dot": g["gamma_r_dot"], "test_gamma_xi": g["gamma_xi"],
+                    "free_run_rel_error": free_run_errors(model, test)["rel_error"]})
+        log.info("%5d | %7.3f %5.3f %6.3f | %10.3f %5.3f | %6.1f %%%s", row["order"], row["cv_gamma_r_dot"],
+                 row["cv_gamma_xi"], row["score"], row["test_gamma_r_dot"], row["test_gamma_xi"],
+                 100 * row["free_run_rel_error"], "  <- chosen" if row["order"] == search.order_ else "")
+    if args.json:
+        write_text_atomic(args.json, json.dumps({"features": str(args.features), **table}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

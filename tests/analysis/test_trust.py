@@ -1,0 +1,140 @@
+"""The optimiser's trust region: distance to the sampled cycles, and SLSQP kept inside it."""
+
+import json
+
+import numpy as np
+import pytest
+
+from analysis.box import Box
+from analysis.config import ConfigError, resolve_runs
+from analysis.features import write_features
+from analysis.model_io import save_model
+from analysis.objective import Objective
+from analysis.optimise import CycleObjective, OptimisationWarning, optimise_cycle
+from analysis.steps import write_optimum
+from analysis.trust import DataDistance
+from analysis.waveforms import DEFAULT_FULL_RANGES
+
+FULL = Box.from_mapping(DEFAULT_FULL_RANGES, "symmetric")
+
+
+def test_distance_by_hand_and_gradient_by_finite_differences():
+    d = DataDistance(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [3.0, 3.0]]), neighbours=2)
+    assert d(np.array([0.0, 0.0])) == pytest.approx(0.5)  # 0 and 1
+    assert d(np.array([0.5, 0.0])) == pytest.approx(0.5)  # 0.5 and 0.5
+    np.testing.assert_allclose(d(np.array([[0.0, 0.0], [1.0, 1.0]])), [0.5, 1.0])
+    np.testing.assert_allclose(d.leave_one_out(), [1.0, (1 + np.sqrt(2)) / 2, (1 + np.sqrt(2)) / 2,
+                                                   (np.sqrt(13) + np.sqrt(13)) / 2])
+    assert d.radius(2.0) == pytest.approx(2 * np.median(d.leave_one_out()))
+    rng = np.random.default_rng(3)
+    pts = DataDistance(rng.random((30, 4)), neighbours=5)
+    for z in rng.random((5, 4)):
+        h = 1e-6
+        fd = [(pts(z + h * e) - pts(z - h * e)) / (2 * h) for e in np.eye(4)]
+        np.testing.assert_allclose(pts.gradient(z), fd, atol=1e-6)
+
+
+@pytest.mark.parametrize("points, k, message", [
+    (np.zeros((3, 2)), 3, r"neighbours must be an integer in \[1, 2\].*got 3"),
+    (np.zeros((3, 2)), 0, r"neighbours must be an integer in \[1, 2\].*got 0"),
+    (np.full((3, 2), np.nan), 1, "finite"),
+])
+def test_bad_distance_arguments(points, k, message):
+    with pytest.raises(ValueError, match=message):
+        DataDistance(points, k)
+
+
+@pytest.mark.parametrize("factor", [0, -1.0, float("nan"), True])
+def test_bad_radius_factor(factor):
+    with pytest.raises(ValueError, match="radius factor must be a finite number > 0"):
+        DataDistance(np.random.default_rng(0).random((5, 2)), 1).radius(factor)
+
+
+class QuadraticObjective(CycleObjective):
+    """dx = 1 - |z - z_peak|^2 in box-normalised coordinates of FULL (isotropic)."""
+
+    def __init__(self, peak_z):
+        super().__init__(None, Objective(0.0, "symmetric"))
+        self.peak = FULL.low + np.asarray(peak_z) * FULL.width
+
+    def displacement(self, params):
+        self.evaluations += len(np.atleast_2d(params))
+        z = (np.atleast_2d(params) - self.peak) / FULL.width
+        return 1.0 - (z**2).sum(1)
+
+
+def test_constrained_optimum_is_the_ball_point_towards_the_peak():
+    centre = np.full(4, 0.5)
+    peak = np.array([0.95, 0.1, 0.8, 0.5])
+    distance = DataDistance(np.vstack([centre, centre]), neighbours=1)  # the ball of radius R about the centre
+    free = optimise_cycle(QuadraticObjective(peak), FULL, random_starts=2, seed=1)
+    np.testing.assert_allclose((free.x - FULL.low) / FULL.width, peak, atol=1e-4)
+    R = 0.2
+    res = optimise_cycle(QuadraticObjective(peak), FULL, random_starts=2, seed=1, trust=(distance, R))
+    expected = centre + R * (peak - centre) / np.linalg.norm(peak - centre)
+    np.testing.assert_allclose((res.x - FULL.low) / FULL.width, expected, atol=1e-4)
+    assert res.fun == pytest.approx(1 - (np.linalg.norm(peak - centre) - R) ** 2, abs=1e-6)
+    assert res.fun < free.fun - 0.1
+
+
+def test_an_empty_trust_region_is_warned():
+    # every pair of points is 0.8 apart, so the mean distance to the 2 nearest is >= 0.4 everywhere
+    centre, e = np.full(4, 0.5), np.eye(4)[0]
+    distance = DataDistance(np.vstack([centre, centre + 0.8 * e, centre - 0.8 * e]), neighbours=2)
+    with pytest.warns(OptimisationWarning, match="no SLSQP start ended inside the trust region"):
+        optimise_cycle(QuadraticObjective(np.array([1.0, 0.0, 1.0, 0.0])), FULL, random_starts=0,
+                       trust=(distance, 0.1))
+
+
+def test_an_end_point_outside_is_pulled_back_inside():
+    # one SLSQP iteration leaves the end point outside the ball; it is pulled back onto the sphere
+    centre = np.full(4, 0.5)
+    distance = DataDistance(np.vstack([centre, centre]), neighbours=1)
+    with pytest.warns(OptimisationWarning, match="did not converge"):
+        res = optimise_cycle(QuadraticObjective(np.array([1.0, 0.0, 1.0, 0.0])), FULL, random_starts=0,
+                             trust=(distance, 0.2), maxiter=1)
+    assert distance((res.x - FULL.low) / FULL.width) <= 0.2 + 1e-9
+    assert any("pulled back inside" in s.message for s in res.starts) or \
+        distance((res.starts[0].x - FULL.low) / FULL.width) <= 0.2
+
+
+def test_write_optimum_records_the_trust_region(swimmer_dataset, fitted_model, tmp_path):
+    train = []
+    for f in swimmer_dataset["train"][:4]:
+        train.append(str(tmp_path / f"{f.sim_id}.h5"))
+        write_features(train[-1], f)
+    save_model(fitted_model, tmp_path / "model.h5")
+    swimmer_dataset["box"].to_json(tmp_path / "box.json")
+    opt = {**resolve_runs({})["main"]["optimisation"], "random_starts": 1}
+    args = (str(tmp_path / "model.h5"), str(tmp_path / "box.json"), train, [], None, Objective(0.05, "symmetric"),
+            50.0, 1, 0)
+    free = write_optimum(*args[:4], opt, *args[5:], tmp_path / "free.json")
+    assert "trust_region" not in free
+    doc = write_optimum(*args[:4], {**opt, "trust_radius": 0.8, "trust_neighbours": 3}, *args[5:],
+                        tmp_path / "trust.json")
+    tr = json.loads((tmp_path / "trust.json").read_text())["trust_region"]
+    assert tr == doc["trust_region"] and tr["neighbours"] == 3
+    assert tr["radius"] == pytest.approx(0.8 * tr["median_loo_distance"])
+    assert tr["distance_optimum"] <= tr["radius"] + 1e-6
+    box = swimmer_dataset["box"]
+    points = np.vstack([(f.cycle_params[1:] - box.low) / box.width for f in swimmer_dataset["train"][:4]])
+    assert DataDistance(points, 3)((np.array(doc["x"]) - box.low) / box.width) == pytest.approx(tr["distance_optimum"])
+
+
+@pytest.mark.parametrize("override, message", [
+    ({"optimisation": {"trust_radius": 0}},
+     "config key 'optimisation.trust_radius': 0 is less than or equal to the minimum of 0"),
+    ({"optimisation": {"trust_radius": 1.0, "trust_neighbours": 100}},
+     "runs.main: config key 'optimisation.trust_neighbours' = 100 needs more training cycles than that, but "
+     "sampling gives 10 x 10 = 100; expected an integer in [1, 99]"),
+    ({"optimisation": {"trust_neighbours": 0}}, "config key 'optimisation.trust_neighbours': 0 is less than"),
+])
+def test_bad_trust_keys_are_named(override, message):
+    with pytest.raises(ConfigError) as err:
+        resolve_runs(override)
+    assert message in str(err.value)
+
+
+def test_trust_region_is_off_by_default():
+    opt = resolve_runs({})["main"]["optimisation"]
+    assert opt["trust_radius"] is None and opt["trust_neighbours"] == 5
