@@ -1,4 +1,5 @@
-"""The gel's bulk element terms compiled with numba: the same residual and tangent as ``assembly.gel_kernel``.
+"""The gel's bulk element terms compiled with numba: the same residual and tangent as ``assembly.gel_kernel``;
+and the floor's net friction under a rigid shift (:func:`net_friction`, for ``contact.rigid_balance_shift``).
 
 :func:`gel_kernel_compiled` loops over elements and quadrature points in
 machine code; the NumPy kernel spends most of its time in the overhead of
@@ -19,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["gel_kernel_compiled"]
+__all__ = ["gel_kernel_compiled", "net_friction"]
 
 
 @njit(cache=True)
@@ -322,3 +323,42 @@ def _material_arrays(disc, T_K: float) -> tuple:
     table = np.array([[layer.shear_modulus_Pa, layer.phi0, float(layer.chi(T_K)), float(layer.diffusivity(T_K)),
                        layer.volume_viscosity_Pa_s] for layer in disc.layers])
     return tuple(np.ascontiguousarray(table[tags, k]) for k in range(5))
+
+
+@njit(cache=True)
+def net_friction(p, elastic_slip, weight, shift, mu, s_e, d, gamma):
+    """``sum w tau`` and its derivative in a rigid shift: :func:`fea.fem.contact.friction_resistance` at
+    the elastic slips ``elastic_slip + shift``, summed with the weights (one loop, no temporaries; the
+    balance's root finder calls it about ten times per Newton iterate).
+
+    Parameters
+    ----------
+    p, elastic_slip, weight : ndarray, shape (k,)
+        Normal traction (Pa), trial elastic slip (m) and quadrature weight (m) of every contact point.
+    shift : float
+        The rigid shift, m.
+    mu, s_e, d, gamma : float
+        The friction coefficient, the stick slip (m), the rounded transition's half width and the slip
+        branch's relative slope (``contact.friction_resistance``).
+
+    Returns
+    -------
+    force, stiffness : float
+        N/m and N/m^2 (per unit width).
+    """
+    force = 0.0
+    stiffness = 0.0
+    for i in range(p.size):
+        e = elastic_slip[i] + shift
+        x = abs(e) / s_e
+        if x <= 1.0 - d:
+            f, f_x = x, 1.0
+        elif x >= 1.0 + d:
+            f, f_x = 1.0 + gamma * (x - 1.0), gamma
+        else:
+            q = x - 1.0 + d
+            f, f_x = x - q * q * (1.0 - gamma) / (4.0 * d), 1.0 - q * (1.0 - gamma) / (2.0 * d)
+        sign = 1.0 if e > 0 else (-1.0 if e < 0 else 0.0)
+        force += weight[i] * p[i] * sign * mu * f
+        stiffness += weight[i] * p[i] * mu * f_x / s_e
+    return force, stiffness

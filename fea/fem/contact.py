@@ -499,9 +499,14 @@ def rigid_balance_shift(contact: FloorContact, p: np.ndarray, elastic_slip: np.n
     if not floor_stiffness > 0:
         return 0.0
 
+    from fea.fem.compiled import net_friction  # numba: lazily, like the gel kernel
+
+    gamma = beta * s_e / (mu + beta * s_e)
+    p, elastic_slip, weight_m = (np.ascontiguousarray(a, dtype=float) for a in (p, elastic_slip, weight_m))
+
     def excess(dx):
-        tau, dtau_de, _, _ = friction_resistance(contact, p, elastic_slip + dx, dt_s)
-        return float(weight_m @ tau) - pull_N_per_m, float(weight_m @ dtau_de)
+        force, stiffness = net_friction(p, elastic_slip, weight_m, float(dx), mu, s_e, contact.stick_smoothing, gamma)
+        return force - pull_N_per_m, stiffness
 
     # bracket: below -max(e) every point resists backwards, above -min(e) forwards; the pull widens it
     extra = abs(pull_N_per_m) / floor_stiffness

@@ -250,3 +250,18 @@ def test_settle_lays_a_tilted_rigid_block_flat_on_the_floor_carrying_its_weight(
     # no rotation within the allowed range: the start is returned as it is
     np.testing.assert_array_equal(kernel.settle(disc, U, body_force, max_rotation=1e-6), U)
     np.testing.assert_array_equal(kernel.settle(disc, U, np.zeros(2)), U)  # no weight: nothing to carry
+
+
+def test_the_compiled_net_friction_is_the_sum_of_the_return_mapping(rng):
+    from fea.fem.compiled import net_friction
+
+    contact, dt = FloorContact(), 100.0
+    beta = 1.0 / (contact.drag_velocity_m_s * dt)
+    gamma = beta * contact.stick_slip_m / (contact.friction_coefficient + beta * contact.stick_slip_m)
+    p, e, w = rng.random(200), 1e-7 * rng.normal(size=200), rng.random(200)  # stick, fillet and slip points
+    for shift in (0.0, 3e-8, -2e-7):
+        tau, dtau_de, _, _ = friction_resistance(contact, p, e + shift, dt)
+        force, stiffness = net_friction(p, e, w, shift, contact.friction_coefficient, contact.stick_slip_m,
+                                        contact.stick_smoothing, gamma)
+        assert force == pytest.approx(w @ tau, rel=1e-12)
+        assert stiffness == pytest.approx(w @ dtau_de, rel=1e-12)
