@@ -385,16 +385,6 @@ def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -
                 f"training simulations need at least as many, but 'sampling.train_simulations' = "
                 f"{sampling['train_simulations']}; expected an integer in [2, {sampling['train_simulations']}]"
             )
-    optimisation = run["optimisation"]
-    if optimisation["trust_radius"] is not None:
-        cycles_fitted = sampling["train_simulations"] * sampling["cycles_per_simulation"]
-        if optimisation["trust_neighbours"] >= cycles_fitted:
-            raise ConfigError(
-                f"{where}: config key 'optimisation.trust_neighbours' = {optimisation['trust_neighbours']!r} needs "
-                f"more training cycles than that, but sampling gives {sampling['train_simulations']} x "
-                f"{sampling['cycles_per_simulation']} = {cycles_fitted}; expected an integer in [1, "
-                f"{cycles_fitted - 1}]"
-            )
     spc = model["rls_samples_per_cycle"]
     if model["estimator"] == "rls" and spc is not None and spc < model["n_windows"]:
         raise ConfigError(

@@ -33,10 +33,13 @@ from analysis.objective import Objective
 from analysis.trust import DataDistance
 
 __all__ = ["CycleObjective", "OptimisationWarning", "StartResult", "OptimisationResult", "optimise_cycle",
-           "shrink_box", "TRUST_TOLERANCE"]
+           "shrink_box", "TRUST_PENALTY", "TRUST_TOLERANCE"]
 
 TRUST_TOLERANCE = 1e-6
 """How far (box-normalised) an SLSQP end point may lie outside the trust radius and still count as inside."""
+
+TRUST_PENALTY = 1000.0
+"""Weight of the trust region's exterior penalty, % body length per squared box-normalised distance."""
 
 
 def shrink_box(box: Box, centre: np.ndarray, factor: float, full: Box) -> Box:
@@ -171,7 +174,7 @@ class OptimisationResult:
 
 
 def _slsqp(objective: CycleObjective, box: Box, z0: np.ndarray, fd_step: float, maxiter: int, ftol: float,
-           trust: tuple[DataDistance, float] | None = None):
+           trust: tuple[DataDistance, float] | None = None, trust_penalty: float = 0.0):
     cache: dict = {}
 
     def batch(z):
@@ -183,24 +186,24 @@ def _slsqp(objective: CycleObjective, box: Box, z0: np.ndarray, fd_step: float, 
             zm = np.maximum(z - fd_step, 0.0)
             cand = np.vstack([z, z + np.diag(zp - z), z + np.diag(zm - z)])
             F = objective(box.low + cand * box.width)
-            grad = (F[1:p + 1] - F[p + 1:]) / (zp - zm)
-            cache[key] = (-F[0], -grad)
+            value, grad = F[0], (F[1:p + 1] - F[p + 1:]) / (zp - zm)
+            if trust is not None:  # the penalty and its exact gradient (a difference across its kink is biased)
+                distance, radius = trust
+                excess = max(float(distance(z)) - radius, 0.0)
+                if excess > 0:
+                    value = value - trust_penalty * excess**2
+                    grad = grad - 2 * trust_penalty * excess * distance.gradient(z)
+            cache[key] = (-value, -grad)
         return cache[key]
 
-    constraints = ()
-    if trust is not None:
-        distance, radius = trust
-        constraints = ({"type": "ineq", "fun": lambda z: np.atleast_1d(radius - distance(z)),
-                        "jac": lambda z: -distance.gradient(z)[None, :]},)
     return minimize(lambda z: batch(z)[0], z0, jac=lambda z: batch(z)[1], method="SLSQP",
-                    bounds=[(0.0, 1.0)] * len(z0), constraints=constraints,
-                    options={"maxiter": maxiter, "ftol": ftol})
+                    bounds=[(0.0, 1.0)] * len(z0), options={"maxiter": maxiter, "ftol": ftol})
 
 
 def _pull_inside(z: np.ndarray, z0: np.ndarray, distance: DataDistance, radius: float) -> tuple[np.ndarray, bool]:
     """The point nearest ``z`` inside the trust region on the segment to an anchor inside it.
 
-    SLSQP can stop just outside the (piecewise-smooth) constraint after a failed line search. The anchor
+    The penalised SLSQP run ends just outside the boundary (by about ``|grad F| / (2 trust_penalty)``). The anchor
     is the start ``z0`` if it lies inside, else the most interior training cycle; 40 bisections leave
     the point within ``2^-40`` of the segment's crossing. Returns ``(z, False)`` when no anchor lies inside.
     """
@@ -222,7 +225,8 @@ def _pull_inside(z: np.ndarray, z0: np.ndarray, distance: DataDistance, radius: 
 
 def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray | None = None,
                    random_starts: int = 4, fd_step: float = 0.01, seed: int = 0, maxiter: int = 100,
-                   ftol: float = 1e-9, trust: tuple[DataDistance, float] | None = None) -> OptimisationResult:
+                   ftol: float = 1e-9, trust: tuple[DataDistance, float] | None = None,
+                   trust_penalty: float = TRUST_PENALTY) -> OptimisationResult:
     """Maximise ``objective`` inside ``box`` from several starts.
 
     Parameters
@@ -239,11 +243,18 @@ def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray
         SLSQP's iteration limit and objective tolerance per start.
     trust : (DataDistance, float), optional
         A trust region (:mod:`analysis.trust`): the distance to the sampled cycles, in this box's
-        normalised coordinates, and the largest allowed distance; every SLSQP run gets the inequality
-        constraint ``radius - d_k(z) >= 0``, and the best start is chosen among those that end inside
+        normalised coordinates, and the largest allowed distance. SLSQP maximises the penalised
+        ``F - trust_penalty * max(0, d(z) - radius)^2`` (an exterior penalty, smooth: with the distance
+        as an SLSQP inequality constraint every start of the crawler's iteration 0 hit the iteration
+        limit, oscillating about the curved boundary; with the penalty they converge in tens of
+        iterations at a tenth of the model evaluations), and the best start is chosen among those that end inside
         it (within ``TRUST_TOLERANCE``; an end point outside is first pulled back inside along the segment
         to its start, or to the most interior training cycle; if none ends inside, the one closest to it,
-        with a warning).
+        with a warning). The reported ``F`` is never penalised.
+    trust_penalty : float
+        The penalty weight, % BL per squared box-normalised distance (default ``TRUST_PENALTY``): a
+        candidate 0.01 outside loses 0.1 % BL, so SLSQP ends within about ``|grad F| / (2 trust_penalty)``
+        of the boundary and the end point is pulled back onto it.
 
     Returns
     -------
@@ -264,7 +275,7 @@ def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray
         starts += [(f"halton {i}", z) for i, z in enumerate(halton.random(random_starts))]
     results = []
     for label, z0 in starts:
-        res = _slsqp(objective, box, z0, fd_step, maxiter, ftol, trust)
+        res = _slsqp(objective, box, z0, fd_step, maxiter, ftol, trust, trust_penalty)
         z = np.clip(res.x, 0.0, 1.0)
         message = str(res.message)
         if trust is not None and trust[0](z) > trust[1] + TRUST_TOLERANCE:

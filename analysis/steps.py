@@ -218,7 +218,7 @@ def write_optimum(model_path: str, box_path: str, train: list[str], test: list[s
     """Optimise the cycle on the iteration's model inside its box; write ``optimum.json``.
 
     ``optimisation`` is the config section (starts, steps, tolerances, prediction cycles, and the trust
-    region ``trust_radius`` / ``trust_neighbours`` of :mod:`analysis.trust`, on the training cycles of
+    region ``trust_radius`` / ``trust_bandwidth`` of :mod:`analysis.trust`, on the training cycles of
     ``train``; off when ``trust_radius`` is None or absent); ``objective`` scores the candidates and the
     sampled cycles. With a trust region ``optimum.json`` records it under ``trust_region``.
     """
@@ -237,11 +237,11 @@ def write_optimum(model_path: str, box_path: str, train: list[str], test: list[s
         from analysis.trust import DataDistance
 
         points = np.vstack([(f.cycle_params[f.warmup_cycles:] - box.low) / box.width for f in train_f])
-        distance = DataDistance(points, optimisation.get("trust_neighbours", 5))
+        distance = DataDistance(points, optimisation.get("trust_bandwidth", 0.2))
         radius = distance.radius(optimisation["trust_radius"])
         trust = (distance, radius)
         norm = lambda x: (np.asarray(x, dtype=float) - box.low) / box.width  # noqa: E731
-        trust_doc = {"neighbours": distance.neighbours, "radius_factor": optimisation["trust_radius"],
+        trust_doc = {"bandwidth": distance.bandwidth, "radius_factor": optimisation["trust_radius"],
                      "median_loo_distance": float(np.median(distance.leave_one_out())), "radius": radius,
                      "distance_box_centre": float(distance(np.full(len(box.names), 0.5))),
                      "distance_best_sampled": float(distance(norm(sampled["best_params"])))}
@@ -251,8 +251,8 @@ def write_optimum(model_path: str, box_path: str, train: list[str], test: list[s
                             trust=trust)
     if trust is not None:
         trust_doc["distance_optimum"] = float(trust[0](norm(result.x)))
-        log.info("trust region: mean distance to the %d nearest training cycles <= %.4f (%g x the median %.4f); "
-                 "optimum at %.4f, box centre %.4f, best sampled cycle %.4f", trust_doc["neighbours"], radius,
+        log.info("trust region: soft-min distance (bandwidth %g) to the training cycles <= %.4f (%g x the median "
+                 "%.4f); optimum at %.4f, box centre %.4f, best sampled cycle %.4f", trust_doc["bandwidth"], radius,
                  trust_doc["radius_factor"], trust_doc["median_loo_distance"], trust_doc["distance_optimum"],
                  trust_doc["distance_box_centre"], trust_doc["distance_best_sampled"])
     centre_F = float(cycle_objective(box.centre[None])[0])

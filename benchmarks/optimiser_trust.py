@@ -6,9 +6,10 @@ Run on an iteration folder of a run (``box.json``, ``features/train*.h5``, ``fea
 For each actuator input order the model of config/config.yaml + config/crawler.yaml is fitted on
 the training simulations, then :func:`analysis.optimise.optimise_cycle` runs with the config's
 optimisation settings, once without a trust region and once per radius factor
-(:mod:`analysis.trust`: mean box-normalised distance to the ``--neighbours`` nearest training cycles,
-in units of their median leave-one-out distance). It prints each optimum's parameters, predicted
-dx and F, and its distance to the data; a verification simulation then tells which prediction holds.
+(:mod:`analysis.trust`: soft-min box-normalised distance to the training cycles, bandwidth
+``--bandwidth``, in units of their median leave-one-out distance). It prints each optimum's
+parameters, predicted dx and F, and its distance to the data; a verification simulation then
+tells which prediction holds.
 """
 
 from __future__ import annotations
@@ -41,7 +42,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("iteration", type=Path, help="an iteration folder: box.json and features/")
     parser.add_argument("--orders", type=int, nargs="+", default=[2, 4])
     parser.add_argument("--radii", type=float, nargs="+", default=[1.0])
-    parser.add_argument("--neighbours", type=int, default=5)
+    parser.add_argument("--bandwidth", type=float, default=0.2)
+    parser.add_argument("--skip-free", action="store_true", help="only the trust-region runs")
     parser.add_argument("--config", type=Path, nargs="+",
                         default=[ROOT / "config" / "config.yaml", ROOT / "config" / "crawler.yaml"])
     parser.add_argument("--iteration-index", type=int, default=0, help="k of iter<k> (seeds the Halton starts)")
@@ -56,16 +58,17 @@ def main(argv: list[str] | None = None) -> int:
     test = [read_features(p) for p in sorted((args.iteration / "features").glob("test*.h5"))]
     sampled = sampled_objective(train + test, objective)
     points = np.vstack([(f.cycle_params[f.warmup_cycles:] - box.low) / box.width for f in train])
-    distance = DataDistance(points, args.neighbours)
+    distance = DataDistance(points, args.bandwidth)
     median = float(np.median(distance.leave_one_out()))
-    log.info("%d training cycles; median leave-one-out %d-NN distance %.3f; box centre %.3f, best sampled %.3f "
-             "(measured F %.3f)", len(points), args.neighbours, median, distance(np.full(len(box.names), 0.5)),
+    log.info("%d training cycles; median leave-one-out distance (bandwidth %g) %.3f; box centre %.3f, "
+             "best sampled %.3f (measured F %.3f)", len(points), args.bandwidth, median,
+             distance(np.full(len(box.names), 0.5)),
              distance((np.array(sampled["best_params"]) - box.low) / box.width), sampled["best_F"])
     rows = []
     for order in args.orders:
         model = chained_model_from_config(run["model"], input_order=order).fit(PhaseSamples.from_features(train))
         cycle_objective = CycleObjective(model, objective, opt["prediction_cycles"], wf["initial_temperature_C"])
-        for factor in [None, *args.radii]:
+        for factor in ([] if args.skip_free else [None]) + list(args.radii):
             trust = None if factor is None else (distance, distance.radius(factor))
             res = optimise_cycle(cycle_objective, box, best_sampled=np.array(sampled["best_params"]),
                                  random_starts=opt["random_starts"], fd_step=opt["fd_step"],
@@ -76,10 +79,15 @@ def main(argv: list[str] | None = None) -> int:
                    "params": dict(zip(box.names, res.x.tolist())), "dx_pred_percent": res.dx_percent,
                    "F_pred": res.fun, "distance": d, "distance_factor": d / median,
                    "centre_F_pred": float(cycle_objective(box.centre[None])[0])}
+            row["starts"] = [{"label": st.label, "fun": st.fun, "success": st.success, "nit": st.nit,
+                              "message": st.message} for st in res.starts]
+            row["nfev"] = res.nfev
             rows.append(row)
-            log.info("order %d, trust %s: F %.3f, dx %.3f %%BL at %s; distance %.3f (%.2f x median); centre F %.3f",
+            log.info("order %d, trust %s: F %.3f, dx %.3f %%BL at %s; distance %.3f (%.2f x median); centre F %.3f; "
+                     "%d model evaluations, %d of %d starts converged",
                      order, "off" if factor is None else f"{factor:g} x", res.fun, res.dx_percent,
-                     {k: round(v, 3) for k, v in row["params"].items()}, d, d / median, row["centre_F_pred"])
+                     {k: round(v, 3) for k, v in row["params"].items()}, d, d / median, row["centre_F_pred"], res.nfev,
+                     sum(st.success for st in res.starts), len(res.starts))
     if args.json:
         write_text_atomic(args.json, json.dumps({"iteration": str(args.iteration), "median_loo_distance": median,
                                                  "rows": rows}, indent=1))

@@ -71,9 +71,9 @@ optimisation:                   # shrinking-box optimisation loop
   verify_cycles: 3              # simulated cycles after the warm-up to verify each optimum
   maxiter: 100                  # SLSQP iteration limit per start
   ftol: 1.0e-9                  # SLSQP objective tolerance
-  trust_radius: null            # trust region (null: off): mean box-normalised distance of a candidate to its
-                                #   trust_neighbours nearest training cycles <= this x their median (the crawler: 1.0)
-  trust_neighbours: 5           # nearest training cycles of that distance
+  trust_radius: null            # trust region (null: off): a candidate's soft-min box-normalised distance to the
+                                #   training cycles <= this x the median of theirs to each other (the crawler: 1.0)
+  trust_bandwidth: 0.2          # kernel bandwidth of that distance, box-normalised
 
 swimmer:                        # analytic swimmer settings (fea/plants/swimmer.py, SwimmerSettings)
   drag_ratio: 2.0               # lateral / longitudinal drag per unit length

@@ -19,35 +19,41 @@ FULL = Box.from_mapping(DEFAULT_FULL_RANGES, "symmetric")
 
 
 def test_distance_by_hand_and_gradient_by_finite_differences():
-    d = DataDistance(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [3.0, 3.0]]), neighbours=2)
-    assert d(np.array([0.0, 0.0])) == pytest.approx(0.5)  # 0 and 1
-    assert d(np.array([0.5, 0.0])) == pytest.approx(0.5)  # 0.5 and 0.5
-    np.testing.assert_allclose(d(np.array([[0.0, 0.0], [1.0, 1.0]])), [0.5, 1.0])
-    np.testing.assert_allclose(d.leave_one_out(), [1.0, (1 + np.sqrt(2)) / 2, (1 + np.sqrt(2)) / 2,
-                                                   (np.sqrt(13) + np.sqrt(13)) / 2])
-    assert d.radius(2.0) == pytest.approx(2 * np.median(d.leave_one_out()))
+    d = DataDistance(np.array([[0.0, 0.0], [1.0, 0.0]]), bandwidth=0.5)
+    # r^2 = 0 and 1, 2 h^2 = 0.5: d^2 = -0.5 log((1 + e^-2) / 2)
+    assert d(np.array([0.0, 0.0])) == pytest.approx(np.sqrt(-0.5 * np.log((1 + np.exp(-2)) / 2)))
+    assert d(np.array([0.5, 0.0])) == pytest.approx(0.5)  # both at 0.5
+    np.testing.assert_allclose(d(np.array([[0.5, 0.0], [0.5, 2.0]])), [0.5, np.sqrt(4.25)])
+    np.testing.assert_allclose(d.leave_one_out(), [1.0, 1.0])  # one other point: its distance
+    # identical points: the exact distance; a small bandwidth: the nearest one (plus 2 h^2 log n in d^2)
+    same = DataDistance(np.zeros((3, 2)), bandwidth=0.3)
+    assert same(np.array([0.3, 0.4])) == pytest.approx(0.5)
+    sharp = DataDistance(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 3.0]]), bandwidth=0.01)
+    assert sharp(np.array([0.9, 0.2])) == pytest.approx(np.sqrt(0.1**2 + 0.2**2 + 2 * 0.01**2 * np.log(3)), rel=1e-9)
     rng = np.random.default_rng(3)
-    pts = DataDistance(rng.random((30, 4)), neighbours=5)
+    pts = DataDistance(rng.random((30, 4)), bandwidth=0.2)
+    assert pts.radius(2.0) == pytest.approx(2 * np.median(pts.leave_one_out()))
     for z in rng.random((5, 4)):
         h = 1e-6
         fd = [(pts(z + h * e) - pts(z - h * e)) / (2 * h) for e in np.eye(4)]
         np.testing.assert_allclose(pts.gradient(z), fd, atol=1e-6)
 
 
-@pytest.mark.parametrize("points, k, message", [
-    (np.zeros((3, 2)), 3, r"neighbours must be an integer in \[1, 2\].*got 3"),
-    (np.zeros((3, 2)), 0, r"neighbours must be an integer in \[1, 2\].*got 0"),
-    (np.full((3, 2), np.nan), 1, "finite"),
+@pytest.mark.parametrize("points, h, message", [
+    (np.zeros((1, 2)), 0.2, r"n >= 2"),
+    (np.zeros((3, 2)), 0.0, r"bandwidth must be a finite number > 0, got 0.0"),
+    (np.zeros((3, 2)), float("inf"), r"bandwidth must be a finite number > 0, got inf"),
+    (np.full((3, 2), np.nan), 0.2, "finite"),
 ])
-def test_bad_distance_arguments(points, k, message):
+def test_bad_distance_arguments(points, h, message):
     with pytest.raises(ValueError, match=message):
-        DataDistance(points, k)
+        DataDistance(points, h)
 
 
 @pytest.mark.parametrize("factor", [0, -1.0, float("nan"), True])
 def test_bad_radius_factor(factor):
     with pytest.raises(ValueError, match="radius factor must be a finite number > 0"):
-        DataDistance(np.random.default_rng(0).random((5, 2)), 1).radius(factor)
+        DataDistance(np.random.default_rng(0).random((5, 2)), 0.2).radius(factor)
 
 
 class QuadraticObjective(CycleObjective):
@@ -66,7 +72,7 @@ class QuadraticObjective(CycleObjective):
 def test_constrained_optimum_is_the_ball_point_towards_the_peak():
     centre = np.full(4, 0.5)
     peak = np.array([0.95, 0.1, 0.8, 0.5])
-    distance = DataDistance(np.vstack([centre, centre]), neighbours=1)  # the ball of radius R about the centre
+    distance = DataDistance(np.vstack([centre, centre]), 0.2)  # the ball of radius R about the centre
     free = optimise_cycle(QuadraticObjective(peak), FULL, random_starts=2, seed=1)
     np.testing.assert_allclose((free.x - FULL.low) / FULL.width, peak, atol=1e-4)
     R = 0.2
@@ -78,9 +84,9 @@ def test_constrained_optimum_is_the_ball_point_towards_the_peak():
 
 
 def test_an_empty_trust_region_is_warned():
-    # every pair of points is 0.8 apart, so the mean distance to the 2 nearest is >= 0.4 everywhere
+    # the points are 0.8 apart, so at most one lies within 0.4 and d_h >= sqrt(0.08 log(3 / (1 + 2 e^-2))) = 0.26
     centre, e = np.full(4, 0.5), np.eye(4)[0]
-    distance = DataDistance(np.vstack([centre, centre + 0.8 * e, centre - 0.8 * e]), neighbours=2)
+    distance = DataDistance(np.vstack([centre, centre + 0.8 * e, centre - 0.8 * e]), 0.2)
     with pytest.warns(OptimisationWarning, match="no SLSQP start ended inside the trust region"):
         optimise_cycle(QuadraticObjective(np.array([1.0, 0.0, 1.0, 0.0])), FULL, random_starts=0,
                        trust=(distance, 0.1))
@@ -89,7 +95,7 @@ def test_an_empty_trust_region_is_warned():
 def test_an_end_point_outside_is_pulled_back_inside():
     # one SLSQP iteration leaves the end point outside the ball; it is pulled back onto the sphere
     centre = np.full(4, 0.5)
-    distance = DataDistance(np.vstack([centre, centre]), neighbours=1)
+    distance = DataDistance(np.vstack([centre, centre]), 0.2)
     with pytest.warns(OptimisationWarning, match="did not converge"):
         res = optimise_cycle(QuadraticObjective(np.array([1.0, 0.0, 1.0, 0.0])), FULL, random_starts=0,
                              trust=(distance, 0.2), maxiter=1)
@@ -110,24 +116,23 @@ def test_write_optimum_records_the_trust_region(swimmer_dataset, fitted_model, t
             50.0, 1, 0)
     free = write_optimum(*args[:4], opt, *args[5:], tmp_path / "free.json")
     assert "trust_region" not in free
-    doc = write_optimum(*args[:4], {**opt, "trust_radius": 0.8, "trust_neighbours": 3}, *args[5:],
+    doc = write_optimum(*args[:4], {**opt, "trust_radius": 0.8, "trust_bandwidth": 0.15}, *args[5:],
                         tmp_path / "trust.json")
     tr = json.loads((tmp_path / "trust.json").read_text())["trust_region"]
-    assert tr == doc["trust_region"] and tr["neighbours"] == 3
+    assert tr == doc["trust_region"] and tr["bandwidth"] == 0.15
     assert tr["radius"] == pytest.approx(0.8 * tr["median_loo_distance"])
     assert tr["distance_optimum"] <= tr["radius"] + 1e-6
     box = swimmer_dataset["box"]
     points = np.vstack([(f.cycle_params[1:] - box.low) / box.width for f in swimmer_dataset["train"][:4]])
-    assert DataDistance(points, 3)((np.array(doc["x"]) - box.low) / box.width) == pytest.approx(tr["distance_optimum"])
+    assert DataDistance(points, 0.15)((np.array(doc["x"]) - box.low) / box.width) == pytest.approx(tr["distance_optimum"])
 
 
 @pytest.mark.parametrize("override, message", [
     ({"optimisation": {"trust_radius": 0}},
      "config key 'optimisation.trust_radius': 0 is less than or equal to the minimum of 0"),
-    ({"optimisation": {"trust_radius": 1.0, "trust_neighbours": 100}},
-     "runs.main: config key 'optimisation.trust_neighbours' = 100 needs more training cycles than that, but "
-     "sampling gives 10 x 10 = 100; expected an integer in [1, 99]"),
-    ({"optimisation": {"trust_neighbours": 0}}, "config key 'optimisation.trust_neighbours': 0 is less than"),
+    ({"optimisation": {"trust_radius": "1.0e0"}}, "config key 'optimisation.trust_radius': '1.0e0' is not of type"),
+    ({"optimisation": {"trust_bandwidth": 0}},
+     "config key 'optimisation.trust_bandwidth': 0 is less than or equal to the minimum of 0"),
 ])
 def test_bad_trust_keys_are_named(override, message):
     with pytest.raises(ConfigError) as err:
@@ -137,4 +142,4 @@ def test_bad_trust_keys_are_named(override, message):
 
 def test_trust_region_is_off_by_default():
     opt = resolve_runs({})["main"]["optimisation"]
-    assert opt["trust_radius"] is None and opt["trust_neighbours"] == 5
+    assert opt["trust_radius"] is None and opt["trust_bandwidth"] == 0.2

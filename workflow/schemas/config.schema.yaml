@@ -337,16 +337,15 @@ properties:
         exclusiveMinimum: 0
         default: 1.0e-9
       trust_radius:
-        description: "Trust region of the optimiser (analysis/trust.py), off when null: every candidate must lie within this radius of the sampled training cycles, measured as the mean box-normalised Euclidean distance to its trust_neighbours nearest training cycles and given as a multiple of the median of that distance over the training cycles themselves (leave-one-out); 1.0 admits cycles as close to the data as the typical training cycle. An SLSQP inequality constraint; optimum.json records it under trust_region. The crawler uses 1.0 (config/crawler.yaml)."
+        description: "Trust region of the optimiser (analysis/trust.py), off when null: every candidate must lie within this radius of the sampled training cycles, measured as the smooth soft-minimum box-normalised distance d_h (Gaussian kernel of bandwidth trust_bandwidth) and given as a multiple of the median of that distance over the training cycles themselves (each to the others); 1.0 admits cycles as close to the data as the typical training cycle. SLSQP maximises F minus an exterior penalty (analysis.optimise.TRUST_PENALTY times the squared excess distance) and an end point just outside is pulled back onto the boundary; optimum.json records it under trust_region. The crawler uses 1.0 (config/crawler.yaml)."
         type: [number, "null"]
         exclusiveMinimum: 0
         default: null
-      trust_neighbours:
-        description: "Nearest training cycles whose mean distance measures a candidate's distance to the data (trust_radius only), at least 1 and fewer than the training cycles."
-        type: integer
-        minimum: 1
-        maximum: 1000
-        default: 5
+      trust_bandwidth:
+        description: "Bandwidth h of the trust region's soft-minimum distance, in box-normalised units (> 0; trust_radius only): the nearest distance as h -> 0, an average over more training cycles as h grows; 0.2 weighs about the 5 nearest of 100 cycles in six dimensions."
+        type: number
+        exclusiveMinimum: 0
+        default: 0.2
 $defs:
   range:
     description: "[low, high] with low < high (checked in analysis/config.py)"
