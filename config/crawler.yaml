@@ -31,7 +31,8 @@ model:
 # median distance of a training cycle to the others), and its predicted dx was 44 % too high (2.69 against
 # 1.86 %BL verified); the box centre, inside the data, was predicted within 1 %. Candidates stay within the
 # typical training cycle's distance of the data: there the same order-2 model's optimum verified within 5 %
-# (dx 2.10 predicted, 2.00 verified; F 1.72 / 1.62). 1.2 would let that model back next to its 44 % miss
+# (dx 2.10 predicted, 2.00 verified; F 1.72 / 1.62). At 1.2 the order-4 model's optimum missed by 16 %
+# (dx 2.99 / 2.59) and the order-2 model's returned next to its 44 % miss
 # (docs/model.md, "The optimiser's trust region"; python benchmarks/optimiser_trust.py results/main/iter0).
 optimisation:
   trust_radius: 1.0
