@@ -43,13 +43,6 @@ before it falls quadratically, and in the first iteration of a free,
 bath-surrounded body the simplified correction can stay large while the
 residual drops a hundredfold. A step that fails both (or leaves the
 admissible set ``J > phi0``) is halved up to ``max_backtracks`` times.
-
-A floor kernel (:class:`fea.fem.contact.FloorKernel`) settles the start
-rigidly onto the floor (vertical and moment balance, ``settle``) and
-re-balances every iterate by a rigid x shift (``balance``), when no
-displacement is prescribed. On the crawler's hot half-cycle, settling the
-predictor cut the factorisations by 13 % and the failed solves from 12 to 2
-(``python benchmarks/newton_replay.py replay``, 183 solves).
 """
 
 from __future__ import annotations
@@ -298,12 +291,6 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     solve = cache.lu if reusable else None
     try_chord = chord and solve is not None
     K = None  # the tangent at U, when already assembled
-    if balancers and body_force is not None and np.ndim(body_force) == 1:
-        # the start settled rigidly onto the floor (moment and vertical balance): an extrapolated state
-        # resting on one point has no tangent stiffness against tipping (fea.fem.contact.FloorKernel.settle)
-        for kernel in kernels:
-            if hasattr(kernel, "settle"):
-                U = kernel.settle(disc, U, np.asarray(body_force, dtype=float))
     U, _ = correct(U, 0.0)
     try:
         R, _ = residual(U, tangent=False)

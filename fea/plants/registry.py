@@ -81,8 +81,8 @@ PLANTS: dict[str, Plant] = {
     "hydrogel": Plant("hydrogel", "fea.plants.hydrogel", "HydrogelSettings", "simulate_hydrogel"),
     # crawler revision 2: the body laid out B, linker, A (A, the larger bilayer, on the right: its crawl is +x);
     # each layer meshed at its own thickness over elements_per_layer (not the thinnest layer's); revision 3:
-    # Newton starts from the predictor settled rigidly onto the floor (FloorKernel.settle), and the last-resort
-    # retry factorises with the crawler's LU ordering
+    # the last-resort retry factorises with the crawler's LU ordering, the rigid balance sums the friction in
+    # compiled code (records change in the last bits)
     "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=3),
 }
 

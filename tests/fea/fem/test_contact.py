@@ -98,8 +98,7 @@ def test_a_block_under_a_pull_below_mu_n_settles_and_does_not_creep(points):
     # a slip-rate regularisation creeps 0.58 s_0 per step at this load (5.8 nm at s_0 = 1e-8 m)
     s_e = FloorContact().stick_slip_m
     assert 0.3 * s_e < ux[1] < s_e  # half the limit on average, with the Poisson spread of the bottom
-    # steps after the first move by 2e-6 s_e at most (Newton's tolerance: the first step ends 1e-13 m short)
-    assert np.abs(np.diff(ux[1:])).max() <= 1e-5 * s_e
+    assert np.abs(np.diff(ux[1:])).max() <= 1e-6 * s_e
     assert stats["contact_length_m"] == pytest.approx(4e-4, rel=0.05)  # nodal points: plus the side corners
     assert stats["normal_force_N_per_m"] == pytest.approx(RHO_G * 4e-4 * 1e-4, rel=1e-3)  # it carries the weight
     assert stats["friction_force_N_per_m"] == pytest.approx(-0.5 * 0.1 * RHO_G * 4e-8, rel=1e-3)
@@ -215,41 +214,6 @@ def test_friction_derivatives_match_finite_differences_in_every_regime():
     fd_p = (friction_resistance(contact, p + hp, e, dt)[0] - friction_resistance(contact, p - hp, e, dt)[0]) / (2 * hp)
     np.testing.assert_allclose(dtau_de, fd_e, rtol=1e-5)
     np.testing.assert_allclose(dtau_dp, fd_p, rtol=1e-5)
-
-
-def _rigid(mesh, angle, lift, pivot):
-    """A rigid motion of the mesh as a displacement vector: rotation by ``angle`` about ``pivot``, then a lift."""
-    r = mesh.nodes - pivot
-    moved = pivot + np.column_stack([np.cos(angle) * r[:, 0] - np.sin(angle) * r[:, 1],
-                                     np.sin(angle) * r[:, 0] + np.cos(angle) * r[:, 1]])
-    moved[:, 1] += lift
-    return (moved - mesh.nodes).ravel()
-
-
-def test_settle_lays_a_tilted_rigid_block_flat_on_the_floor_carrying_its_weight():
-    mesh, disc, _ = _block()
-    kernel = floor_kernel(mesh, FloorContact(), disc.elem_dofs.shape[1])
-    U = np.zeros(disc.n_dof)
-    U[: 2 * mesh.n_nodes] = _rigid(mesh, 2e-4, 5e-9, mesh.nodes[0])  # resting on nothing, tilted up to the right
-    body_force = np.array([0.0, -RHO_G])
-    V = kernel.settle(disc, U, body_force)
-    x = mesh.nodes + V[: 2 * mesh.n_nodes].reshape(-1, 2)
-    bottom = mesh.boundaries["bottom"]
-    # a rigid motion of the input: every distance kept
-    x0 = mesh.nodes + U[: 2 * mesh.n_nodes].reshape(-1, 2)
-    pairs = np.random.default_rng(0).integers(0, mesh.n_nodes, size=(50, 2))
-    np.testing.assert_allclose(np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1),
-                               np.linalg.norm(x0[pairs[:, 0]] - x0[pairs[:, 1]], axis=1), rtol=0, atol=1e-18)
-    # a uniform block under a uniform load rests flat: the tilt is undone, the bottom at one height ...
-    assert np.ptp(x[bottom, 1]) < 1e-16
-    # ... the penetration whose pressure carries the weight (closed form) over the bottom's length and the
-    # lowest Simpson weight of each side edge (one element, 50 um, tall: its corner point is on the floor)
-    length, weight = 4e-4 + 2 * 5e-5 / 6, RHO_G * 4e-4 * 1e-4
-    p, _ = normal_traction(kernel.contact, np.array([x[bottom, 1].mean()]))
-    assert p[0] * length == pytest.approx(weight, rel=1e-9)
-    # no rotation within the allowed range: the start is returned as it is
-    np.testing.assert_array_equal(kernel.settle(disc, U, body_force, max_rotation=1e-6), U)
-    np.testing.assert_array_equal(kernel.settle(disc, U, np.zeros(2)), U)  # no weight: nothing to carry
 
 
 def test_the_compiled_net_friction_is_the_sum_of_the_return_mapping(rng):
