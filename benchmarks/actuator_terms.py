@@ -61,6 +61,18 @@ def evaluate(variant: tuple, train: list, test: list, folds: int) -> dict:
             "free_run_rel_error": free["rel_error"]}
 
 
+def read_train_test(folder: Path, folds: int) -> tuple[list, list] | None:
+    """The ``train*.h5`` and ``test*.h5`` features of an iteration folder, or ``None`` (logged) if there are
+    fewer training files than ``folds`` or no test file."""
+    train = [read_features(p) for p in sorted(folder.glob("train*.h5"))]
+    test = [read_features(p) for p in sorted(folder.glob("test*.h5"))]
+    if len(train) < folds or not test:
+        log.error("%s: need at least --folds = %d training and 1 test features file, found %d and %d",
+                  folder, folds, len(train), len(test))
+        return None
+    return train, test
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("features", type=Path, help="folder with train*.h5 and test*.h5 features")
@@ -68,12 +80,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    train = [read_features(p) for p in sorted(args.features.glob("train*.h5"))]
-    test = [read_features(p) for p in sorted(args.features.glob("test*.h5"))]
-    if len(train) < args.folds or not test:
-        log.error("%s: need at least --folds = %d training and 1 test features file, found %d and %d",
-                  args.features, args.folds, len(train), len(test))
+    loaded = read_train_test(args.features, args.folds)
+    if loaded is None:
         return 2
+    train, test = loaded
     rows = []
     log.info("order rate windows width fourier | CV r_dot   xi | test r_dot   xi | free-run")
     for variant in VARIANTS:

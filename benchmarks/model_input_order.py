@@ -20,11 +20,13 @@ from pathlib import Path
 
 from analysis.chained import chained_model_from_config
 from analysis.config import load_config_files, resolve_runs
-from analysis.features import read_features
 from analysis.metrics import free_run_errors, one_step_gammas
 from analysis.order_selection import InputOrderSearch
 from analysis.samples import PhaseSamples
 from fea.core.atomic import write_text_atomic
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from actuator_terms import read_train_test  # noqa: E402  (the same features folder layout)
 
 log = logging.getLogger("model_input_order")
 ROOT = Path(__file__).resolve().parent.parent
@@ -40,12 +42,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    train = [read_features(p) for p in sorted(args.features.glob("train*.h5"))]
-    test = [read_features(p) for p in sorted(args.features.glob("test*.h5"))]
-    if len(train) < args.folds or not test:
-        log.error("%s: need at least --folds = %d training and 1 test features file, found %d and %d",
-                  args.features, args.folds, len(train), len(test))
+    loaded = read_train_test(args.features, args.folds)
+    if loaded is None:
         return 2
+    train, test = loaded
     model_cfg = next(iter(resolve_runs(load_config_files(args.config)).values()))["model"]
     search = InputOrderSearch(chained_model_from_config(model_cfg, input_order=args.orders[0]), args.orders,
                               args.folds).fit(train)

@@ -229,3 +229,15 @@ def test_the_compiled_net_friction_is_the_sum_of_the_return_mapping(rng):
                                         contact.stick_smoothing, gamma)
         assert force == pytest.approx(w @ tau, rel=1e-12)
         assert stiffness == pytest.approx(w @ dtau_de, rel=1e-12)
+
+
+@pytest.mark.parametrize("points", [3, 5, 7, 9])
+def test_lobatto_rules_integrate_polynomials_of_degree_2n_minus_3_exactly(points):
+    from fea.fem.contact import LOBATTO
+
+    t, w = LOBATTO[points]
+    assert t[0] == -1.0 and t[-1] == 1.0 and np.all(np.diff(t) > 0)  # the edge's end nodes are points
+    for k in range(2 * points - 2):  # int_{-1}^{1} t^k dt = 2 / (k + 1) for even k, 0 for odd
+        assert (w * t**k).sum() == pytest.approx(2.0 / (k + 1) if k % 2 == 0 else 0.0, abs=1e-14)
+    k = 2 * points - 2  # one degree more is not exact
+    assert abs((w * t**k).sum() - 2.0 / (k + 1)) > 1e-6
