@@ -17,8 +17,11 @@ linear system is solved with rows scaled by the residual scales and columns by
 the increment scales (``L_ref`` and ``R T``), which makes it well conditioned
 (raw condition number 1e18, scaled 1e7).
 
-Factorisation reuse. The sparse LU of the scaled tangent (SuperLU, COLAMD)
-is kept in a :class:`NewtonCache` across iterations and steps and reused
+Factorisation reuse. The sparse LU of the scaled tangent
+(:class:`fea.fem.sparse_lu.PatternLU`: a COLAMD column order and the pivots of
+its last full factorisation kept for the pattern, so that a new tangent is
+only refactorised numerically) is kept in a :class:`NewtonCache` across
+iterations and steps and reused
 (a chord, or simplified Newton, iteration: only the residual is assembled)
 while it contracts: a chord correction is taken if it is at most
 ``reuse_contraction`` (0.5) times the previous correction and the scaled
@@ -48,6 +51,7 @@ admissible set ``J > phi0``) is halved up to ``max_backtracks`` times.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -55,12 +59,15 @@ from fea.core.errors import ConvergenceError
 from fea.fem import material as gel
 from fea.fem.assembly import Discretisation, assemble
 
-#: SuperLU's threshold partial pivoting: keep the diagonal pivot if it is at least this fraction of the
-#: column's largest entry. On the scaled tangent 0.01 (instead of 1, strict partial pivoting) cuts the fill
-#: by a quarter and the factorisation time by 30 %, with solves accurate to 1e-8 relative and the same
-#: Newton iterations on the nominal cycle.
+if TYPE_CHECKING:
+    from fea.fem.sparse_lu import PatternLU
+
+#: Threshold partial pivoting: keep the diagonal pivot if it is at least this fraction of the column's
+#: largest entry. On the scaled tangent 0.01 (instead of 1, strict partial pivoting) cuts the fill by a
+#: quarter and the factorisation time by 30 %, with solves accurate to 1e-8 relative and the same Newton
+#: iterations on the nominal cycle (measured with SuperLU's ``diag_pivot_thresh``).
 PIVOT_THRESHOLD = 0.01
-#: SuperLU's column orderings (``scipy.sparse.linalg.splu``'s ``permc_spec``)
+#: fill-reducing column orders, as SuperLU names them (``scipy.sparse.linalg.splu``'s ``permc_spec``)
 ORDERINGS = ("COLAMD", "MMD_AT_PLUS_A", "MMD_ATA", "NATURAL")
 
 __all__ = ["NewtonResult", "NewtonCache", "solve_step", "residual_scales", "increment_scales"]
@@ -102,9 +109,9 @@ class NewtonCache:
     Holds the extraction of the free-dof block from the assembled CSR pattern
     (built once per set of prescribed dofs) and the last LU factorisation with
     the step length it was computed for. ``factorisations`` counts the LUs.
-    ``ordering`` is SuperLU's column ordering (``permc_spec``): COLAMD by
-    default; MMD_AT_PLUS_A made the crawler's factorisations 1.6x faster
-    (less fill on its long, thin mesh) and the small bilayer's 1.2x slower.
+    ``ordering`` is the LU's fill-reducing column order (as SuperLU names
+    them, :func:`fea.fem.sparse_lu.fill_reducing_order`): COLAMD by default.
+    ``pattern_lu`` keeps the pivots of the block's last full factorisation.
     """
 
     def __init__(self, ordering: str = "COLAMD") -> None:
@@ -115,6 +122,7 @@ class NewtonCache:
         self._fixed_key: bytes | None = None
         self.lu = None
         self.lu_dt: float | None = None
+        self.pattern_lu: PatternLU | None = None
 
     def block(self, disc: Discretisation, free: np.ndarray) -> tuple:
         """Positions in the CSR data of the free-free entries and the CSR pattern of that block."""
@@ -131,6 +139,9 @@ class NewtonCache:
             self._fixed_key = key
             self._layout = None
             self.lu = None
+            from fea.fem.sparse_lu import PatternLU  # lazy: importing the plants (for the config schema) needs no numba
+
+            self.pattern_lu = PatternLU(self.ordering, PIVOT_THRESHOLD)
         return self._block
 
     def bordered_layout(self, block: tuple, n: int) -> tuple:
@@ -176,38 +187,35 @@ def _bordered_layout(block: tuple, n: int) -> tuple:
     return inner_pos, sub_cols[inner], indptr, col_pos, sub_rows[col_pos], row_pos, sub_cols[row_pos], corner
 
 
-def _factorise(K, block: tuple, rows: np.ndarray, cols: np.ndarray, layout: tuple | None = None,
-               ordering: str = "COLAMD"):
+def _factorise(K, block: tuple, rows: np.ndarray, cols: np.ndarray, layout: tuple | None, factoriser: PatternLU):
     """LU of the scaled free block; returns a solver of ``K_ff x = b`` in the scaled variables.
 
     With a bordered ``layout`` (:func:`_bordered_layout`), the last free unknown
     (the out-of-plane stretch, coupled to every other one) is eliminated by a
-    Schur complement: its dense row and column would otherwise make SuperLU's
+    Schur complement: its dense row and column would otherwise make the
     factorisation several times slower. The CSR arrays of a block read as CSC
     are its transpose: that is what is factorised, and solved transposed.
+    ``factoriser`` keeps the pivots of the block's pattern between calls.
     """
-    import scipy.sparse as sp  # lazy: importing the plants (for the config schema) needs no SciPy
-    import scipy.sparse.linalg as spla
+    from fea.fem.sparse_lu import lu_solve
 
     keep, sub_rows, sub_cols, indptr = block
     data = K.data[keep] * rows[sub_rows] * cols[sub_cols]
     n = rows.size
     if layout is None:
-        lu = spla.splu(sp.csc_matrix((data, sub_cols, indptr), shape=(n, n)), permc_spec=ordering,
-                       diag_pivot_thresh=PIVOT_THRESHOLD)
-        return lambda b: lu.solve(b, trans="T")
+        lu = factoriser.factorise(indptr, sub_cols, data)
+        return lambda b: lu_solve(lu, b, trans=True)
     inner_pos, inner_cols, inner_indptr, col_pos, col_rows, row_pos, row_cols, corner_pos = layout
-    lu = spla.splu(sp.csc_matrix((data[inner_pos], inner_cols, inner_indptr), shape=(n - 1, n - 1)),
-                   permc_spec=ordering, diag_pivot_thresh=PIVOT_THRESHOLD)
+    lu = factoriser.factorise(inner_indptr, inner_cols, data[inner_pos])
     border_col = np.zeros(n - 1)
     border_col[col_rows] = data[col_pos]
     border_row = np.zeros(n - 1)
     border_row[row_cols] = data[row_pos]
-    y = lu.solve(border_col, trans="T")
+    y = lu_solve(lu, border_col, trans=True)
     schur = float(data[corner_pos].sum()) - border_row @ y
 
     def solve(b):
-        x1 = lu.solve(b[:-1], trans="T")
+        x1 = lu_solve(lu, b[:-1], trans=True)
         z = (b[-1] - border_row @ x1) / schur
         return np.concatenate([x1 - y * z, [z]])
 
@@ -328,8 +336,8 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         if K is None:
             R, K = residual(U, tangent=True)
         try:
-            solve = _factorise(K, block, rows, cols, layout, cache.ordering)
-        except RuntimeError as exc:
+            solve = _factorise(K, block, rows, cols, layout, cache.pattern_lu)
+        except (RuntimeError, ArithmeticError) as exc:
             raise ConvergenceError(f"singular tangent at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}: {exc}; "
                                    f"residual history {history}") from None
         factorisations += 1

@@ -75,7 +75,7 @@ class StepControl:
     rtol: float = 1e-3
     max_growth: float = 2.0
     safety: float = 0.9
-    #: SuperLU's column ordering for Newton's factorisations (:class:`fea.fem.newton.NewtonCache`)
+    #: the column order of Newton's factorisations (:class:`fea.fem.newton.NewtonCache`)
     lu_ordering: str = "COLAMD"
 
 

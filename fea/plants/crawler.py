@@ -174,7 +174,7 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
 
     min_dt = _first_step(settings, layers)
     control = StepControl(initial_dt_s=min_dt, max_dt_s=max(settings.max_dt_s, min_dt), max_dT_K=settings.max_dT_K,
-                          rtol=settings.time_rtol, lu_ordering="MMD_AT_PLUS_A")
+                          rtol=settings.time_rtol)
     grid = schedule.output_grid(settings.output_dt_s)
     error_scale = np.array([settings.element_height_m * settings.elements_per_layer,
                             0.01 * R_GAS * T_CURE_K, 0.01])[disc.dofs.kind()]

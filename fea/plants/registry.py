@@ -78,12 +78,15 @@ class Plant:
 
 PLANTS: dict[str, Plant] = {
     "swimmer": Plant("swimmer", "fea.plants.swimmer", "SwimmerSettings", "simulate_swimmer"),
-    "hydrogel": Plant("hydrogel", "fea.plants.hydrogel", "HydrogelSettings", "simulate_hydrogel"),
+    # hydrogel revision 2 and crawler revision 4: Newton's LU is fea.fem.sparse_lu's (refactorised on the
+    # pattern's pivots; the crawler's column order COLAMD instead of MMD_AT_PLUS_A): records change in the
+    # last bits
+    "hydrogel": Plant("hydrogel", "fea.plants.hydrogel", "HydrogelSettings", "simulate_hydrogel", revision=2),
     # crawler revision 2: the body laid out B, linker, A (A, the larger bilayer, on the right: its crawl is +x);
     # each layer meshed at its own thickness over elements_per_layer (not the thinnest layer's); revision 3:
     # the last-resort retry factorises with the crawler's LU ordering, the rigid balance sums the friction in
     # compiled code (records change in the last bits)
-    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=3),
+    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=4),
 }
 
 
