@@ -47,7 +47,7 @@ def _project(values, N1, dV, M_inv, out):
 
 
 @njit(cache=True)
-def _kernel(B, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e, phi0_e, chi_e, D_e, eta_e,
+def _kernel(B, dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e, phi0_e, chi_e, D_e, eta_e,
             T_K, rate, omega, r_gas, projected, gps, tangent, R_e, K_e):
     n_el, n_q = dV.shape
     n_u = 18 + gps
@@ -177,15 +177,14 @@ def _kernel(B, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e, phi0
                 for d in range(5):
                     A[c, d] = (G - p) * S[c, d] + dp_dJ * J[q] * g[c] * g[d]
                 A[c, c] += G
-            # u-u: B^T A B
-            for c in range(4):
-                for a in range(18):
-                    s = 0.0
-                    for d in range(4):
-                        s += A[c, d] * B[e, q, d, a]
-                    coupling_col = s * w
-                    for b in range(18):
-                        K_e[e, b, a] += B[e, q, c, b] * coupling_col
+            # u-u: B^T A B, with B's structure d(F_iJ)/d(u_(2n+k)) = delta_ik dN_n/dX_J (half of B is zero)
+            for i in range(2):
+                for k in range(2):
+                    for m in range(9):
+                        t0 = (A[2 * i, 2 * k] * dN2[e, q, m, 0] + A[2 * i, 2 * k + 1] * dN2[e, q, m, 1]) * w
+                        t1 = (A[2 * i + 1, 2 * k] * dN2[e, q, m, 0] + A[2 * i + 1, 2 * k + 1] * dN2[e, q, m, 1]) * w
+                        for n in range(9):
+                            K_e[e, 2 * n + i, 2 * m + k] += dN2[e, q, n, 0] * t0 + dN2[e, q, n, 1] * t1
             # u-mu and mu-u; dP/dmu = -(J / Omega) g, dC/df = (J / Omega) g
             Jo = J[q] / omega
             for a in range(18):
@@ -305,7 +304,7 @@ def gel_kernel_compiled(disc, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_
     rate = 0.0 if np.isinf(dt_s) else 1.0 / dt_s
     R_e = np.empty((e, n_e))
     K_e = np.empty((e, n_e, n_e)) if tangent else np.empty((1, 1, 1))
-    bad = _kernel(disc.B, disc.N1, disc.dN1, disc.dV, disc.M1_inv, np.ascontiguousarray(U[disc.u_dofs]),
+    bad = _kernel(disc.B, disc.dN2, disc.N1, disc.dN1, disc.dV, disc.M1_inv, np.ascontiguousarray(U[disc.u_dofs]),
                   np.ascontiguousarray(U_prev[disc.u_dofs]), np.ascontiguousarray(U[disc.mu_dofs]),
                   dofs.stretch_z(U), dofs.stretch_z(U_prev), *per_element, float(T_K), rate, gel.OMEGA, gel.R_GAS,
                   disc.mixing == "projected", dofs.stretch is not None, tangent, R_e, K_e)
