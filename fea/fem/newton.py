@@ -197,25 +197,23 @@ def _factorise(K, block: tuple, rows: np.ndarray, cols: np.ndarray, layout: tupl
     are its transpose: that is what is factorised, and solved transposed.
     ``factoriser`` keeps the pivots of the block's pattern between calls.
     """
-    from fea.fem.sparse_lu import lu_solve
-
     keep, sub_rows, sub_cols, indptr = block
     data = K.data[keep] * rows[sub_rows] * cols[sub_cols]
     n = rows.size
     if layout is None:
         lu = factoriser.factorise(indptr, sub_cols, data)
-        return lambda b: lu_solve(lu, b, trans=True)
+        return lambda b: lu.solve(b, trans=True)
     inner_pos, inner_cols, inner_indptr, col_pos, col_rows, row_pos, row_cols, corner_pos = layout
     lu = factoriser.factorise(inner_indptr, inner_cols, data[inner_pos])
     border_col = np.zeros(n - 1)
     border_col[col_rows] = data[col_pos]
     border_row = np.zeros(n - 1)
     border_row[row_cols] = data[row_pos]
-    y = lu_solve(lu, border_col, trans=True)
+    y = lu.solve(border_col, trans=True)
     schur = float(data[corner_pos].sum()) - border_row @ y
 
     def solve(b):
-        x1 = lu_solve(lu, b[:-1], trans=True)
+        x1 = lu.solve(b[:-1], trans=True)
         z = (b[-1] - border_row @ x1) / schur
         return np.concatenate([x1 - y * z, [z]])
 

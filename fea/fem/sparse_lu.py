@@ -59,6 +59,20 @@ class LUFactors:
         """Stored entries of L and U together (L's unit diagonal included)."""
         return int(self.Lp[-1] + self.Up[-1])
 
+    def solve(self, b: np.ndarray, trans: bool = False) -> np.ndarray:
+        """:func:`lu_solve` with these factors."""
+        return lu_solve(self, b, trans)
+
+
+class _SuperLUFactors:
+    """SciPy's SuperLU object behind the same ``solve(b, trans)`` as :class:`LUFactors`."""
+
+    def __init__(self, lu) -> None:
+        self.lu = lu
+
+    def solve(self, b: np.ndarray, trans: bool = False) -> np.ndarray:
+        return self.lu.solve(np.asarray(b, dtype=float), trans="T" if trans else "N")
+
 
 @njit(cache=True)
 def _reach(Lp, Li, pinv, Ap, Ai, col, xi, stack, pstack, mark, stamp):
@@ -340,6 +354,11 @@ def fill_reducing_order(indptr: np.ndarray, indices: np.ndarray, data: np.ndarra
     return np.argsort(lu.perm_c)
 
 
+#: Above this many unknowns SuperLU's supernodal factorisation beats the refactorisation (benchmarks/bench_fea.py:
+#: 1.3-2x slower than the refactorisation up to about 3,000 unknowns, 1.2x faster at 12,000)
+MAX_REFACTOR_SIZE = 6000
+
+
 class PatternLU:
     """Factorises matrices of one sparsity pattern, reusing the pivots of the last full factorisation.
 
@@ -350,21 +369,35 @@ class PatternLU:
     result depends on the sequence of matrices since the last full
     factorisation: keep one instance per sequence that must be reproducible
     (e.g. per cycle between checkpoints). ``full`` and ``refactored`` count
-    the two kinds of factorisation.
+    the two kinds of factorisation. Matrices larger than ``max_size`` go to
+    SuperLU (``scipy.sparse.linalg.splu``, the same order and threshold)
+    every time, which is faster there.
     """
 
-    def __init__(self, ordering: str = "MMD_AT_PLUS_A", pivot_threshold: float = 0.01,
-                 refactor_threshold: float = 1e-4) -> None:
+    def __init__(self, ordering: str = "COLAMD", pivot_threshold: float = 0.01,
+                 refactor_threshold: float = 1e-4, max_size: int = MAX_REFACTOR_SIZE) -> None:
         self.ordering = ordering
         self.pivot_threshold = pivot_threshold
         self.refactor_threshold = refactor_threshold
+        self.max_size = max_size
         self.full = 0
         self.refactored = 0
         self._order: np.ndarray | None = None
         self._factors: LUFactors | None = None
 
-    def factorise(self, indptr: np.ndarray, indices: np.ndarray, data: np.ndarray) -> LUFactors:
-        """Factors of the CSC matrix ``(data, indices, indptr)``; the pattern must not change between calls."""
+    def factorise(self, indptr: np.ndarray, indices: np.ndarray, data: np.ndarray) -> LUFactors | _SuperLUFactors:
+        """Factors of the CSC matrix ``(data, indices, indptr)``; the pattern must not change between calls.
+
+        The result's ``solve(b, trans=False)`` solves with the matrix (or its transpose).
+        """
+        if len(indptr) - 1 > self.max_size:
+            import scipy.sparse as sp
+            import scipy.sparse.linalg as spla
+
+            n = len(indptr) - 1
+            self.full += 1
+            return _SuperLUFactors(spla.splu(sp.csc_matrix((data, indices, indptr), shape=(n, n)),
+                                             permc_spec=self.ordering, diag_pivot_thresh=self.pivot_threshold))
         if self._factors is not None:
             factors = lu_refactor(self._factors, data, indptr, indices, self.refactor_threshold)
             if factors is not None:

@@ -94,3 +94,16 @@ def test_singular_and_mismatched_inputs_are_named():
         lu_refactor(f, C.data, C.indptr, C.indices)
     with pytest.raises(ValueError, match=r"right-hand side of shape \(2,\); expected \(3,\)"):
         lu_solve(f, np.ones(2))
+
+
+@pytest.mark.parametrize("max_size", [10, 1000])
+def test_pattern_lu_solves_with_superlu_above_its_size_and_with_its_own_lu_below(max_size):
+    A = _random_matrix(80, 0.05, seed=8)
+    lu = PatternLU("COLAMD", max_size=max_size)
+    b = np.random.default_rng(9).standard_normal(80)
+    for scale in (1.0, 3.0):  # the second call refactorises (own LU) or factorises again (SuperLU)
+        factors = lu.factorise(A.indptr, A.indices, scale * A.data)
+        for trans in (False, True):
+            dense = scale * (A.toarray().T if trans else A.toarray())
+            assert np.allclose(factors.solve(b, trans), np.linalg.solve(dense, b), rtol=1e-8, atol=1e-10)
+    assert (lu.full, lu.refactored) == ((2, 0) if max_size == 10 else (1, 1))
