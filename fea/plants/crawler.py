@@ -66,7 +66,7 @@ class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
                                                "friction law's regularisation: the stick spring is mu_k p / s_e)")
     drag_velocity_m_s: float = bounded(1e-5, low=0.0, low_open=True, high=1.0,
                                        doc="sliding speed at which the lubrication drag equals the normal traction")
-    contact_points_per_edge: int = bounded(3, low=3, high=9,
+    contact_points_per_edge: int = bounded(5, low=3, high=9,
                                            doc="Gauss-Lobatto contact points on each element edge (3, 5, 7 or 9)")
     net_density_kg_m3: float = bounded(100.0, low=0.0, high=1e4, doc="density less the bath's (gravity less buoyancy)")
     # water's viscosity over the layers' thickness (1e-3 Pa s / 100 um): without it a bilayer balanced on one

@@ -26,9 +26,12 @@ The defaults are the design study's pick (``benchmarks/crawler_design.py``,
 docs/crawler.md): the pNIPAM layers face the floor; A is twice as long as B
 and its pNIPAM layer is thicker (125 against 100 um, on 200 um of pAAm
 each), so the two bilayers swell with a lag and the body crawls towards A (+x).
-The mesh (62.5 um along x, two elements through every layer): halving or
-doubling the element length or the elements per layer moves the displacement
-per cycle by under 3 % (docs/crawler.md, "Session 6").
+The mesh (100 um along x, one element through every layer, with the floor
+crawler's 5 contact points per edge) is the coarsest whose halving and
+doubling of the element length, and two elements per layer, move the
+displacement per cycle by under 5 % (-1.5 %, +4.0 %, -2.1 %; 200 um and
+coarser put the heating anchor on the wrong bilayer; docs/crawler.md,
+"Session 9"). It costs half the earlier 62.5 um mesh with two per layer.
 """
 
 from __future__ import annotations
@@ -65,9 +68,9 @@ class CrawlerGeometry:
     linker_height_m: float = bounded(5e-5, low=0.0, low_open=True, high=0.01,
                                      doc="height of the linker's underside above the floor (suspended: > 0)")
     floor_layer: str = bounded("active", doc="the bilayers' layer that faces the floor", choices=FLOOR_LAYERS)
-    element_length_m: float = bounded(6.25e-5, low=0.0, low_open=True, high=0.01,
+    element_length_m: float = bounded(1e-4, low=0.0, low_open=True, high=0.01,
                                       doc="target element length along x")
-    elements_per_layer: int = bounded(2, low=1, high=64, doc="elements (at least) through every layer")
+    elements_per_layer: int = bounded(1, low=1, high=64, doc="elements (at least) through every layer")
 
     def __post_init__(self) -> None:
         positive = ("length_A_m", "passive_A_m", "active_A_m", "length_B_m", "passive_B_m", "active_B_m",

@@ -35,9 +35,11 @@ def test_crawler_record_has_segment_areas_pose_and_contours(short_run):
         np.testing.assert_allclose(layers[0] + layers[1], [polygon_area(c) for c in rec.contours[seg]], rtol=1e-12)
         assert np.all(layers[1][-1] / layers[1][0] > layers[0][-1] / layers[0][0])  # pNIPAM swells more
     assert rec.pose.shape == (len(rec.time_s), 3) and abs(rec.pose[0, 2]) < 1e-2  # rad: nearly as cured (A, B differ)
-    # it rests on the floor: the body's lowest point is within a nanometre of y = 0, and it touches
+    # it rests on the floor: the body's lowest point is within nanometres of y = 0, and it touches
     lowest = min(float(c[:, :, 1].min()) for c in rec.contours.values())
-    assert abs(lowest) < 1e-8  # the penalty lets a loaded corner sink by nanometres
+    # the penalty lets a loaded corner sink by nanometres: 28 nm with the default 5 contact points per edge,
+    # whose end points carry 1/10 of the edge (8 nm with 3 points, 1/3 each)
+    assert abs(lowest) < 5e-8
     assert min(rec.solver_stats["contact_length_m"]) > 0
     # quasi-static vertical balance: the floor carries the weight less buoyancy, Delta rho g A_cured, per width
     weight = 100.0 * 9.81 * (g.length_A_m * g.thickness_A_m + g.length_B_m * g.thickness_B_m

@@ -51,7 +51,9 @@ def test_crawler_mesh_conforms_and_its_contours_close():
     floor_x = mesh.nodes[mesh.boundaries["floor"], 0]
     assert not np.any((floor_x > g.length_B_m + 1e-12) & (floor_x < g.length_B_m + g.linker_length_m - 1e-12))
     column = mesh.nodes[:, 0] == mesh.nodes[mesh.boundaries["floor"][1], 0]
-    assert len(np.unique(mesh.nodes[column & (mesh.nodes[:, 1] < g.passive_B_m + 1e-12), 1])) >= 2 * 4 + 1
+    # below 200 um: B's pNIPAM and part of its pAAm, at least elements_per_layer Q2 elements (2 rows of nodes) each
+    below = np.unique(mesh.nodes[column & (mesh.nodes[:, 1] < g.passive_B_m + 1e-12), 1])
+    assert len(below) >= 2 * (2 * g.elements_per_layer) + 1
 
 
 def test_bilayer_b_lies_left_and_a_right():
