@@ -342,6 +342,8 @@ def solvent_source_kernel(disc: Discretisation, solvent_source: np.ndarray) -> n
 
 
 #: A form kernel: ``kernel(disc, U, U_prev, T_K, dt_s, tangent) -> (R_e, K_e or None)`` in the element layout.
+#: A kernel with a method ``accumulate(disc, U, U_prev, T_K, dt_s, R_e, K_e or None)`` adds its terms in place
+#: instead (``assemble`` then calls that).
 FormKernel = Callable[[Discretisation, np.ndarray, np.ndarray, float, float, bool], tuple]
 
 
@@ -391,6 +393,10 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     if solvent_source is not None:
         R_e += solvent_source_kernel(disc, solvent_source)
     for kernel in kernels:
+        accumulate = getattr(kernel, "accumulate", None)
+        if accumulate is not None:  # adds into the element arrays in place
+            accumulate(disc, U, U_prev, T_K, dt_s, R_e, K_e if tangent else None)
+            continue
         R_k, K_k = kernel(disc, U, U_prev, T_K, dt_s, tangent)
         R_e += R_k
         if tangent and K_k is not None:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["gel_kernel_compiled", "net_friction"]
+__all__ = ["gel_kernel_compiled", "net_friction", "floor_points", "floor_terms"]
 
 
 @njit(cache=True)
@@ -361,3 +361,99 @@ def net_friction(p, elastic_slip, weight, shift, mu, s_e, d, gamma):
         force += weight[i] * p[i] * sign * mu * f
         stiffness += weight[i] * p[i] * mu * f_x / s_e
     return force, stiffness
+
+
+@njit(cache=True)
+def _softplus(z):
+    return z + np.log1p(np.exp(-z)) if z > 0.0 else np.log1p(np.exp(z))
+
+
+@njit(cache=True)
+def floor_points(X, U, U_prev, nodes, N, k_n, g_s):
+    """Height, x displacement, x move over the step and normal traction of every contact point, (m, g) each.
+
+    ``X`` (m, 3, 2) are the reference coordinates of the outer edges' nodes
+    ``nodes`` (m, 3), ``N`` (g, 3) the edge functions at the points; the
+    traction is :func:`fea.fem.contact.normal_traction`'s softplus penalty.
+    """
+    m, g = nodes.shape[0], N.shape[0]
+    y = np.empty((m, g))
+    ux = np.empty((m, g))
+    dux = np.empty((m, g))
+    p = np.empty((m, g))
+    for i in range(m):
+        for k in range(g):
+            yy = 0.0
+            xx = 0.0
+            dx = 0.0
+            for a in range(3):
+                n = nodes[i, a]
+                yy += N[k, a] * (X[i, a, 1] + U[2 * n + 1])
+                xx += N[k, a] * U[2 * n]
+                dx += N[k, a] * (U[2 * n] - U_prev[2 * n])
+            y[i, k] = yy
+            ux[i, k] = xx
+            dux[i, k] = dx
+            p[i, k] = k_n * g_s * _softplus(-yy / g_s)
+    return y, ux, dux, p
+
+
+@njit(cache=True)
+def floor_terms(X, U, U_prev, nodes, N, dS, element, cols, anchor, k_n, g_s, friction, mu, s_e, d, gamma, c_drag,
+                tangent, R_e, K_e):
+    """Add the floor's residual and tangent (:meth:`fea.fem.contact.FloorKernel.__call__`) into ``R_e``, ``K_e``.
+
+    ``element`` (m,) owns each outer edge, ``cols`` (m, 3) are the x entries
+    of its nodes in the element layout, ``anchor`` (m, g) the friction
+    anchors (m), ``dS`` (m, g) the points' reference length weights (m).
+    Without ``friction`` (a drained solve) the tangential terms vanish;
+    ``gamma`` is the slip branch's relative slope and ``c_drag`` the bath's
+    drag per unit move (Pa/m).
+    """
+    m, g = nodes.shape[0], N.shape[0]
+    for i in range(m):
+        e = element[i]
+        for k in range(g):
+            yy = 0.0
+            xx = 0.0
+            dx = 0.0
+            dy = 0.0
+            for a in range(3):
+                n = nodes[i, a]
+                yy += N[k, a] * (X[i, a, 1] + U[2 * n + 1])
+                xx += N[k, a] * U[2 * n]
+                dx += N[k, a] * (U[2 * n] - U_prev[2 * n])
+                dy += N[k, a] * (U[2 * n + 1] - U_prev[2 * n + 1])
+            z = -yy / g_s
+            p = k_n * g_s * _softplus(z)
+            dp_dg = -k_n * 0.5 * (1.0 + np.tanh(0.5 * z))
+            tau = 0.0
+            dtau_de = 0.0
+            dtau_dp = 0.0
+            if friction:
+                slip = xx - anchor[i, k]
+                x = abs(slip) / s_e
+                if x <= 1.0 - d:
+                    f, f_x = x, 1.0
+                elif x >= 1.0 + d:
+                    f, f_x = 1.0 + gamma * (x - 1.0), gamma
+                else:
+                    q = x - 1.0 + d
+                    f, f_x = x - q * q * (1.0 - gamma) / (4.0 * d), 1.0 - q * (1.0 - gamma) / (2.0 * d)
+                sign = 1.0 if slip > 0 else (-1.0 if slip < 0 else 0.0)
+                dtau_dp = sign * mu * f
+                tau = p * dtau_dp
+                dtau_de = p * mu * f_x / s_e
+            w = dS[i, k]
+            for a in range(3):
+                ca = cols[i, a]
+                Na = N[k, a] * w
+                R_e[e, ca + 1] += -p * Na + c_drag * dy * Na
+                R_e[e, ca] += tau * Na + c_drag * dx * Na
+                if tangent:
+                    for b in range(3):
+                        cb = cols[i, b]
+                        NN = Na * N[k, b]
+                        K_e[e, ca + 1, cb + 1] += (c_drag - dp_dg) * NN
+                        K_e[e, ca, cb + 1] += dtau_dp * dp_dg * NN
+                        K_e[e, ca, cb] += (dtau_de + c_drag) * NN

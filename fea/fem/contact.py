@@ -265,6 +265,36 @@ class FloorKernel:
         self.anchor = self.anchor + friction_resistance(self.contact, p, self._elastic_slip(ux, dt_s), dt_s)[3]
 
     def __call__(self, disc, U, U_prev, T_K, dt_s, tangent):
+        R_e = np.zeros((len(self.mesh.elements), self.n_element_dofs))
+        K_e = np.zeros((len(self.mesh.elements), self.n_element_dofs, self.n_element_dofs)) if tangent else None
+        self.accumulate(disc, U, U_prev, T_K, dt_s, R_e, K_e)
+        return R_e, K_e
+
+    def accumulate(self, disc, U, U_prev, T_K, dt_s, R_e: np.ndarray, K_e: np.ndarray | None) -> None:
+        """Add the floor's terms into element residuals ``R_e`` and matrices ``K_e`` (None: residual only).
+
+        Compiled (:func:`fea.fem.compiled.floor_terms`); :meth:`reference` is
+        the same in NumPy. :func:`fea.fem.assembly.assemble` calls this in
+        place of ``__call__`` (no temporary element arrays).
+        """
+        from fea.fem.compiled import floor_terms  # numba: lazily, like the gel kernel
+
+        c = self.contact
+        friction = bool(np.isfinite(dt_s))
+        if friction and self.anchor is None:
+            self._elastic_slip(np.zeros(1), dt_s)  # raises: the anchors must be set
+        beta = 1.0 / (c.drag_velocity_m_s * dt_s) if friction else 0.0
+        gamma = beta * c.stick_slip_m / (c.friction_coefficient + beta * c.stick_slip_m)
+        anchor = self.anchor if friction else np.zeros(self.edges.dS.shape)
+        tangent = K_e is not None
+        floor_terms(self._X, np.ascontiguousarray(U, dtype=float), np.ascontiguousarray(U_prev, dtype=float),
+                    self.edges.nodes, self.edges.N, self.edges.dS, self.edges.element, self._cols, anchor,
+                    c.stiffness_Pa_per_m, c.smoothing_m, friction, c.friction_coefficient, c.stick_slip_m,
+                    c.stick_smoothing, gamma, self._drag_per_displacement(dt_s), tangent, R_e,
+                    K_e if tangent else np.empty((1, 1, 1)))
+
+    def reference(self, disc, U, U_prev, T_K, dt_s, tangent):
+        """:meth:`__call__` in NumPy (the reference the compiled terms are tested against)."""
         edges, cols = self.edges, self._cols
         n_el = len(self.mesh.elements)
         y, ux = self._points(U)
@@ -302,11 +332,13 @@ class FloorKernel:
         :func:`rigid_balance_shift` (for Newton's rigid-mode balance, :func:`fea.fem.newton.solve_step`)."""
         if np.isinf(dt_s):
             return U
-        y, ux = self._points(U)
-        p, _ = normal_traction(self.contact, y)
+        from fea.fem.compiled import floor_points
+
+        _, ux, dux, p = floor_points(self._X, np.ascontiguousarray(U, dtype=float),
+                                     np.ascontiguousarray(U_prev, dtype=float), self.edges.nodes, self.edges.N,
+                                     self.contact.stiffness_Pa_per_m, self.contact.smoothing_m)
         drag, c = None, self._drag_per_displacement(dt_s)
         if c:  # the bath's drag on the surfaces resists a rigid shift too
-            dux = self._point_moves(U, U_prev)[0]
             drag = (c * float((dux * self.edges.dS).sum()), c * float(self.edges.dS.sum()))
         shift = rigid_balance_shift(self.contact, p.ravel(), self._elastic_slip(ux, dt_s).ravel(),
                                     self.edges.dS.ravel(), dt_s, float(applied_force[0]), drag)

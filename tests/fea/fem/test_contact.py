@@ -52,6 +52,37 @@ def test_floor_tangent_matches_finite_differences(rng, bath_drag, points):
     assert (np.abs(K[:, top.ravel()]).max() > 0) == (bath_drag > 0)
 
 
+@pytest.mark.parametrize("bath_drag, points, dt", [(0.0, 3, 100.0), (1e3, 5, 100.0), (1e3, 5, np.inf)])
+def test_the_compiled_floor_terms_equal_the_numpy_reference(rng, bath_drag, points, dt):
+    mesh, disc, _ = _block(nx=3, ny=2)
+    contact = FloorContact(smoothing_m=1e-8, bath_drag_Pa_s_per_m=bath_drag, points_per_edge=points)
+    kernel = floor_kernel(mesh, contact, disc.elem_dofs.shape[1])
+    U_prev = np.zeros(disc.n_dof)
+    U_prev[: 2 * mesh.n_nodes] = 1e-7 * rng.normal(size=2 * mesh.n_nodes)
+    kernel.reset(U_prev)
+    U = U_prev.copy()
+    U[1: 2 * mesh.n_nodes: 2] = -2e-8 + 2e-8 * rng.random(mesh.n_nodes)  # around the floor, some penetrating
+    U[0: 2 * mesh.n_nodes: 2] += 1e-7 * rng.normal(size=mesh.n_nodes)  # slips on both sides of the stick limit
+    for tangent in (False, True):
+        R, K = kernel(disc, U, U_prev, T_CURE_K, dt, tangent)
+        R_ref, K_ref = kernel.reference(disc, U, U_prev, T_CURE_K, dt, tangent)
+        assert np.abs(R).max() > 0
+        np.testing.assert_allclose(R, R_ref, rtol=1e-12, atol=1e-12 * np.abs(R_ref).max())
+        if tangent:
+            np.testing.assert_allclose(K, K_ref, rtol=1e-12, atol=1e-12 * np.abs(K_ref).max())
+        else:
+            assert K is None and K_ref is None
+    # the balance's points (compiled) against the NumPy ones
+    from fea.fem.compiled import floor_points
+
+    y, ux, dux, p = floor_points(kernel._X, U, U_prev, kernel.edges.nodes, kernel.edges.N, contact.stiffness_Pa_per_m,
+                                 contact.smoothing_m)
+    y_ref, ux_ref = kernel._points(U)
+    for got, ref in ((y, y_ref), (ux, ux_ref), (dux, kernel._point_moves(U, U_prev)[0])):
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-15 * np.abs(ref).max())
+    np.testing.assert_allclose(p, normal_traction(contact, y_ref)[0], rtol=1e-13)
+
+
 def test_normal_penalty_and_the_friction_return_mapping():
     contact = FloorContact()
     p, _ = normal_traction(contact, np.array([-1e-9, 0.0, 5e-9]))
