@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["gel_kernel_compiled", "net_friction", "floor_points", "floor_terms"]
+__all__ = ["gel_kernel_compiled", "net_friction", "floor_points", "floor_terms", "balance_root"]
 
 
 @njit(cache=True)
@@ -457,3 +457,46 @@ def floor_terms(X, U, U_prev, nodes, N, dS, element, cols, anchor, k_n, g_s, fri
                         K_e[e, ca + 1, cb + 1] += (c_drag - dp_dg) * NN
                         K_e[e, ca, cb + 1] += dtau_dp * dp_dg * NN
                         K_e[e, ca, cb] += (dtau_de + c_drag) * NN
+
+
+@njit(cache=True)
+def _balance_excess(p, elastic_slip, weight, dx, mu, s_e, d, gamma, pull, drag_force, drag_stiffness):
+    force, stiffness = net_friction(p, elastic_slip, weight, dx, mu, s_e, d, gamma)
+    return force - pull + drag_force + drag_stiffness * dx, stiffness + drag_stiffness
+
+
+@njit(cache=True)
+def balance_root(p, elastic_slip, weight, mu, s_e, d, gamma, pull, floor_stiffness, has_drag, drag_force,
+                 drag_stiffness):
+    """The rigid shift (m) at which friction and drag balance ``pull`` (:func:`fea.fem.contact.rigid_balance_shift`).
+
+    The net resistance is increasing in the shift: bracket the root (widened
+    by the drag's share), then Newton's steps inside the bracket, bisection
+    otherwise. Arrays of shape (k,) for the touching points only.
+    """
+    extra = abs(pull) / floor_stiffness
+    scale = np.abs(elastic_slip).max() + extra
+    lo, hi = -elastic_slip.max() - extra, -elastic_slip.min() + extra
+    if has_drag:
+        width = max(hi - lo, s_e)  # the drag moves the root: widen the bracket until it holds it
+        while _balance_excess(p, elastic_slip, weight, lo, mu, s_e, d, gamma, pull, drag_force, drag_stiffness)[0] > 0:
+            lo, width = lo - width, 2.0 * width
+        while _balance_excess(p, elastic_slip, weight, hi, mu, s_e, d, gamma, pull, drag_force, drag_stiffness)[0] < 0:
+            hi, width = hi + width, 2.0 * width
+        scale = max(scale, hi - lo)
+    tol = 1e-12 * max(scale, 1e-12)
+    x = 0.5 * (lo + hi)
+    for _ in range(200):
+        value, slope = _balance_excess(p, elastic_slip, weight, x, mu, s_e, d, gamma, pull, drag_force, drag_stiffness)
+        if value > 0:
+            hi = x
+        else:
+            lo = x
+        step = value / slope if slope > 0 else np.inf
+        if abs(step) <= tol:
+            return x - step
+        trial = x - step
+        x = trial if lo < trial < hi else 0.5 * (lo + hi)
+        if hi - lo <= tol:
+            return x
+    return x

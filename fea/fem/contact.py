@@ -376,29 +376,6 @@ def floor_kernel(mesh: Mesh, contact: FloorContact, n_element_dofs: int) -> Floo
     return FloorKernel(mesh, contact, n_element_dofs)
 
 
-def _monotone_root(f, lo: float, hi: float, tol: float, max_iterations: int = 200) -> float:
-    """Root of a continuous increasing scalar ``f`` (returning value and slope) bracketed by ``[lo, hi]``.
-
-    Newton's steps where they stay inside the bracket, bisection otherwise
-    (the bracket shrinks every iteration).
-    """
-    x = 0.5 * (lo + hi)
-    for _ in range(max_iterations):
-        value, slope = f(x)
-        if value > 0:
-            hi = x
-        else:
-            lo = x
-        step = value / slope if slope > 0 else np.inf
-        if abs(step) <= tol:
-            return x - step
-        trial = x - step
-        x = trial if lo < trial < hi else 0.5 * (lo + hi)
-        if hi - lo <= tol:
-            return x
-    return x
-
-
 def rigid_balance_shift(contact: FloorContact, p: np.ndarray, elastic_slip: np.ndarray, weight_m: np.ndarray,
                         dt_s: float, pull_N_per_m: float, drag: tuple[float, float] | None = None) -> float:
     """The horizontal rigid translation (m) after which the floor's friction balances the applied pull.
@@ -451,32 +428,14 @@ def rigid_balance_shift(contact: FloorContact, p: np.ndarray, elastic_slip: np.n
     if not floor_stiffness > 0:
         return 0.0
 
-    from fea.fem.compiled import net_friction  # numba: lazily, like the gel kernel
+    from fea.fem.compiled import balance_root  # numba: lazily, like the gel kernel
 
     gamma = beta * s_e / (mu + beta * s_e)
     p, elastic_slip, weight_m = (np.ascontiguousarray(a, dtype=float) for a in (p, elastic_slip, weight_m))
-
-    def excess(dx):
-        force, stiffness = net_friction(p, elastic_slip, weight_m, float(dx), mu, s_e, contact.stick_smoothing, gamma)
-        return force - pull_N_per_m, stiffness
-
-    # bracket: below -max(e) every point resists backwards, above -min(e) forwards; the pull widens it
-    extra = abs(pull_N_per_m) / floor_stiffness
-    scale = float(np.abs(elastic_slip).max()) + extra
-    lo, hi = -float(elastic_slip.max()) - extra, -float(elastic_slip.min()) + extra
-    if drag is not None:
-        friction_only = excess
-
-        def excess(dx):
-            value, slope = friction_only(dx)
-            return value + drag[0] + drag[1] * dx, slope + drag[1]
-
-        width = max(hi - lo, s_e)  # the drag moves the root: widen the bracket until it holds it
-        while excess(lo)[0] > 0.0:
-            lo, width = lo - width, 2.0 * width
-        while excess(hi)[0] < 0.0:
-            hi, width = hi + width, 2.0 * width
-        scale = max(scale, hi - lo)
-    return _monotone_root(excess, lo, hi, tol=1e-12 * max(scale, 1e-12))
+    drag_force, drag_stiffness = (0.0, 0.0) if drag is None else (float(drag[0]), float(drag[1]))
+    # bracket: below -max(e) every point resists backwards, above -min(e) forwards; the pull and the drag widen it;
+    # then a safeguarded Newton method (compiled)
+    return float(balance_root(p, elastic_slip, weight_m, mu, s_e, contact.stick_smoothing, gamma, float(pull_N_per_m),
+                              floor_stiffness, drag is not None, drag_force, drag_stiffness))
 
 

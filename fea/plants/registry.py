@@ -86,8 +86,9 @@ PLANTS: dict[str, Plant] = {
     # each layer meshed at its own thickness over elements_per_layer (not the thinnest layer's); revision 3:
     # the last-resort retry factorises with the crawler's LU ordering, the rigid balance sums the friction in
     # compiled code (records change in the last bits)
-    # revision 5: the default mesh 100 um along x, one element through each layer, 5 contact points per edge
-    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=5),
+    # revision 5: the default mesh 100 um along x, one element through each layer, 5 contact points per edge;
+    # revision 6: the floor's terms and the rigid balance compiled (records change in the last bits)
+    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=6),
 }
 
 
