@@ -47,7 +47,7 @@ def _project(values, N1, dV, M_inv, out):
 
 
 @njit(cache=True)
-def _kernel(B, dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e, phi0_e, chi_e, D_e, eta_e,
+def _kernel(dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e, phi0_e, chi_e, D_e, eta_e,
             T_K, rate, omega, r_gas, projected, gps, tangent, R_e, K_e):
     n_el, n_q = dV.shape
     n_u = 18 + gps
@@ -78,14 +78,16 @@ def _kernel(B, dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e,
         G, phi0, chi, D, eta = G_e[e], phi0_e[e], chi_e[e], D_e[e], eta_e[e]
         visc = eta * rate
         for q in range(n_q):
-            for c in range(4):
-                s = 0.0
-                sp = 0.0
-                for a in range(18):
-                    s += B[e, q, c, a] * u_e[e, a]
-                    sp += B[e, q, c, a] * u_prev_e[e, a]
-                F[q, c] = s
-                Fp[c] = sp
+            # F_iJ = delta_iJ + sum_n dN_n/dX_J u_(2n+i): B's nonzeros, in B's order (the same sums)
+            for i in range(2):
+                for Jj in range(2):
+                    s = 0.0
+                    sp = 0.0
+                    for n in range(9):
+                        s += dN2[e, q, n, Jj] * u_e[e, 2 * n + i]
+                        sp += dN2[e, q, n, Jj] * u_prev_e[e, 2 * n + i]
+                    F[q, 2 * i + Jj] = s
+                    Fp[2 * i + Jj] = sp
             F[q, 0] += 1.0
             F[q, 3] += 1.0
             Fp[0] += 1.0
@@ -152,11 +154,9 @@ def _kernel(B, dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e,
             Bg1 = b01 * gm0 + b11 * gm1
             fl0 = mob * Bg0
             fl1 = mob * Bg1
-            for a in range(18):
-                s = 0.0
-                for c in range(4):
-                    s += B[e, q, c, a] * P[c]
-                R_e[e, a] += s * w
+            for n in range(9):
+                for i in range(2):
+                    R_e[e, 2 * n + i] += (dN2[e, q, n, 0] * P[2 * i] + dN2[e, q, n, 1] * P[2 * i + 1]) * w
             if gps:
                 R_e[e, 18] += P[4] * w
             for a in range(4):
@@ -188,9 +188,8 @@ def _kernel(B, dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e,
             # u-mu and mu-u; dP/dmu = -(J / Omega) g, dC/df = (J / Omega) g
             Jo = J[q] / omega
             for a in range(18):
-                s = 0.0
-                for c in range(4):
-                    s += B[e, q, c, a] * g[c]
+                n, i = a // 2, a % 2
+                s = dN2[e, q, n, 0] * g[2 * i] + dN2[e, q, n, 1] * g[2 * i + 1]
                 for b in range(4):
                     K_e[e, a, n_u + b] += -Jo * s * N1[q, b] * w
             # d(flux_J)/dF_kL = -mob (F^-1_Jk (B_cg g)_L + B_cg_JL (F^-T g)_k)
@@ -211,10 +210,8 @@ def _kernel(B, dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e,
                                       + dN1[e, q, a, 1] * dflux[1, c]) * w
             for a in range(4):
                 for b in range(18):
-                    s = 0.0
-                    for c in range(4):
-                        s += coupling[a, c] * B[e, q, c, b]
-                    K_e[e, n_u + a, b] += s
+                    n, i = b // 2, b % 2
+                    K_e[e, n_u + a, b] += coupling[a, 2 * i] * dN2[e, q, n, 0] + coupling[a, 2 * i + 1] * dN2[e, q, n, 1]
             # mu-mu: dN1 . (mob B_cg) dN1
             for a in range(4):
                 xa0 = mob * (b00 * dN1[e, q, a, 0] + b01 * dN1[e, q, a, 1])
@@ -223,11 +220,9 @@ def _kernel(B, dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e,
                     K_e[e, n_u + a, n_u + b] += (xa0 * dN1[e, q, b, 0] + xa1 * dN1[e, q, b, 1]) * w
             if gps:
                 for a in range(18):
-                    s = 0.0
-                    t = 0.0
-                    for c in range(4):
-                        s += B[e, q, c, a] * A[c, 4]
-                        t += A[4, c] * B[e, q, c, a]
+                    n, i = a // 2, a % 2
+                    s = dN2[e, q, n, 0] * A[2 * i, 4] + dN2[e, q, n, 1] * A[2 * i + 1, 4]
+                    t = A[4, 2 * i] * dN2[e, q, n, 0] + A[4, 2 * i + 1] * dN2[e, q, n, 1]
                     K_e[e, a, 18] += s * w
                     K_e[e, 18, a] += t * w
                 K_e[e, 18, 18] += A[4, 4] * w
@@ -236,10 +231,8 @@ def _kernel(B, dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e,
                     K_e[e, n_u + b, 18] += rate * Jo * g[4] * N1[q, b] * w
             # dJ/du_e (and dJ/dstretch = det F)
             for a in range(18):
-                s = 0.0
-                for c in range(4):
-                    s += g[c] * B[e, q, c, a]
-                JgB[q, a] = J[q] * s
+                n, i = a // 2, a % 2
+                JgB[q, a] = J[q] * (g[2 * i] * dN2[e, q, n, 0] + g[2 * i + 1] * dN2[e, q, n, 1])
             if gps:
                 JgB[q, 18] = J2[q]
         if not tangent:
@@ -304,7 +297,7 @@ def gel_kernel_compiled(disc, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_
     rate = 0.0 if np.isinf(dt_s) else 1.0 / dt_s
     R_e = np.empty((e, n_e))
     K_e = np.empty((e, n_e, n_e)) if tangent else np.empty((1, 1, 1))
-    bad = _kernel(disc.B, disc.dN2, disc.N1, disc.dN1, disc.dV, disc.M1_inv, np.ascontiguousarray(U[disc.u_dofs]),
+    bad = _kernel(disc.dN2, disc.N1, disc.dN1, disc.dV, disc.M1_inv, np.ascontiguousarray(U[disc.u_dofs]),
                   np.ascontiguousarray(U_prev[disc.u_dofs]), np.ascontiguousarray(U[disc.mu_dofs]),
                   dofs.stretch_z(U), dofs.stretch_z(U_prev), *per_element, float(T_K), rate, gel.OMEGA, gel.R_GAS,
                   disc.mixing == "projected", dofs.stretch is not None, tangent, R_e, K_e)
