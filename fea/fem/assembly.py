@@ -126,6 +126,12 @@ class Discretisation:
         return self.dofs.n_dof
 
     @cached_property
+    def memo(self) -> dict:
+        """Values computed from this discretisation and a few scalars, kept between assemblies (dead loads,
+        the material table of the last temperature)."""
+        return {}
+
+    @cached_property
     def elem_dofs(self) -> np.ndarray:
         """Dofs of each element's matrix: 18 displacements, [the stretch,] 4 potentials."""
         parts = [self.u_dofs]
@@ -350,7 +356,8 @@ FormKernel = Callable[[Discretisation, np.ndarray, np.ndarray, float, float, boo
 def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_s: float,
              body_force: np.ndarray | None = None, timings: dict | None = None,
              solvent_source: np.ndarray | None = None, tangent: bool = True,
-             kernels: tuple = (), bulk: FormKernel | None = None) -> tuple[np.ndarray, "scipy.sparse.csr_matrix | None"]:
+             kernels: tuple = (), bulk: FormKernel | None = None,
+             csr: bool = True) -> tuple[np.ndarray, "scipy.sparse.csr_matrix | np.ndarray | None"]:
     """Residual (n_dof,) and tangent (CSR) at ``U`` after a step ``dt_s`` from ``U_prev``.
 
     The sum of form kernels over the fixed scatter: the gel's bulk terms
@@ -383,13 +390,24 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
         The gel's bulk terms; default the compiled
         :func:`fea.fem.compiled.gel_kernel_compiled` (the same numbers as
         :func:`gel_kernel`, to round-off, 4-5 times faster).
+    csr : bool
+        Return the tangent as a SciPy CSR matrix; if False, its data array
+        only, in the order of ``disc.indices`` (Newton's factorisations need
+        no more, and building the matrix costs a quarter of a millisecond).
     """
     start = time.perf_counter()
     if bulk is None:
         from fea.fem.compiled import gel_kernel_compiled as bulk
     R_e, K_e = bulk(disc, U, U_prev, T_K, dt_s, tangent)
     if body_force is not None and np.asarray(body_force).any():
-        R_e += body_force_kernel(disc, body_force)
+        b = np.asarray(body_force, dtype=float)
+        if b.ndim == 1:  # a uniform dead load: the same element residuals at every assembly
+            key = ("body_force", b.tobytes())
+            if key not in disc.memo:
+                disc.memo[key] = body_force_kernel(disc, b)
+            R_e += disc.memo[key]
+        else:
+            R_e += body_force_kernel(disc, b)
     if solvent_source is not None:
         R_e += solvent_source_kernel(disc, solvent_source)
     for kernel in kernels:
@@ -406,10 +424,11 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     R = np.bincount(disc.elem_dofs.ravel(), weights=R_e.ravel(), minlength=n)
     K = None
     if tangent:
-        data = np.bincount(disc.scatter, weights=K_e.ravel(), minlength=len(disc.indices))
-        import scipy.sparse as sp  # lazy: importing the plants (for the config schema) needs no SciPy
+        K = np.bincount(disc.scatter, weights=K_e.ravel(), minlength=len(disc.indices))
+        if csr:
+            import scipy.sparse as sp  # lazy: importing the plants (for the config schema) needs no SciPy
 
-        K = sp.csr_matrix((data, disc.indices, disc.indptr), shape=(n, n))
+            K = sp.csr_matrix((K, disc.indices, disc.indptr), shape=(n, n))
     if timings is not None:
         timings["element_s"] = mid - start
         timings["scatter_s"] = time.perf_counter() - mid

@@ -311,10 +311,15 @@ def gel_kernel_compiled(disc, U: np.ndarray, U_prev: np.ndarray, T_K: float, dt_
 
 def _material_arrays(disc, T_K: float) -> tuple:
     """Shear modulus, phi0, chi(T), D(T) and volume viscosity of every element, shape (e,) each."""
+    last = disc.memo.get("material")
+    if last is not None and last[0] == T_K:  # Newton assembles many times at one temperature
+        return last[1]
     tags = disc.mesh.layer
     table = np.array([[layer.shear_modulus_Pa, layer.phi0, float(layer.chi(T_K)), float(layer.diffusivity(T_K)),
                        layer.volume_viscosity_Pa_s] for layer in disc.layers])
-    return tuple(np.ascontiguousarray(table[tags, k]) for k in range(5))
+    arrays = tuple(np.ascontiguousarray(table[tags, k]) for k in range(5))
+    disc.memo["material"] = (T_K, arrays)
+    return arrays
 
 
 @njit(cache=True)

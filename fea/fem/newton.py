@@ -187,7 +187,8 @@ def _bordered_layout(block: tuple, n: int) -> tuple:
     return inner_pos, sub_cols[inner], indptr, col_pos, sub_rows[col_pos], row_pos, sub_cols[row_pos], corner
 
 
-def _factorise(K, block: tuple, rows: np.ndarray, cols: np.ndarray, layout: tuple | None, factoriser: PatternLU):
+def _factorise(K_data: np.ndarray, block: tuple, row_scale: np.ndarray, col_scale: np.ndarray,
+               layout: tuple | None, factoriser: PatternLU):
     """LU of the scaled free block; returns a solver of ``K_ff x = b`` in the scaled variables.
 
     With a bordered ``layout`` (:func:`_bordered_layout`), the last free unknown
@@ -196,10 +197,12 @@ def _factorise(K, block: tuple, rows: np.ndarray, cols: np.ndarray, layout: tupl
     factorisation several times slower. The CSR arrays of a block read as CSC
     are its transpose: that is what is factorised, and solved transposed.
     ``factoriser`` keeps the pivots of the block's pattern between calls.
+    ``K_data`` is the tangent's CSR data; ``row_scale`` and ``col_scale`` are
+    the row and column scales of the block's entries (same shape as its data).
     """
     keep, sub_rows, sub_cols, indptr = block
-    data = K.data[keep] * rows[sub_rows] * cols[sub_cols]
-    n = rows.size
+    data = K_data[keep] * row_scale * col_scale
+    n = indptr.size - 1
     if layout is None:
         lu = factoriser.factorise(indptr, sub_cols, data)
         return lambda b: lu.solve(b, trans=True)
@@ -262,6 +265,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     scale, L = residual_scales(disc, T_K, dt_s)
     inc_scale = increment_scales(disc, L, T_K)
     rows, cols = 1.0 / scale[free], inc_scale[free]
+    row_scale, col_scale = rows[block[1]], cols[block[2]]  # of every entry of the block, for its factorisations
     history: list[float] = []
     steps: list[float] = []
     factorisations = 0
@@ -271,7 +275,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
 
     def residual(V, tangent):
         return assemble(disc, V, U_prev, T_K, dt_s, body_force, solvent_source=solvent_source, tangent=tangent,
-                        kernels=kernels)
+                        kernels=kernels, csr=False)
 
     # kernels that hold the body's rigid modes (the floor) re-balance every iterate by a rigid shift, which
     # leaves the bulk residual unchanged (only when no displacement is prescribed); corrections are then
@@ -334,7 +338,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         if K is None:
             R, K = residual(U, tangent=True)
         try:
-            solve = _factorise(K, block, rows, cols, layout, cache.pattern_lu)
+            solve = _factorise(K, block, row_scale, col_scale, layout, cache.pattern_lu)
         except (RuntimeError, ArithmeticError) as exc:
             raise ConvergenceError(f"singular tangent at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}: {exc}; "
                                    f"residual history {history}") from None
