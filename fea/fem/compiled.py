@@ -32,13 +32,14 @@ def _mixing(J, phi0, chi, scale):
 
 
 @njit(cache=True)
-def _project(values, N1, dV, M_inv, out):
-    """Element-wise L2 projection onto Q1 of ``values`` at the quadrature points, evaluated there, into ``out``."""
-    rhs = np.zeros(4)
+def _project(values, N1, dV, M_inv, out, rhs, coef):
+    """Element-wise L2 projection onto Q1 of ``values`` at the quadrature points, evaluated there, into ``out``
+    (``rhs`` and ``coef``: work arrays of 4)."""
+    rhs[:] = 0.0
     for q in range(len(values)):
         for a in range(4):
             rhs[a] += N1[q, a] * values[q] * dV[q]
-    coef = M_inv @ rhs
+    np.dot(M_inv, rhs, coef)
     for q in range(len(values)):
         s = 0.0
         for a in range(4):
@@ -74,6 +75,13 @@ def _kernel(dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e, ph
     S = np.zeros((5, 5))
     dflux = np.empty((2, 4))
     coupling = np.empty((4, 4))
+    rhs4 = np.empty(4)
+    coef4 = np.empty(4)
+    Pi_raw = np.empty(n_q)
+    W = np.empty((4, n_u))
+    H = np.empty((4, 4))
+    MW = np.empty((4, n_u))
+    HMW = np.empty((4, n_u))
     for e in range(n_el):
         G, phi0, chi, D, eta = G_e[e], phi0_e[e], chi_e[e], D_e[e], eta_e[e]
         visc = eta * rate
@@ -102,7 +110,7 @@ def _kernel(dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e, ph
             Finv[q, 1, 1] = F[q, 0] / det
         # the mixing energy sees J, or its element-wise Q1 projection
         if projected:
-            _project(J, N1, dV[e], M_inv[e], J_bar)
+            _project(J, N1, dV[e], M_inv[e], J_bar, rhs4, coef4)
         else:
             for q in range(n_q):
                 J_bar[q] = J[q]
@@ -113,7 +121,8 @@ def _kernel(dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e, ph
             Pi[q], dPi[q] = _mixing(J_bar[q], phi0, chi, scale)
         if projected:
             dPi_bar[:] = dPi
-            _project(Pi.copy(), N1, dV[e], M_inv[e], Pi)
+            Pi_raw[:] = Pi
+            _project(Pi_raw, N1, dV[e], M_inv[e], Pi, rhs4, coef4)
             dPi[:] = 0.0
         for a in range(n_e):
             R_e[e, a] = 0.0
@@ -239,16 +248,16 @@ def _kernel(dN2, N1, dN1, dV, M_inv, u_e, u_prev_e, mu_e, lam, lam_prev, G_e, ph
             continue
         if projected:
             # K_uu += W^T M^-1 H M^-1 W with W = int N1 dJ/du dV, H = int N1 dPi(J_bar) N1 dV
-            W = np.zeros((4, n_u))
-            H = np.zeros((4, 4))
+            W[:, :] = 0.0
+            H[:, :] = 0.0
             for q in range(n_q):
                 for a in range(4):
                     for b in range(n_u):
                         W[a, b] += N1[q, a] * JgB[q, b] * dV[e, q]
                     for b in range(4):
                         H[a, b] += N1[q, a] * dPi_bar[q] * N1[q, b] * dV[e, q]
-            MW = M_inv[e] @ W
-            HMW = H @ MW
+            np.dot(M_inv[e], W, MW)
+            np.dot(H, MW, HMW)
             for a in range(n_u):
                 for b in range(n_u):
                     s = 0.0
