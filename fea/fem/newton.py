@@ -187,8 +187,19 @@ def _bordered_layout(block: tuple, n: int) -> tuple:
     return inner_pos, sub_cols[inner], indptr, col_pos, sub_rows[col_pos], row_pos, sub_cols[row_pos], corner
 
 
-def _factorise(K_data: np.ndarray, block: tuple, row_scale: np.ndarray, col_scale: np.ndarray,
-               layout: tuple | None, factoriser: PatternLU):
+def _block_scales(block: tuple, layout: tuple | None, rows: np.ndarray, cols: np.ndarray) -> list[tuple]:
+    """Positions in the tangent's CSR data, row scales and column scales of the entries that :func:`_factorise`
+    reads: the whole free block, or (with a bordered ``layout``) its inner block, last column, last row and
+    corner. Built once per Newton solve (the scales depend on the step)."""
+    keep, sub_rows, sub_cols, _ = block
+    row_scale, col_scale = rows[sub_rows], cols[sub_cols]
+    if layout is None:
+        return [(keep, row_scale, col_scale)]
+    inner_pos, _, _, col_pos, _, row_pos, _, corner_pos = layout
+    return [(keep[pos], row_scale[pos], col_scale[pos]) for pos in (inner_pos, col_pos, row_pos, corner_pos)]
+
+
+def _factorise(K_data: np.ndarray, block: tuple, scales: list[tuple], layout: tuple | None, factoriser: PatternLU):
     """LU of the scaled free block; returns a solver of ``K_ff x = b`` in the scaled variables.
 
     With a bordered ``layout`` (:func:`_bordered_layout`), the last free unknown
@@ -197,23 +208,23 @@ def _factorise(K_data: np.ndarray, block: tuple, row_scale: np.ndarray, col_scal
     factorisation several times slower. The CSR arrays of a block read as CSC
     are its transpose: that is what is factorised, and solved transposed.
     ``factoriser`` keeps the pivots of the block's pattern between calls.
-    ``K_data`` is the tangent's CSR data; ``row_scale`` and ``col_scale`` are
-    the row and column scales of the block's entries (same shape as its data).
+    ``K_data`` is the tangent's CSR data, ``scales`` is :func:`_block_scales`.
     """
-    keep, sub_rows, sub_cols, indptr = block
-    data = K_data[keep] * row_scale * col_scale
+    parts = [K_data[pos] * row_scale * col_scale for pos, row_scale, col_scale in scales]
+    _, _, sub_cols, indptr = block
     n = indptr.size - 1
     if layout is None:
-        lu = factoriser.factorise(indptr, sub_cols, data)
+        lu = factoriser.factorise(indptr, sub_cols, parts[0])
         return lambda b: lu.solve(b, trans=True)
-    inner_pos, inner_cols, inner_indptr, col_pos, col_rows, row_pos, row_cols, corner_pos = layout
-    lu = factoriser.factorise(inner_indptr, inner_cols, data[inner_pos])
+    _, inner_cols, inner_indptr, _, col_rows, _, row_cols, _ = layout
+    inner, column, row, corner = parts
+    lu = factoriser.factorise(inner_indptr, inner_cols, inner)
     border_col = np.zeros(n - 1)
-    border_col[col_rows] = data[col_pos]
+    border_col[col_rows] = column
     border_row = np.zeros(n - 1)
-    border_row[row_cols] = data[row_pos]
+    border_row[row_cols] = row
     y = lu.solve(border_col, trans=True)
-    schur = float(data[corner_pos].sum()) - border_row @ y
+    schur = float(corner.sum()) - border_row @ y
 
     def solve(b):
         x1 = lu.solve(b[:-1], trans=True)
@@ -265,7 +276,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
     scale, L = residual_scales(disc, T_K, dt_s)
     inc_scale = increment_scales(disc, L, T_K)
     rows, cols = 1.0 / scale[free], inc_scale[free]
-    row_scale, col_scale = rows[block[1]], cols[block[2]]  # of every entry of the block, for its factorisations
+    scales = _block_scales(block, layout, rows, cols)
     history: list[float] = []
     steps: list[float] = []
     factorisations = 0
@@ -338,7 +349,7 @@ def solve_step(disc: Discretisation, U_guess: np.ndarray, U_prev: np.ndarray, T_
         if K is None:
             R, K = residual(U, tangent=True)
         try:
-            solve = _factorise(K, block, row_scale, col_scale, layout, cache.pattern_lu)
+            solve = _factorise(K, block, scales, layout, cache.pattern_lu)
         except (RuntimeError, ArithmeticError) as exc:
             raise ConvergenceError(f"singular tangent at T = {T_K:.2f} K, dt = {dt_s:g} s, iteration {it}: {exc}; "
                                    f"residual history {history}") from None

@@ -49,6 +49,8 @@ class LUFactors:
     pinv: np.ndarray
     q: np.ndarray
     n_pattern: int
+    Ap: np.ndarray | None = None  # the matrix's column pointers and its row indices in pivot order,
+    Ai_pivot: np.ndarray | None = None  # for refactorisations
 
     @property
     def n(self) -> int:
@@ -195,13 +197,13 @@ def _factor(Ap, Ai, Ax, q, tol):
 
 
 @njit(cache=True)
-def _refactor(Ap, Ai, Ax, Lp, Li, Lx, Up, Ui, Ux, pinv, q, tol):
+def _refactor(Ap, Ai_pivot, Ax, Lp, Li, Lx, Up, Ui, Ux, q, tol):
     n = q.size
     x = np.zeros(n)
     for k in range(n):
         col = q[k]
         for p in range(Ap[col], Ap[col + 1]):
-            x[pinv[Ai[p]]] += Ax[p]
+            x[Ai_pivot[p]] += Ax[p]
         for p in range(Up[k], Up[k + 1] - 1):  # U's column in topological order, the diagonal last
             J = Ui[p]
             xj = x[J]
@@ -265,8 +267,8 @@ def _solve_transposed(Lp, Li, Lx, Up, Ui, Ux, pinv, q, b):
     return x
 
 
-def _csc_arrays(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, index=np.int64) -> tuple:
-    return (np.ascontiguousarray(indptr, dtype=index), np.ascontiguousarray(indices, dtype=index),
+def _csc_arrays(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray) -> tuple:
+    return (np.ascontiguousarray(indptr, dtype=np.int64), np.ascontiguousarray(indices, dtype=np.int64),
             np.ascontiguousarray(data, dtype=float))
 
 
@@ -301,9 +303,9 @@ def lu_factor(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, column_
     if failed >= 0:
         raise SingularMatrixError(f"no nonzero pivot in column {int(q[failed])} (elimination step {failed} of {n})")
     # unsigned indices: numba then skips the negative-index check in the inner loops (2x faster)
-    index = np.uint32 if max(Lp[-1], Up[-1]) < 2**32 else np.uint64
+    index = np.uint32 if max(Lp[-1], Up[-1], Ai.size) < 2**32 else np.uint64
     return LUFactors(*(a.astype(index) for a in (Lp, Li)), Lx, *(a.astype(index) for a in (Up, Ui)), Ux,
-                     pinv.astype(index), q.astype(index), int(Ai.size))
+                     pinv.astype(index), q.astype(index), int(Ai.size), Ap.astype(index), pinv[Ai].astype(index))
 
 
 def lu_refactor(factors: LUFactors, data: np.ndarray, indptr: np.ndarray, indices: np.ndarray,
@@ -315,18 +317,17 @@ def lu_refactor(factors: LUFactors, data: np.ndarray, indptr: np.ndarray, indice
     largest entry would make the factors inaccurate: then None is returned and
     the caller should factorise afresh with :func:`lu_factor`.
     """
-    Ap, Ai, Ax = _csc_arrays(indptr, indices, data, factors.Li.dtype)
-    if Ai.size != factors.n_pattern or Ap.size != factors.n + 1:
-        raise ValueError(f"pattern of {Ap.size - 1} columns and {Ai.size} entries; the factors were made for "
-                         f"{factors.n} and {factors.n_pattern}")
+    if len(indices) != factors.n_pattern or len(indptr) != factors.n + 1 or len(data) != factors.n_pattern:
+        raise ValueError(f"pattern of {len(indptr) - 1} columns and {len(indices)} entries ({len(data)} values); "
+                         f"the factors were made for {factors.n} and {factors.n_pattern}")
     Lx, Ux = np.empty_like(factors.Lx), np.empty_like(factors.Ux)
     Lx[factors.Lp[:-1]] = 1.0
-    failed = _refactor(Ap, Ai, Ax, factors.Lp, factors.Li, Lx, factors.Up, factors.Ui, Ux, factors.pinv, factors.q,
-                       float(pivot_threshold))
+    failed = _refactor(factors.Ap, factors.Ai_pivot, np.ascontiguousarray(data, dtype=float), factors.Lp, factors.Li,
+                       Lx, factors.Up, factors.Ui, Ux, factors.q, float(pivot_threshold))
     if failed >= 0:
         return None
     return LUFactors(factors.Lp, factors.Li, Lx, factors.Up, factors.Ui, Ux, factors.pinv, factors.q,
-                     factors.n_pattern)
+                     factors.n_pattern, factors.Ap, factors.Ai_pivot)
 
 
 def lu_solve(factors: LUFactors, b: np.ndarray, trans: bool = False) -> np.ndarray:

@@ -90,7 +90,7 @@ def test_singular_and_mismatched_inputs_are_named():
         lu_factor(B.indptr, B.indices, B.data, None, 0.0)
     f = lu_factor(B.indptr, B.indices, B.data)
     C = sp.csc_matrix(np.ones((3, 3)))
-    with pytest.raises(ValueError, match="9 entries; the factors were made for 3 and 3"):
+    with pytest.raises(ValueError, match=r"9 entries \(9 values\); the factors were made for 3 and 3"):
         lu_refactor(f, C.data, C.indptr, C.indices)
     with pytest.raises(ValueError, match=r"right-hand side of shape \(2,\); expected \(3,\)"):
         lu_solve(f, np.ones(2))
