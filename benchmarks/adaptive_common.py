@@ -37,8 +37,8 @@ __all__ = ["default_run", "trial", "first_cycles", "model_for", "machine", "writ
 
 
 def default_run() -> dict:
-    """The resolved default run (``config/config.yaml``) on the swimmer."""
-    config = load_config_files([REPO / "config" / "config.yaml"])
+    """The resolved default run on the swimmer (``config/config.yaml`` + ``config/swimmer.yaml``)."""
+    config = load_config_files([REPO / "config" / "config.yaml", REPO / "config" / "swimmer.yaml"])
     config["runs"], config["active_runs"] = {"main": {}}, []
     return resolve_runs(config)["main"]
 

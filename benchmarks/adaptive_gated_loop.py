@@ -1,7 +1,7 @@
 """Sample efficiency of Gamma-gated sampling in the loop, on the swimmer (issue 12; the dissertation's section 2.6).
 
-Three arms, each the default config (``config/config.yaml``: 4 iterations, 10
-training and 2 test simulations of 1 + 10 cycles per iteration, periodic
+Three arms, each the default config on the swimmer (``config/config.yaml`` +
+``config/swimmer.yaml``: 4 iterations, 10 training and 2 test simulations of 1 + 10 cycles per iteration, periodic
 verification of every optimum) run by :func:`analysis.gated.run_gated_loop`
 (the workflow's step functions in the rules' order, every simulation through
 the cache):
@@ -64,7 +64,8 @@ log = logging.getLogger("adaptive_gated_loop")
 
 def arm_run(arm: str, seed: int, cache: Path) -> dict:
     """The resolved run config of ``arm`` with ``seed``."""
-    config = deep_merge(load_config_files([REPO / "config" / "config.yaml"]), ARMS[arm])
+    config = deep_merge(load_config_files([REPO / "config" / "config.yaml", REPO / "config" / "swimmer.yaml"]),
+                        ARMS[arm])
     config.update(seed=int(seed), cache_dir=str(cache), runs={"main": {}}, active_runs=[])
     return resolve_runs(config)["main"]
 

@@ -3,7 +3,7 @@
 Run on an iteration's features (``train*.h5`` and ``test*.h5``), e.g. the crawler main job's:
     python benchmarks/model_input_order.py results/main/iter0/features [--orders 2 3 4] [--folds 5] [--json out.json]
 
-The model is config/config.yaml + config/crawler.yaml's ``model`` section with the listed candidate
+The model is config/config.yaml's (the crawler's) ``model`` section with the listed candidate
 orders; :class:`analysis.order_selection.InputOrderSearch` (what ``analysis.steps.fit_iteration`` runs
 when ``model.actuator_input_order`` is a list) cross-validates them over whole training simulations
 and refits the chosen one. For comparison each candidate is also fitted on all training simulations
@@ -38,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--orders", type=int, nargs="+", default=[2, 3, 4])
     parser.add_argument("--folds", type=int, default=5)
     parser.add_argument("--config", type=Path, nargs="+",
-                        default=[ROOT / "config" / "config.yaml", ROOT / "config" / "crawler.yaml"])
+                        default=[ROOT / "config" / "config.yaml"])
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")

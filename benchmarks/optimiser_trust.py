@@ -3,7 +3,7 @@
 Run on an iteration folder of a run (``box.json``, ``features/train*.h5``, ``features/test*.h5``):
     python benchmarks/optimiser_trust.py results/main/iter0 [--orders 2 4] [--radii 0.8 1.0 1.2] [--json out.json]
 
-For each actuator input order the model of config/config.yaml + config/crawler.yaml is fitted on
+For each actuator input order the model of config/config.yaml (the crawler's) is fitted on
 the training simulations, then :func:`analysis.optimise.optimise_cycle` runs with the config's
 optimisation settings, once without a trust region and once per radius factor
 (:mod:`analysis.trust`: soft-min box-normalised distance to the training cycles, bandwidth
@@ -45,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--bandwidth", type=float, default=0.2)
     parser.add_argument("--skip-free", action="store_true", help="only the trust-region runs")
     parser.add_argument("--config", type=Path, nargs="+",
-                        default=[ROOT / "config" / "config.yaml", ROOT / "config" / "crawler.yaml"])
+                        default=[ROOT / "config" / "config.yaml"])
     parser.add_argument("--iteration-index", type=int, default=0, help="k of iter<k> (seeds the Halton starts)")
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)

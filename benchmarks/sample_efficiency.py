@@ -186,7 +186,8 @@ class Bench:
 
 
 def load_bench(plant: str, out: str | Path, cache: str | Path, configfiles: tuple[str, ...] = ()) -> Bench:
-    """The benchmark's setting: ``config/config.yaml`` (plus ``configfiles``) with ``plant`` selected.
+    """The benchmark's setting: ``config/config.yaml`` (the crawler's; with ``config/swimmer.yaml`` for the
+    swimmer) plus ``configfiles``, with ``plant`` selected.
 
     Raises
     ------
@@ -198,7 +199,8 @@ def load_bench(plant: str, out: str | Path, cache: str | Path, configfiles: tupl
         raise SystemExit(f"--plant {plant}: there is no {plant!r} plant in the plant registry "
                          f"(fea/plants/registry.py has {sorted(PLANTS)}); the {plant} benchmark runs once the "
                          f"{plant} plant is registered there")
-    config = load_config_files([REPO / "config" / "config.yaml", *configfiles])
+    plant_file = [REPO / "config" / "swimmer.yaml"] if plant == "swimmer" else []
+    config = load_config_files([REPO / "config" / "config.yaml", *plant_file, *configfiles])
     config["plant"] = plant
     config["cache_dir"] = str(cache)
     config["runs"] = {"main": {}}

@@ -1,9 +1,14 @@
-# gelcrawl default configuration: the main job (`snakemake --workflow-profile workflow/profiles/default`).
+# gelcrawl default configuration: the main job (`snakemake --workflow-profile workflow/profiles/default`),
+# the FE hydrogel crawler (fea/plants/crawler.py, docs/crawler.md) on the dissertation's budget: 10 training
+# and 2 held-out simulations of 10 cycles per iteration, 4 iterations, 35 % shrink, the six-parameter
+# waveform. About 1.5 h on 2 cores (53 simulations; about 6 s of CPU per default cycle).
+# The analytic swimmer runs the same pipeline in a minute: add `--configfile config/swimmer.yaml`.
 # Every key is described, with its default, in workflow/schemas/config.schema.yaml (the plant
 # sections are generated from each plant's settings: `python -m analysis schema` prints them all);
 # unknown keys are rejected before any job runs.
 
-plant: swimmer            # simulator: swimmer (analytic three-link stand-in, seconds per run) or hydrogel (FE)
+plant: crawler            # simulator: crawler (FE, the default), swimmer (analytic three-link stand-in) or hydrogel
+                          #   (one FE bilayer)
 seed: 20261214            # run seed; iteration k samples from (seed, k, role, simulation index)
 cache_dir: cache          # content-addressed simulation cache shared by every run (global only)
 active_runs: []           # runs to execute; [] = every entry of `runs` (global only)
@@ -12,7 +17,7 @@ runs:                     # named runs; each deep-merges its overrides onto the 
   main: {}                # the default run: the base settings unchanged
 
 waveform:
-  parameterisation: symmetric   # symmetric (T_low, T_high, t_cycle, eta_ramp) or six (T_low, t_cool, eta_cool, T_high, t_heat, eta_heat)
+  parameterisation: six         # six (T_low, t_cool, eta_cool, T_high, t_heat, eta_heat) or symmetric (T_low, T_high, t_cycle, eta_ramp)
   initial_temperature_C: 50.0   # bath temperature at time 0, degC (as-cured state, T_cure = 50 C)
   full_ranges:                  # [low, high] of every parameter; no box ever leaves these
     T_low: [20.0, 41.0]         # cooling target, degC
@@ -39,17 +44,24 @@ features:                       # feature extraction from every record
   phase: input                  # input (input timing) or phaser (data-driven, offset-aligned to the input)
   phaser_order: 10              # Fourier order of the Phaser correction (phase: phaser only)
 
+# The crawler's actuator is nonlinear in the temperature and fast when it deswells: the first-order model
+# explained a quarter of the shape-rate variation on held-out data (Gamma 0.27). Input terms of higher order
+# with the input rate, in wider windows with finer smoothing, explain more; the order that holds depends on
+# the box, so it is chosen per iteration by 5-fold cross-validation over the training simulations: order 4
+# on iteration 0 (held out 0.762 / 0.542, where a fixed order 2 gave 0.635 / 0.479), order 2 on the first
+# shrunk box (docs/model.md, "The actuator model on the crawler" and "The input order chosen per iteration";
+# python benchmarks/model_input_order.py results/main/iterN/features).
 model:                          # chained data-driven model
   n_windows: 48                 # equally spaced phase windows
-  window_width: 2.0             # window width in window spacings (> 1: windows overlap)
-  coefficient_order: 16         # Fourier order of each coefficient across phase, <= (n_windows - 1) / 2
+  window_width: 4.0             # window width in window spacings (> 1: windows overlap; the swimmer: 2)
+  coefficient_order: 23         # Fourier order of each coefficient across phase, <= (n_windows - 1) / 2 (swimmer: 16)
   limit_cycle_order: 10         # Fourier order of the phase-averaged shape and input
   alphas: [1.0e-8, 1.0e-6, 1.0e-4, 1.0e-3, 1.0e-2, 1.0e-1, 1.0, 10.0, 100.0]  # ridge penalties for grouped CV
   cv_folds: 10                  # cross-validation folds, grouped by cycle
-  actuator_input_order: 1       # total order of the actuator's input terms (1: eq. 4.6), or a list of candidate
-                                #   orders chosen per iteration by CV over whole simulations (the crawler: [2, 3, 4])
+  actuator_input_order: [2, 3, 4]  # total order of the actuator's input terms (1: eq. 4.6, the swimmer's), or a
+                                #   list of candidate orders chosen per iteration by CV over whole simulations
   input_order_folds: 5          # folds of whole training simulations for that choice (list only)
-  actuator_input_rate: false    # input rate u_dot as an actuator input (batch only; the crawler uses true)
+  actuator_input_rate: true     # input rate u_dot as an actuator input (batch only; the swimmer: false)
   locomotion_form: kinematic    # kinematic (C, B from the connection) or free (all terms fitted)
   steps_per_cycle: 120          # RK4 steps per cycle of the chained prediction (even)
   phase_bins: 24                # phase bins of the per-phase error report
@@ -71,9 +83,15 @@ optimisation:                   # shrinking-box optimisation loop
   verify_cycles: 3              # simulated cycles after the warm-up to verify each optimum
   maxiter: 100                  # SLSQP iteration limit per start
   ftol: 1.0e-9                  # SLSQP objective tolerance
-  trust_radius: null            # trust region (null: off): a candidate's soft-min box-normalised distance to the
-                                #   training cycles <= this x the median of theirs to each other (the crawler: 1.0)
+  trust_radius: 1.0             # trust region (null: off, the swimmer's): a candidate's soft-min box-normalised
+                                #   distance to the training cycles <= this x the median of theirs to each other.
+                                #   Without it iteration 0's optimum sat on four bounds, far from the data, and
+                                #   its predicted dx was 44 % too high (docs/model.md, "The optimiser's trust
+                                #   region"; python benchmarks/optimiser_trust.py results/main/iter0)
   trust_bandwidth: 0.2          # kernel bandwidth of that distance, box-normalised
+
+crawler: {}                     # FE crawler settings (fea/plants/crawler.py, CrawlerSettings; `python -m analysis
+                                #   schema` lists every key); the defaults are the design study's pick
 
 swimmer:                        # analytic swimmer settings (fea/plants/swimmer.py, SwimmerSettings)
   drag_ratio: 2.0               # lateral / longitudinal drag per unit length

@@ -1,5 +1,9 @@
 # Tiny config for the test suite: use with `snakemake --configfile config/test.yaml`.
-# It deep-merges onto config/config.yaml, so only the budget, the model size and the cache change.
+# It deep-merges onto config/config.yaml: the swimmer with its model (the keys of config/swimmer.yaml),
+# a small budget, a small model and its own cache.
+plant: swimmer
+waveform:
+  parameterisation: symmetric
 cache_dir: .test-cache
 sampling:
   train_simulations: 2
@@ -8,9 +12,13 @@ sampling:
   warmup_cycles: 1
 model:
   n_windows: 8
+  window_width: 2.0
   coefficient_order: 3
   cv_folds: 3
+  actuator_input_order: 1
+  actuator_input_rate: false
 optimisation:
   iterations: 2
   random_starts: 1
   verify_cycles: 2
+  trust_radius: null

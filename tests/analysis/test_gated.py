@@ -18,6 +18,7 @@ from analysis.config import load_config_files, resolve_runs
 from analysis.gated import loop_settings, run_gated_loop
 
 REPO = Path(__file__).resolve().parents[2]
+SWIMMER = REPO / "config" / "swimmer.yaml"  # the default config is the crawler's: the gated loop runs on the swimmer
 
 TINY = {
     "sampling": {"train_simulations": 4, "test_simulations": 1, "cycles_per_simulation": 3, "warmup_cycles": 1,
@@ -37,7 +38,7 @@ def _config(tmp_path: Path, name: str, **sampling) -> Path:
 
 
 def _run(config: Path) -> dict:
-    return resolve_runs(load_config_files([REPO / "config" / "config.yaml", config]))["main"]
+    return resolve_runs(load_config_files([REPO / "config" / "config.yaml", SWIMMER, config]))["main"]
 
 
 def _results(folder: Path) -> dict:
@@ -89,7 +90,7 @@ def test_kill_and_resume_gives_the_same_stopping_point_and_results(reference, tm
     config = _config(tmp_path, "killed")
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "analysis", "gated-loop", str(REPO / "config" / "config.yaml"),
-                             str(config), "--out", str(out)], cwd=REPO, stdout=subprocess.DEVNULL,
+                             str(SWIMMER), str(config), "--out", str(out)], cwd=REPO, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
     first = out / "iter0" / "records" / "train00.h5"
     while not first.exists():  # kill as soon as the first simulation is stored
@@ -133,7 +134,8 @@ def test_exact_rebase_keeps_the_predictions_and_zeroth_keeps_only_the_intercept(
 def test_the_command_names_an_unknown_run_and_exits_2(tmp_path, caplog):
     from analysis.cli import main
 
-    code = main(["gated-loop", str(REPO / "config" / "config.yaml"), str(_config(tmp_path, "cli")), "--run", "other",
+    code = main(["gated-loop", str(REPO / "config" / "config.yaml"), str(SWIMMER), str(_config(tmp_path, "cli")),
+                 "--run", "other",
                  "--out", str(tmp_path / "out")])
     assert code == 2
     assert "--run 'other' is not an active run of the config; active runs are ['main']" in caplog.text

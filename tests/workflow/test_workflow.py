@@ -26,7 +26,8 @@ def workdir(tmp_path):
 
 
 def snakemake(workdir, *args, configs=("config/test.yaml",)):
-    cmd = SNAKEMAKE + ["--workflow-profile", "workflow/profiles/default", "--configfile", *configs, *args]
+    cmd = SNAKEMAKE + ["--workflow-profile", "workflow/profiles/default", *(["--configfile", *configs] if configs else []),
+                       *args]
     return subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
 
 
@@ -170,8 +171,8 @@ def test_the_tiny_crawler_config_plans_every_simulation(workdir):
 
 
 def test_the_crawler_main_job_plans_the_dissertation_budget(workdir):
-    """config/crawler.yaml on config/config.yaml: 4 iterations x (10 + 2) sampled, 4 optima + the centre checked."""
-    out = snakemake(workdir, "-n", "--quiet", "host", configs=("config/crawler.yaml",))
+    """config/config.yaml, the crawler: 4 iterations x (10 + 2) sampled, 4 optima + the centre checked."""
+    out = snakemake(workdir, "-n", "--quiet", "host", configs=())
     assert out.returncode == 0, out.stderr
     counts = dict(line.split() for line in (out.stdout + out.stderr).splitlines()
                   if line.split()[:1] in (["simulate"], ["simulate_check"]) and len(line.split()) == 2)
