@@ -166,6 +166,48 @@ def final_table(summary: dict) -> Table:
     return Table(f"Final optimum of run {summary['run']}", ("quantity", "value"), tuple(rows))
 
 
+#: The run's own checks (the crawler issue's pipeline targets): iteration 0's held-out Gamma of both models at
+#: least this, and the final optimum's predicted dx within this fraction of the verified one
+GAMMA_TARGET = 0.5
+DX_AGREEMENT = 0.15
+
+
+def checks_table(summary: dict) -> Table:
+    """Pass/fail of the run's targets: iteration 0's held-out Gammas, the final F against both iteration-0
+    baselines, and the final optimum's predicted against its verified dx.
+
+    Parameters
+    ----------
+    summary : dict
+        A run summary as written to ``summary.json``.
+
+    Returns
+    -------
+    Table
+        Rows of (check, value, result), titled ``Checks of run <run>``; result is ``pass`` or ``FAIL``
+        (``n/a`` where the summary lacks the value, e.g. a run without a verified centre).
+    """
+    f = summary["final"]
+    model = summary["iterations"]["0"]["results"]["model"]
+    gamma = min(model["gamma_r_dot"], model["gamma_xi"])
+
+    def verdict(ok: bool) -> str:
+        return "pass" if ok else "FAIL"
+
+    rows = [(f"iteration 0: held-out Gamma r_dot and Gamma xi >= {GAMMA_TARGET}",
+             f"{model['gamma_r_dot']:.3f} and {model['gamma_xi']:.3f}", verdict(gamma >= GAMMA_TARGET)),
+            ("final verified F above the best iteration-0 sampled cycle's",
+             f"margin {f['margin_over_best_sampled_F']:+.4f}", verdict(f["margin_over_best_sampled_F"] > 0))]
+    if "margin_over_centre_F" in f:
+        rows.append(("final verified F above the verified iteration-0 box centre's",
+                     f"margin {f['margin_over_centre_F']:+.4f}", verdict(f["margin_over_centre_F"] > 0)))
+    else:
+        rows.append(("final verified F above the verified iteration-0 box centre's", "no verified centre", "n/a"))
+    rows.append((f"final optimum: predicted dx within {100 * DX_AGREEMENT:.0f} % of the verified dx",
+                 f"{100 * f['dx_rel_error']:.1f} % apart", verdict(f["dx_rel_error"] <= DX_AGREEMENT)))
+    return Table(f"Checks of run {summary['run']}", ("check", "value", "result"), tuple(rows))
+
+
 def _extrapolation_note(summary: dict) -> str | None:
     """A warning when the final optimum's predicted dx lies far outside the dx its iteration sampled.
 
@@ -215,6 +257,7 @@ def run_tables(summary: dict) -> list[Table]:
                   f"{e['wall_time_s']:.1f}") for k, e in ((k, it["execution"]) for k, it in its)]
     return [
         final_table(summary),
+        checks_table(summary),
         Table("Model and optimum per iteration",
               ("iteration", "Gamma r_dot", "Gamma xi", "free-run dx error", "sampled dx mean", "best sampled F",
                "optimum dx pred", "optimum dx verified", "F pred", "F verified"), tuple(scores)),

@@ -7,8 +7,8 @@ import pytest
 from docutils.core import publish_parts
 from summary_example import example_summary
 
-from analysis.summary import (final_summary, final_table, render_front_page, render_html, render_markdown,
-                              render_sweep, render_sweep_html, run_tables)
+from analysis.summary import (checks_table, final_summary, final_table, render_front_page, render_html,
+                              render_markdown, render_sweep, render_sweep_html, run_tables)
 
 
 def _rst_to_html(rst: str) -> str:
@@ -48,6 +48,23 @@ def test_final_table_leaves_out_a_missing_centre(summary):
     del summary["iterations"]["0"]["results"]["centre"]
     summary["final"] = final_summary(summary["iterations"])
     assert not any("box centre" in row[0] for row in final_table(summary).rows)
+
+
+def test_checks_pass_and_fail_on_the_targets(summary):
+    rows = {row[0]: row[1:] for row in checks_table(summary).rows}
+    assert rows["iteration 0: held-out Gamma r_dot and Gamma xi >= 0.5"] == ("0.910 and 0.870", "pass")
+    assert rows["final verified F above the best iteration-0 sampled cycle's"] == ("margin +0.1390", "pass")
+    assert rows["final verified F above the verified iteration-0 box centre's"] == ("margin +0.5590", "pass")
+    assert rows["final optimum: predicted dx within 15 % of the verified dx"] == ("0.5 % apart", "pass")
+    summary["iterations"]["0"]["results"]["model"]["gamma_xi"] = 0.49
+    summary["final"]["dx_rel_error"] = 0.151
+    summary["final"]["margin_over_best_sampled_F"] = -0.01
+    del summary["final"]["margin_over_centre_F"]
+    rows = {row[0]: row[1:] for row in checks_table(summary).rows}
+    assert rows["iteration 0: held-out Gamma r_dot and Gamma xi >= 0.5"] == ("0.910 and 0.490", "FAIL")
+    assert rows["final verified F above the best iteration-0 sampled cycle's"] == ("margin -0.0100", "FAIL")
+    assert rows["final verified F above the verified iteration-0 box centre's"] == ("no verified centre", "n/a")
+    assert rows["final optimum: predicted dx within 15 % of the verified dx"] == ("15.1 % apart", "FAIL")
 
 
 def test_every_table_row_fills_its_header(summary):
@@ -113,5 +130,5 @@ def test_iterations_are_listed_in_numeric_order(summary):
     one = summary["iterations"]["1"]
     summary["iterations"] = {str(k): summary["iterations"]["0"] if k == 0 else one for k in range(12)}
     reread = json.loads(json.dumps(summary, sort_keys=True))
-    for table in run_tables(reread)[1:]:
+    for table in run_tables(reread)[2:]:  # after the final optimum and the checks
         assert [row[0] for row in table.rows] == [str(k) for k in range(12)], table.title
