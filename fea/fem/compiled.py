@@ -332,6 +332,18 @@ def _material_arrays(disc, T_K: float) -> tuple:
 
 
 @njit(cache=True)
+def _friction_branch(x, d, gamma):
+    """The friction law's resistance per unit ``mu_k p`` and its slope at ``x = |e| / s_e``: stick, the rounded
+    transition of half-width ``d``, slip with relative slope ``gamma`` (:func:`fea.fem.contact.friction_resistance`)."""
+    if x <= 1.0 - d:
+        return x, 1.0
+    if x >= 1.0 + d:
+        return 1.0 + gamma * (x - 1.0), gamma
+    q = x - 1.0 + d
+    return x - q * q * (1.0 - gamma) / (4.0 * d), 1.0 - q * (1.0 - gamma) / (2.0 * d)
+
+
+@njit(cache=True)
 def net_friction(p, elastic_slip, weight, shift, mu, s_e, d, gamma):
     """``sum w tau`` and its derivative in a rigid shift: :func:`fea.fem.contact.friction_resistance` at
     the elastic slips ``elastic_slip + shift``, summed with the weights (one loop, no temporaries; the
@@ -357,13 +369,7 @@ def net_friction(p, elastic_slip, weight, shift, mu, s_e, d, gamma):
     for i in range(p.size):
         e = elastic_slip[i] + shift
         x = abs(e) / s_e
-        if x <= 1.0 - d:
-            f, f_x = x, 1.0
-        elif x >= 1.0 + d:
-            f, f_x = 1.0 + gamma * (x - 1.0), gamma
-        else:
-            q = x - 1.0 + d
-            f, f_x = x - q * q * (1.0 - gamma) / (4.0 * d), 1.0 - q * (1.0 - gamma) / (2.0 * d)
+        f, f_x = _friction_branch(x, d, gamma)
         sign = 1.0 if e > 0 else (-1.0 if e < 0 else 0.0)
         force += weight[i] * p[i] * sign * mu * f
         stiffness += weight[i] * p[i] * mu * f_x / s_e
@@ -440,13 +446,7 @@ def floor_terms(X, U, U_prev, nodes, N, dS, element, cols, anchor, k_n, g_s, fri
             if friction:
                 slip = xx - anchor[i, k]
                 x = abs(slip) / s_e
-                if x <= 1.0 - d:
-                    f, f_x = x, 1.0
-                elif x >= 1.0 + d:
-                    f, f_x = 1.0 + gamma * (x - 1.0), gamma
-                else:
-                    q = x - 1.0 + d
-                    f, f_x = x - q * q * (1.0 - gamma) / (4.0 * d), 1.0 - q * (1.0 - gamma) / (2.0 * d)
+                f, f_x = _friction_branch(x, d, gamma)
                 sign = 1.0 if slip > 0 else (-1.0 if slip < 0 else 0.0)
                 dtau_dp = sign * mu * f
                 tau = p * dtau_dp
