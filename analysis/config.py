@@ -371,6 +371,12 @@ def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -
             f"'model.actuator_input_rate' = {model['actuator_input_rate']!r} need model.estimator: batch; the "
             f"adaptive (rls) actuator has fixed first-order terms: expected 1 and false with estimator rls"
         )
+    if model["estimator"] == "rls" and model["pool_iterations"]:
+        raise ConfigError(
+            f"{where}: config key 'model.pool_iterations' = True refits on the pooled simulations, but "
+            f"'model.estimator' = 'rls' carries one adaptive model across the iterations; expected false with "
+            f"estimator rls (or model.estimator: batch)"
+        )
     orders = model["actuator_input_order"]
     if isinstance(orders, list):
         from analysis.input_terms import check_candidate_orders

@@ -183,6 +183,7 @@ def run_gated_loop(run: dict, folder: str | Path, iterations: int | None = None)
     events: list[dict] = []
     spent = 0
     model = None
+    pooled: list[str] = []  # training features of every iteration so far (model.pool_iterations)
     n_iter = opt["iterations"] if iterations is None else int(iterations)
     if not 1 <= n_iter <= opt["iterations"]:
         raise ValueError(f"iterations must be in [1, optimisation.iterations = {opt['iterations']}], got {iterations!r}")
@@ -217,7 +218,9 @@ def run_gated_loop(run: dict, folder: str | Path, iterations: int | None = None)
         if run["model"]["estimator"] == "rls":
             _score(model, test, run["model"], it / "model.h5", it / "metrics.json", gate)
         else:
-            fit_iteration(train, test, run["model"], it / "model.h5", it / "metrics.json")
+            pooled += train
+            fit_iteration(pooled if run["model"]["pool_iterations"] else train, test, run["model"], it / "model.h5",
+                          it / "metrics.json")
         write_json_atomic(it / "gate.json", gate, indent=1)
         write_optimum(str(it / "model.h5"), str(it / "box.json"), train, test, opt, objective,
                       wf["initial_temperature_C"], run["seed"], k, it / "optimum.json")

@@ -147,7 +147,8 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
     ``input_order_folds``-fold cross-validation over whole training simulations
     (:class:`analysis.order_selection.InputOrderSearch`) and the chosen model is fitted on all of them;
     ``metrics.json`` then holds the CV table and the choice under ``input_order_selection``, and the
-    fit time includes the search.
+    fit time includes the search. ``train`` may hold several iterations' simulations (``model.pool_iterations``);
+    ``metrics.json`` lists them under ``train_sims`` as ``<iteration folder>/<simulation>``.
     """
     # imported here, not at the top: scikit-learn takes about 1 s to import, and the
     # CLI's schedule and features commands need none of it
@@ -158,6 +159,9 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
 
     train_f = [read_features(p) for p in train]
     test_f = [read_features(p) for p in test]
+    train_sims = [f"{Path(p).parent.parent.name}/{Path(p).stem}" for p in train]
+    folders = sorted({name.split("/")[0] for name in train_sims})
+    log.info("fitting on %d training simulations (%s), scoring on %d", len(train), ", ".join(folders), len(test))
     start = time.perf_counter()
     orders = model_config.get("actuator_input_order", 1)
     selection = None
@@ -182,6 +186,7 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
     metrics.update({
         "fit_time_s": fit_s,
         "train_simulations": len(train_f),
+        "train_sims": train_sims,
         "train_cycles": int(sum(f.cycle_params.shape[0] - f.warmup_cycles for f in train_f)),
         "alpha_actuator": getattr(model.actuator_, "alpha_", None),  # None for the adaptive (rls) models
         "alpha_locomotion": getattr(model.locomotion_, "alpha_", None),

@@ -46,7 +46,8 @@ def iteration_summary(features: list[Features], notes: list[dict], metrics: dict
     results = {
         "box": {n: [lo, hi] for n, lo, hi in zip(box["names"], box["low"], box["high"])},
         "model": {"gamma_r_dot": metrics["gamma_r_dot"], "gamma_xi": metrics["gamma_xi"],
-                  "free_run_dx_rel_error": metrics["free_run"]["rel_error"]},
+                  "free_run_dx_rel_error": metrics["free_run"]["rel_error"],
+                  "train_simulations": metrics["train_simulations"]},
         "sampled": {
             "simulations": len(features),
             "cycles_simulated": int(sum(f.cycle_params.shape[0] for f in features)),
@@ -247,7 +248,7 @@ def run_tables(summary: dict) -> list[Table]:
     for k, it in its:
         r = it["results"]
         m, s, o = r["model"], r["sampled"], r["optimum"]
-        scores.append((k, f"{m['gamma_r_dot']:.3f}", f"{m['gamma_xi']:.3f}",
+        scores.append((k, str(m.get("train_simulations", "")), f"{m['gamma_r_dot']:.3f}", f"{m['gamma_xi']:.3f}",
                        f"{100 * m['free_run_dx_rel_error']:.1f} %", f"{s['dx_percent_per_cycle']['mean']:.4f}",
                        f"{s['best_F']:.4f}", f"{o['dx_pred_percent']:.4f}", f"{o['dx_verified_percent']:.4f}",
                        f"{o['F_pred']:.4f}", f"{o['F_verified']:.4f}"))
@@ -259,7 +260,7 @@ def run_tables(summary: dict) -> list[Table]:
         final_table(summary),
         checks_table(summary),
         Table("Model and optimum per iteration",
-              ("iteration", "Gamma r_dot", "Gamma xi", "free-run dx error", "sampled dx mean", "best sampled F",
+              ("iteration", "fitted on (simulations)", "Gamma r_dot", "Gamma xi", "free-run dx error", "sampled dx mean", "best sampled F",
                "optimum dx pred", "optimum dx verified", "F pred", "F verified"), tuple(scores)),
         Table("Search box and optimum per iteration", ("iteration", "box", "optimum"), tuple(boxes)),
         Table("Execution per iteration", ("iteration", "simulations", "cache hits", "cache misses", "wall time (s)"),

@@ -62,6 +62,8 @@ model:                          # chained data-driven model
                                 #   list of candidate orders chosen per iteration by CV over whole simulations
   input_order_folds: 5          # folds of whole training simulations for that choice (list only)
   actuator_input_rate: true     # input rate u_dot as an actuator input (batch only; the swimmer: false)
+  pool_iterations: true         # fit iteration k on the training simulations of iterations 0..k (batch only;
+                                #   the swimmer: false)
   locomotion_form: kinematic    # kinematic (C, B from the connection) or free (all terms fitted)
   steps_per_cycle: 120          # RK4 steps per cycle of the chained prediction (even)
   phase_bins: 24                # phase bins of the per-phase error report

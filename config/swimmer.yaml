@@ -11,5 +11,6 @@ model:
   coefficient_order: 16
   actuator_input_order: 1
   actuator_input_rate: false
+  pool_iterations: false
 optimisation:
   trust_radius: null

@@ -17,6 +17,7 @@ model:
   cv_folds: 3
   actuator_input_order: 1
   actuator_input_rate: false
+  pool_iterations: false
 optimisation:
   iterations: 2
   random_starts: 1

@@ -153,6 +153,10 @@ def test_check_config_prints_strict_json(tmp_path, capsys):
     ({"model": {"estimator": "rls", "actuator_input_order": 3}},
      "runs.main: config keys 'model.actuator_input_order' = 3 and 'model.actuator_input_rate' = False need "
      "model.estimator: batch"),
+    ({"model": {"estimator": "rls", "pool_iterations": True}},
+     "runs.main: config key 'model.pool_iterations' = True refits on the pooled simulations, but 'model.estimator' "
+     "= 'rls' carries one adaptive model across the iterations; expected false with estimator rls"),
+    ({"model": {"pool_iterations": "yes"}}, "config key 'model.pool_iterations': 'yes' is not of type"),
     ({"model": {"estimator": "rls", "rls_samples_per_cycle": 24}},
      "runs.main: config key 'model.rls_samples_per_cycle' = 24 would leave phase windows without an update in a "
      "cycle; expected null or an integer in [model.n_windows = 48, 100000]"),

@@ -131,6 +131,23 @@ def sim_files(wildcards, role, pattern):
     ]
 
 
+def training_files(pattern):
+    """Input function: ``pattern`` for the simulations the iteration's model is fitted on: its own training
+    simulations, or with ``model.pool_iterations`` those of iterations 0, 1, ..., k in that order."""
+
+    def files(wildcards):
+        k = int(wildcards.iter)
+        pooled = run_cfg(wildcards)["model"]["pool_iterations"]
+        return [
+            pattern.format(run=wildcards.run, iter=j, sim=sim)
+            for j in (range(k + 1) if pooled else [k])
+            for sim in sims(wildcards.run)
+            if sim.startswith("train")
+        ]
+
+    return files
+
+
 # Shell commands of the simulate rules (simulate.smk).
 
 

@@ -1,9 +1,10 @@
-# The chained model of each iteration: fitted on the training simulations, scored on the test ones.
+# The chained model of each iteration: fitted on the training simulations (with model.pool_iterations those of
+# every iteration so far), scored on the iteration's own test ones.
 
 
 rule fit:
     input:
-        train=lambda w: sim_files(w, "train", "results/{run}/iter{iter}/features/{sim}.h5"),
+        train=training_files("results/{run}/iter{iter}/features/{sim}.h5"),
         test=lambda w: sim_files(w, "test", "results/{run}/iter{iter}/features/{sim}.h5"),
     output:
         model="results/{run}/iter{iter}/model.h5",
