@@ -200,6 +200,15 @@ def _slsqp(objective: CycleObjective, box: Box, z0: np.ndarray, fd_step: float, 
                     bounds=[(0.0, 1.0)] * len(z0), options={"maxiter": maxiter, "ftol": ftol})
 
 
+def _slsqp_start(task: tuple) -> tuple:
+    """One SLSQP start in a worker process: the result's fields and the model candidates it evaluated."""
+    objective, box, z0, fd_step, maxiter, ftol, trust, trust_penalty = task
+    before = objective.evaluations
+    res = _slsqp(objective, box, z0, fd_step, maxiter, ftol, trust, trust_penalty)
+    return res.x, bool(res.success), int(res.status), str(res.message), int(res.nit), int(res.nfev), \
+        objective.evaluations - before
+
+
 def _pull_inside(z: np.ndarray, z0: np.ndarray, distance: DataDistance, radius: float) -> tuple[np.ndarray, bool]:
     """The point nearest ``z`` inside the trust region on the segment to an anchor inside it.
 
@@ -226,7 +235,7 @@ def _pull_inside(z: np.ndarray, z0: np.ndarray, distance: DataDistance, radius: 
 def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray | None = None,
                    random_starts: int = 4, fd_step: float = 0.01, seed: int = 0, maxiter: int = 100,
                    ftol: float = 1e-9, trust: tuple[DataDistance, float] | None = None,
-                   trust_penalty: float = TRUST_PENALTY) -> OptimisationResult:
+                   trust_penalty: float = TRUST_PENALTY, workers: int = 1) -> OptimisationResult:
     """Maximise ``objective`` inside ``box`` from several starts.
 
     Parameters
@@ -255,6 +264,9 @@ def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray
         The penalty weight, % BL per squared box-normalised distance (default ``TRUST_PENALTY``): a
         candidate 0.01 outside loses 0.1 % BL, so SLSQP ends within about ``|grad F| / (2 trust_penalty)``
         of the boundary and the end point is pulled back onto it.
+    workers : int
+        Processes that run the starts (each start is independent, so the result is the same for any
+        number; 1 runs them here, one after the other).
 
     Returns
     -------
@@ -273,22 +285,30 @@ def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray
     if random_starts:
         halton = qmc.Halton(d=len(box.names), scramble=True, seed=seed)
         starts += [(f"halton {i}", z) for i, z in enumerate(halton.random(random_starts))]
+    if int(workers) != workers or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    tasks = [(objective, box, z0, fd_step, maxiter, ftol, trust, trust_penalty) for _, z0 in starts]
+    if workers > 1 and len(tasks) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(min(int(workers), len(tasks))) as pool:
+            runs = list(pool.map(_slsqp_start, tasks))
+        objective.evaluations += sum(run[-1] for run in runs)
+    else:
+        runs = [_slsqp_start(task) for task in tasks]
     results = []
-    for label, z0 in starts:
-        res = _slsqp(objective, box, z0, fd_step, maxiter, ftol, trust, trust_penalty)
-        z = np.clip(res.x, 0.0, 1.0)
-        message = str(res.message)
+    for (label, z0), (x_end, success, status, message, nit, nfev, _) in zip(starts, runs):
+        z = np.clip(x_end, 0.0, 1.0)
         if trust is not None and trust[0](z) > trust[1] + TRUST_TOLERANCE:
             z, pulled = _pull_inside(z, z0, *trust)
             if pulled:
                 message += " (end point pulled back inside the trust region)"
         x = box.low + z * box.width
         F = float(objective(x[None])[0])
-        if not res.success:
-            warnings.warn(f"SLSQP from the {label} did not converge: {res.message} (F = {F:.5g} at "
+        if not success:
+            warnings.warn(f"SLSQP from the {label} did not converge: {message} (F = {F:.5g} at "
                           f"{dict(zip(box.names, np.round(x, 4).tolist()))})", OptimisationWarning, stacklevel=2)
-        results.append(StartResult(label, box.low + z0 * box.width, x, F, bool(res.success), int(res.status),
-                                   message, int(res.nit), int(res.nfev)))
+        results.append(StartResult(label, box.low + z0 * box.width, x, F, success, status, message, nit, nfev))
     candidates = results
     if trust is not None:
         distance, radius = trust

@@ -219,13 +219,14 @@ def sampled_objective(features: list[Features], objective: Objective) -> dict:
 
 def write_optimum(model_path: str, box_path: str, train: list[str], test: list[str], optimisation: dict,
                   objective: Objective, initial_temperature_C: float, seed: int, iteration: int,
-                  out: str | Path) -> dict:
+                  out: str | Path, workers: int | None = None) -> dict:
     """Optimise the cycle on the iteration's model inside its box; write ``optimum.json``.
 
     ``optimisation`` is the config section (starts, steps, tolerances, prediction cycles, and the trust
     region ``trust_radius`` / ``trust_bandwidth`` of :mod:`analysis.trust`, on the training cycles of
     ``train``; off when ``trust_radius`` is None or absent); ``objective`` scores the candidates and the
-    sampled cycles. With a trust region ``optimum.json`` records it under ``trust_region``.
+    sampled cycles. With a trust region ``optimum.json`` records it under ``trust_region``. ``workers``
+    processes run the SLSQP starts (default ``optimisation["parallel_starts"]``, or 1 without it).
     """
     # scikit-learn and scipy.optimize: imported by the steps that need them, not by the CLI's commands
     from analysis.model_io import load_model
@@ -253,7 +254,7 @@ def write_optimum(model_path: str, box_path: str, train: list[str], test: list[s
     result = optimise_cycle(cycle_objective, box, best_sampled=np.array(sampled["best_params"]),
                             random_starts=optimisation["random_starts"], fd_step=optimisation["fd_step"],
                             seed=seed + 7919 * iteration, maxiter=optimisation["maxiter"], ftol=optimisation["ftol"],
-                            trust=trust)
+                            trust=trust, workers=workers or optimisation.get("parallel_starts", 1))
     if trust is not None:
         trust_doc["distance_optimum"] = float(trust[0](norm(result.x)))
         log.info("trust region: soft-min distance (bandwidth %g) to the training cycles <= %.4f (%g x the median "

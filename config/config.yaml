@@ -84,6 +84,7 @@ optimisation:                   # shrinking-box optimisation loop
   prediction_cycles: 4          # cycles predicted per candidate (the first is a transient)
   verify_cycles: 3              # simulated cycles after the warm-up to verify each optimum
   maxiter: 100                  # SLSQP iteration limit per start
+  parallel_starts: 2            # processes running the starts side by side (same optimum for any number)
   ftol: 1.0e-9                  # SLSQP objective tolerance
   trust_radius: 1.0             # trust region (null: off, the swimmer's): a candidate's soft-min box-normalised
                                 #   distance to the training cycles <= this x the median of theirs to each other.

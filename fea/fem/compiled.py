@@ -507,3 +507,54 @@ def balance_root(p, elastic_slip, weight, mu, s_e, d, gamma, pull, floor_stiffne
         if hi - lo <= tol:
             return x
     return x
+
+
+@njit(cache=True)
+def balance_shift(X, U, U_prev, nodes, N, dS, anchor, k_n, g_s, mu, s_e, d, beta, c_drag, pull):
+    """The rigid x shift (m) of :meth:`fea.fem.contact.FloorKernel.balance`, in one compiled call.
+
+    :func:`floor_points` and :func:`fea.fem.contact.rigid_balance_shift` fused
+    (the same law and root finder, without the temporaries and the Python
+    calls around them: Newton re-balances every iterate). ``anchor`` (m, g)
+    are the friction anchors (m), ``beta`` is ``1 / (v_d dt)`` (1/m) and
+    ``c_drag`` the bath's drag per unit move (Pa/m; 0 for none). The sums run
+    in point order, so the result agrees with the NumPy path to round-off.
+    """
+    m, g = nodes.shape[0], N.shape[0]
+    count = 0
+    p = np.empty(m * g)
+    slip = np.empty(m * g)
+    weight = np.empty(m * g)
+    drag_move = 0.0
+    drag_length = 0.0
+    for i in range(m):
+        for k in range(g):
+            yy = 0.0
+            xx = 0.0
+            dx = 0.0
+            for a in range(3):
+                n = nodes[i, a]
+                yy += N[k, a] * (X[i, a, 1] + U[2 * n + 1])
+                xx += N[k, a] * U[2 * n]
+                dx += N[k, a] * (U[2 * n] - U_prev[2 * n])
+            drag_move += dx * dS[i, k]
+            drag_length += dS[i, k]
+            pk = k_n * g_s * _softplus(-yy / g_s)
+            if pk > 0.0:  # the others (the softplus underflows off the floor) resist nothing
+                p[count] = pk
+                slip[count] = xx - anchor[i, k]
+                weight[count] = dS[i, k]
+                count += 1
+    if count == 0:
+        return 0.0
+    p, slip, weight = p[:count], slip[:count], weight[:count]
+    floor_stiffness = 0.0
+    for j in range(count):
+        floor_stiffness += weight[j] * p[j]
+    floor_stiffness *= mu * beta / (mu + beta * s_e)
+    if not floor_stiffness > 0.0:
+        return 0.0
+    gamma = beta * s_e / (mu + beta * s_e)
+    has_drag = c_drag != 0.0
+    return balance_root(p, slip, weight, mu, s_e, d, gamma, pull, floor_stiffness, has_drag,
+                        c_drag * drag_move if has_drag else 0.0, c_drag * drag_length if has_drag else 0.0)

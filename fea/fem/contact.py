@@ -332,13 +332,33 @@ class FloorKernel:
         :func:`rigid_balance_shift` (for Newton's rigid-mode balance, :func:`fea.fem.newton.solve_step`)."""
         if np.isinf(dt_s):
             return U
+        from fea.fem.compiled import balance_shift  # numba: lazily, like the gel kernel
+
+        if self.anchor is None:
+            self._elastic_slip(np.zeros(1), dt_s)  # raises: the anchors must be set
+        c = self.contact
+        # the bath's drag on the surfaces resists a rigid shift too
+        shift = balance_shift(self._X, U, U_prev, self.edges.nodes, self.edges.N, self.edges.dS, self.anchor,
+                              c.stiffness_Pa_per_m, c.smoothing_m, c.friction_coefficient, c.stick_slip_m,
+                              c.stick_smoothing, 1.0 / (c.drag_velocity_m_s * dt_s), c.bath_drag_Pa_s_per_m / dt_s,
+                              float(applied_force[0]))
+        V = U.copy()
+        V[0: 2 * self.mesh.n_nodes: 2] += shift
+        return V
+
+    def balance_reference(self, U: np.ndarray, U_prev: np.ndarray, dt_s: float,
+                          applied_force: np.ndarray) -> np.ndarray:
+        """:meth:`balance` through NumPy and :func:`rigid_balance_shift` (the reference the compiled
+        :func:`fea.fem.compiled.balance_shift` is tested against)."""
+        if np.isinf(dt_s):
+            return U
         from fea.fem.compiled import floor_points
 
         _, ux, dux, p = floor_points(self._X, np.ascontiguousarray(U, dtype=float),
                                      np.ascontiguousarray(U_prev, dtype=float), self.edges.nodes, self.edges.N,
                                      self.contact.stiffness_Pa_per_m, self.contact.smoothing_m)
         drag, c = None, self._drag_per_displacement(dt_s)
-        if c:  # the bath's drag on the surfaces resists a rigid shift too
+        if c:
             drag = (c * float((dux * self.edges.dS).sum()), c * float(self.edges.dS.sum()))
         shift = rigid_balance_shift(self.contact, p.ravel(), self._elastic_slip(ux, dt_s).ravel(),
                                     self.edges.dS.ravel(), dt_s, float(applied_force[0]), drag)

@@ -188,15 +188,15 @@ def _bordered_layout(block: tuple, n: int) -> tuple:
 
 
 def _block_scales(block: tuple, layout: tuple | None, rows: np.ndarray, cols: np.ndarray) -> list[tuple]:
-    """Positions in the tangent's CSR data, row scales and column scales of the entries that :func:`_factorise`
-    reads: the whole free block, or (with a bordered ``layout``) its inner block, last column, last row and
-    corner. Built once per Newton solve (the scales depend on the step)."""
+    """Positions in the tangent's CSR data and the products of their row and column scales, for the entries
+    that :func:`_factorise` reads: the whole free block, or (with a bordered ``layout``) its inner block, last
+    column, last row and corner. Built once per Newton solve (the scales depend on the step)."""
     keep, sub_rows, sub_cols, _ = block
-    row_scale, col_scale = rows[sub_rows], cols[sub_cols]
+    scale = rows[sub_rows] * cols[sub_cols]
     if layout is None:
-        return [(keep, row_scale, col_scale)]
+        return [(keep, scale)]
     inner_pos, _, _, col_pos, _, row_pos, _, corner_pos = layout
-    return [(keep[pos], row_scale[pos], col_scale[pos]) for pos in (inner_pos, col_pos, row_pos, corner_pos)]
+    return [(keep[pos], scale[pos]) for pos in (inner_pos, col_pos, row_pos, corner_pos)]
 
 
 def _factorise(K_data: np.ndarray, block: tuple, scales: list[tuple], layout: tuple | None, factoriser: PatternLU):
@@ -210,7 +210,7 @@ def _factorise(K_data: np.ndarray, block: tuple, scales: list[tuple], layout: tu
     ``factoriser`` keeps the pivots of the block's pattern between calls.
     ``K_data`` is the tangent's CSR data, ``scales`` is :func:`_block_scales`.
     """
-    parts = [K_data[pos] * row_scale * col_scale for pos, row_scale, col_scale in scales]
+    parts = [K_data[pos] * scale for pos, scale in scales]
     _, _, sub_cols, indptr = block
     n = indptr.size - 1
     if layout is None:

@@ -80,15 +80,18 @@ PLANTS: dict[str, Plant] = {
     "swimmer": Plant("swimmer", "fea.plants.swimmer", "SwimmerSettings", "simulate_swimmer"),
     # hydrogel revision 2 and crawler revision 4: Newton's LU is fea.fem.sparse_lu's (refactorised on the
     # pattern's pivots; the crawler's column order COLAMD instead of MMD_AT_PLUS_A): records change in the
-    # last bits
-    "hydrogel": Plant("hydrogel", "fea.plants.hydrogel", "HydrogelSettings", "simulate_hydrogel", revision=2),
+    # last bits; hydrogel revision 3 (crawler 7): the LU's row and column scales multiplied into one factor
+    # before they scale the tangent
+    "hydrogel": Plant("hydrogel", "fea.plants.hydrogel", "HydrogelSettings", "simulate_hydrogel", revision=3),
     # crawler revision 2: the body laid out B, linker, A (A, the larger bilayer, on the right: its crawl is +x);
     # each layer meshed at its own thickness over elements_per_layer (not the thinnest layer's); revision 3:
     # the last-resort retry factorises with the crawler's LU ordering, the rigid balance sums the friction in
     # compiled code (records change in the last bits)
     # revision 5: the default mesh 100 um along x, one element through each layer, 5 contact points per edge;
-    # revision 6: the floor's terms and the rigid balance compiled (records change in the last bits)
-    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=6),
+    # revision 6: the floor's terms and the rigid balance compiled (records change in the last bits);
+    # revision 7: the whole rigid balance in one compiled call (its sums in point order), and the LU's
+    # scales as one factor (Newton's iterates change at the solver's tolerances)
+    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=7),
 }
 
 

@@ -100,3 +100,22 @@ def test_model_objective_is_deterministic(fitted_model):
     # the swimmer's optimum: the coldest and hottest targets with fast ramps
     np.testing.assert_allclose(a.x[[0, 1]], [20.0, 65.0], atol=1e-6)
     assert a.x[3] < 0.1 and 4.0 < a.x[2] < 8.0
+
+
+def test_parallel_starts_give_the_serial_result(fitted_model):
+    """workers=2 runs the starts in processes: the same optimum, starts and evaluation count as one by one."""
+    serial = optimise_cycle(CycleObjective(fitted_model, Objective(0.05, "symmetric")), FULL, random_starts=3,
+                            seed=4)
+    parallel = optimise_cycle(CycleObjective(fitted_model, Objective(0.05, "symmetric")), FULL, random_starts=3,
+                              seed=4, workers=2)
+    np.testing.assert_array_equal(parallel.x, serial.x)
+    assert parallel.fun == serial.fun and parallel.message == serial.message
+    assert parallel.nfev == serial.nfev > 0
+    assert [(s.label, s.x.tolist(), s.fun, s.nit) for s in parallel.starts] == \
+        [(s.label, s.x.tolist(), s.fun, s.nit) for s in serial.starts]
+
+
+@pytest.mark.parametrize("workers", [0, 1.5])
+def test_bad_workers(workers):
+    with pytest.raises(ValueError, match=f"workers must be an integer >= 1, got {workers!r}"):
+        optimise_cycle(quadratic_objective(np.array([27.0, 58.0, 4.5, 0.4])), FULL, workers=workers)

@@ -16,6 +16,6 @@ rule optimise:
         seed=lambda w: run_cfg(w)["seed"],
     log:
         "logs/{run}/iter{iter}/optimise.log",
-    threads: 1
+    threads: lambda w: run_cfg(w)["optimisation"]["parallel_starts"]
     script:
         "../scripts/optimise.py"

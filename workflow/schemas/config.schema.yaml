@@ -329,6 +329,12 @@ properties:
         minimum: 1
         maximum: 1000
         default: 3
+      parallel_starts:
+        description: "Processes that run the SLSQP starts of an optimisation side by side (the starts are independent, so the optimum is the same for any number). The optimise rule asks Snakemake for this many threads, and Snakemake lowers it to the cores it has (--cores); 1 runs the starts one after the other."
+        type: integer
+        minimum: 1
+        maximum: 1000
+        default: 2
       maxiter:
         description: SLSQP iteration limit per start.
         type: integer

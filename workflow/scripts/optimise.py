@@ -5,4 +5,4 @@ log_to(snakemake.log[0])
 write_optimum(snakemake.input.model, snakemake.input.box, list(snakemake.input.train), list(snakemake.input.test),
               snakemake.params.optimisation, Objective.from_mapping(snakemake.params.objective),
               snakemake.params.initial_temperature_C, snakemake.params.seed, int(snakemake.wildcards.iter),
-              snakemake.output[0])
+              snakemake.output[0], workers=snakemake.threads)

@@ -219,6 +219,29 @@ def test_the_floor_kernel_balance_zeroes_the_net_horizontal_residual(rng, bath_d
         assert 0.05 * pull < bath_drag * 2 * (4e-4 + 1e-4) * abs(v) < 20 * pull
 
 
+@pytest.mark.parametrize("bath_drag", [0.0, 1e5])
+def test_the_compiled_balance_is_the_numpy_balance(rng, bath_drag):
+    """FloorKernel.balance (one compiled call) against balance_reference (NumPy and rigid_balance_shift)."""
+    mesh, disc, _ = _block(nx=4, ny=1)
+    kernel = floor_kernel(mesh, FloorContact(bath_drag_Pa_s_per_m=bath_drag), disc.elem_dofs.shape[1])
+    for trial in range(5):
+        U = np.zeros(disc.n_dof)
+        U[1: 2 * mesh.n_nodes: 2] = 2e-9 * rng.normal(size=mesh.n_nodes)  # some points off the floor
+        U_prev = U.copy()
+        U_prev[0: 2 * mesh.n_nodes: 2] = 1e-7 * rng.normal(size=mesh.n_nodes)
+        kernel.reset(U_prev)
+        U[0: 2 * mesh.n_nodes: 2] = 1e-7 * rng.normal(size=mesh.n_nodes)
+        force = np.array([(trial - 2) * 0.03 * RHO_G * 4e-8, -RHO_G * 4e-8])
+        V = kernel.balance(U, U_prev, 30.0, force)
+        W = kernel.balance_reference(U, U_prev, 30.0, force)
+        shift = (W - U)[0]
+        assert abs(shift) > 1e-10  # a real shift, not the trivial zero
+        np.testing.assert_allclose(V - U, W - U, rtol=0, atol=1e-12 * abs(shift))
+    U_far = U.copy()
+    U_far[1: 2 * mesh.n_nodes: 2] = 1e-3  # nothing touches: no shift
+    assert np.array_equal(kernel.balance(U_far, U_prev, 30.0, force), U_far)
+
+
 def test_contact_points_per_edge_must_be_a_lobatto_rule():
     with pytest.raises(ValueError, match=r"points_per_edge = 4; expected one of \[3, 5, 7, 9\]"):
         FloorContact(points_per_edge=4)
