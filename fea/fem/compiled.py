@@ -521,6 +521,7 @@ def balance_shift(X, U, U_prev, nodes, N, dS, anchor, k_n, g_s, mu, s_e, d, beta
     in point order, so the result agrees with the NumPy path to round-off.
     """
     m, g = nodes.shape[0], N.shape[0]
+    _, ux, dux, traction = floor_points(X, U, U_prev, nodes, N, k_n, g_s)
     count = 0
     p = np.empty(m * g)
     slip = np.empty(m * g)
@@ -529,20 +530,11 @@ def balance_shift(X, U, U_prev, nodes, N, dS, anchor, k_n, g_s, mu, s_e, d, beta
     drag_length = 0.0
     for i in range(m):
         for k in range(g):
-            yy = 0.0
-            xx = 0.0
-            dx = 0.0
-            for a in range(3):
-                n = nodes[i, a]
-                yy += N[k, a] * (X[i, a, 1] + U[2 * n + 1])
-                xx += N[k, a] * U[2 * n]
-                dx += N[k, a] * (U[2 * n] - U_prev[2 * n])
-            drag_move += dx * dS[i, k]
+            drag_move += dux[i, k] * dS[i, k]
             drag_length += dS[i, k]
-            pk = k_n * g_s * _softplus(-yy / g_s)
-            if pk > 0.0:  # the others (the softplus underflows off the floor) resist nothing
-                p[count] = pk
-                slip[count] = xx - anchor[i, k]
+            if traction[i, k] > 0.0:  # the others (the softplus underflows off the floor) resist nothing
+                p[count] = traction[i, k]
+                slip[count] = ux[i, k] - anchor[i, k]
                 weight[count] = dS[i, k]
                 count += 1
     if count == 0:
