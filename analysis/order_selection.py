@@ -103,6 +103,23 @@ def choose_order(scores) -> OrderScore:
     return best
 
 
+_POOL_FEATURES: list | None = None  # the training simulations, in each worker process of a parallel search
+
+
+def _hold_features(features: list) -> None:
+    global _POOL_FEATURES
+    _POOL_FEATURES = features
+
+
+def _fold_gammas(model: ChainedModel, held: np.ndarray, features: list | None = None) -> tuple[float, float]:
+    """Fit ``model`` without the simulations ``held`` and return its one-step Gammas on them."""
+    features = _POOL_FEATURES if features is None else features
+    held_set = set(held.tolist())
+    fitted = model.fit(PhaseSamples.from_features([f for i, f in enumerate(features) if i not in held_set]))
+    g = one_step_gammas(fitted, PhaseSamples.from_features([features[i] for i in held]))
+    return g["gamma_r_dot"], g["gamma_xi"]
+
+
 class InputOrderSearch(BaseEstimator):
     """Pick the actuator's ``input_order`` among ``orders`` by cross-validation over simulations.
 
@@ -114,6 +131,9 @@ class InputOrderSearch(BaseEstimator):
         Candidate orders, at least 2, distinct, each in ``[1, MAX_INPUT_ORDER]``.
     folds : int
         Folds of whole training simulations, in ``[2, number of simulations]``.
+    n_jobs : int
+        Processes that fit the folds side by side (each fit is independent, so the scores are the same for
+        any number); 1 fits them here, one after the other.
 
     Learned attributes
     ------------------
@@ -125,10 +145,11 @@ class InputOrderSearch(BaseEstimator):
         The template with ``order_``, fitted on every training simulation.
     """
 
-    def __init__(self, model: ChainedModel, orders=(2, 3, 4), folds: int = 5):
+    def __init__(self, model: ChainedModel, orders=(2, 3, 4), folds: int = 5, n_jobs: int = 1):
         self.model = model
         self.orders = orders
         self.folds = folds
+        self.n_jobs = n_jobs
 
     def _with_order(self, order: int) -> ChainedModel:
         if self.model.actuator is None:
@@ -148,18 +169,22 @@ class InputOrderSearch(BaseEstimator):
             raise ValueError(f"InputOrderSearch needs a ChainedModel template, got {self.model!r}")
         if not hasattr(self.model.actuator, "input_order"):
             raise ValueError(f"the template's actuator {self.model.actuator!r} has no input_order to choose")
+        if int(self.n_jobs) != self.n_jobs or self.n_jobs < 1:
+            raise ValueError(f"n_jobs must be an integer >= 1, got {self.n_jobs!r}")
         groups = simulation_folds(len(features), self.folds)
+        tasks = [(self._with_order(order), held) for order in orders for held in groups]
+        if self.n_jobs > 1:
+            from concurrent.futures import ProcessPoolExecutor
+
+            with ProcessPoolExecutor(min(int(self.n_jobs), len(tasks)), initializer=_hold_features,
+                                     initargs=(features,)) as pool:
+                gammas = list(pool.map(_fold_gammas, *zip(*tasks)))
+        else:
+            gammas = [_fold_gammas(model, held, features) for model, held in tasks]
         scores = []
-        for order in orders:
-            r_dot, xi = [], []
-            for held in groups:
-                held_set = set(held.tolist())
-                fit_on = [f for i, f in enumerate(features) if i not in held_set]
-                model = self._with_order(order).fit(PhaseSamples.from_features(fit_on))
-                g = one_step_gammas(model, PhaseSamples.from_features([features[i] for i in held]))
-                r_dot.append(g["gamma_r_dot"])
-                xi.append(g["gamma_xi"])
-            scores.append(OrderScore(order, np.array(r_dot), np.array(xi)))
+        for j, order in enumerate(orders):
+            per_fold = gammas[j * len(groups):(j + 1) * len(groups)]
+            scores.append(OrderScore(order, np.array([g[0] for g in per_fold]), np.array([g[1] for g in per_fold])))
             log.info("input order %d: CV Gamma r_dot %.3f, chained xi %.3f (%d folds of simulations)", order,
                      scores[-1].gamma_r_dot.mean(), scores[-1].gamma_xi.mean(), len(groups))
         self.scores_ = tuple(scores)

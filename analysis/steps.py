@@ -140,7 +140,7 @@ def simulation_job(schedule: str | Path, *, plant: str, settings: str | Path, ca
 
 
 def fit_iteration(train: list[str], test: list[str], model_config: dict, out_model: str | Path,
-                  out_metrics: str | Path) -> dict:
+                  out_metrics: str | Path, workers: int | None = None) -> dict:
     """Fit the chained model on the training features, score it on the test features, write both.
 
     With a list of candidate orders in ``model_config["actuator_input_order"]``, the order is chosen by
@@ -148,7 +148,8 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
     (:class:`analysis.order_selection.InputOrderSearch`) and the chosen model is fitted on all of them;
     ``metrics.json`` then holds the CV table and the choice under ``input_order_selection``, and the
     fit time includes the search. ``train`` may hold several iterations' simulations (``model.pool_iterations``);
-    ``metrics.json`` lists them under ``train_sims`` as ``<iteration folder>/<simulation>``.
+    ``metrics.json`` lists them under ``train_sims`` as ``<iteration folder>/<simulation>``. ``workers``
+    processes fit the search's folds (default ``model_config["order_search_jobs"]``, or 1 without it).
     """
     # imported here, not at the top: scikit-learn takes about 1 s to import, and the
     # CLI's schedule and features commands need none of it
@@ -169,7 +170,8 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
         from analysis.order_selection import InputOrderSearch
 
         search = InputOrderSearch(chained_model_from_config(model_config, input_order=orders[0]), orders,
-                                  model_config.get("input_order_folds", 5)).fit(train_f)
+                                  model_config.get("input_order_folds", 5),
+                                  n_jobs=workers or model_config.get("order_search_jobs", 1)).fit(train_f)
         model, selection = search.best_model_, search.cv_table()
         log.info("actuator input order by %d-fold CV over the training simulations:", search.folds)
         for row in selection["table"]:

@@ -61,6 +61,7 @@ model:                          # chained data-driven model
   actuator_input_order: [2, 3, 4]  # total order of the actuator's input terms (1: eq. 4.6, the swimmer's), or a
                                 #   list of candidate orders chosen per iteration by CV over whole simulations
   input_order_folds: 5          # folds of whole training simulations for that choice (list only)
+  order_search_jobs: 2          # processes fitting those folds side by side (the same choice for any number)
   actuator_input_rate: true     # input rate u_dot as an actuator input (batch only; the swimmer: false)
   pool_iterations: true         # fit iteration k on the training simulations of iterations 0..k (batch only;
                                 #   the swimmer: false)

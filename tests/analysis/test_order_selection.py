@@ -93,6 +93,11 @@ def test_cv_picks_the_order_of_a_quadratic_actuator(quadratic_actuator_features)
     # deterministic: the same data give the same table
     again = InputOrderSearch(template, orders=(1, 2), folds=3).fit(train)
     assert again.cv_table() == search.cv_table()
+    # the folds fitted in two processes: the same scores to the last bit
+    parallel = InputOrderSearch(template, orders=(1, 2), folds=3, n_jobs=2).fit(train)
+    assert parallel.cv_table() == search.cv_table()
+    with pytest.raises(ValueError, match="n_jobs must be an integer >= 1, got 0"):
+        InputOrderSearch(template, orders=(1, 2), folds=3, n_jobs=0).fit(train)
 
 
 def test_fit_step_records_the_cv_table_and_fits_the_choice(quadratic_actuator_features, tmp_path):

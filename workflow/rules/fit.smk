@@ -13,6 +13,6 @@ rule fit:
         model=lambda w: run_cfg(w)["model"],
     log:
         "logs/{run}/iter{iter}/fit.log",
-    threads: 1
+    threads: lambda w: run_cfg(w)["model"]["order_search_jobs"]
     script:
         "../scripts/fit.py"

@@ -227,6 +227,12 @@ properties:
         description: "Batch estimator: fit iteration k's model on the training simulations of iterations 0, 1, ..., k together (each shrunk box lies inside the earlier, wider ones, so their simulations add data around the new box instead of leaving the model to extrapolate from the new box alone); false fits on iteration k's training simulations only. The order CV (actuator_input_order a list) then folds over all pooled simulations; the held-out score, the best sampled cycle and the trust region stay on iteration k's own simulations. The crawler's default is true (config/config.yaml): fitted on its shrunk boxes alone its model collapsed (held-out Gamma xi 0.436, 0.362, then -300 in iterations 1-3; docs/crawler.md). The adaptive (rls) estimator carries its model across iterations and rejects it."
         type: boolean
         default: false
+      order_search_jobs:
+        description: "Processes that fit the folds of the order search (actuator_input_order a list) side by side; the scores and the choice are the same for any number. The fit rule asks Snakemake for this many threads, and Snakemake lowers it to the cores it has (--cores); 1 fits the folds one after the other."
+        type: integer
+        minimum: 1
+        maximum: 1000
+        default: 2
       actuator_input_rate:
         description: "Whether the input rate u_dot (K/s) is an input variable of the actuator model besides u: a fast actuator (the crawler's deswelling takes minutes, its heating ramps hours) follows the ramp, so its shape rate is set by u_dot. Batch estimator only."
         type: boolean
