@@ -61,7 +61,7 @@ model:                          # chained data-driven model
   actuator_input_order: [2, 3, 4]  # total order of the actuator's input terms (1: eq. 4.6, the swimmer's), or a
                                 #   list of candidate orders chosen per iteration by CV over whole simulations
   input_order_folds: 5          # folds of whole training simulations for that choice (list only)
-  order_search_jobs: 2          # processes fitting those folds side by side (the same choice for any number)
+  order_search_jobs: 1          # processes fitting those folds side by side (>1: equal to round-off only)
   actuator_input_rate: true     # input rate u_dot as an actuator input (batch only; the swimmer: false)
   pool_iterations: true         # fit iteration k on the training simulations of iterations 0..k (batch only;
                                 #   the swimmer: false)
@@ -85,7 +85,8 @@ optimisation:                   # shrinking-box optimisation loop
   prediction_cycles: 4          # cycles predicted per candidate (the first is a transient)
   verify_cycles: 3              # simulated cycles after the warm-up to verify each optimum
   maxiter: 100                  # SLSQP iteration limit per start
-  parallel_starts: 2            # processes running the starts side by side (same optimum for any number)
+  parallel_starts: 1            # processes running the starts side by side (>1: equal to round-off only,
+                                #   which later iterations amplify; 1 keeps results independent of the cores)
   ftol: 1.0e-9                  # SLSQP objective tolerance
   trust_radius: 1.0             # trust region (null: off, the swimmer's): a candidate's soft-min box-normalised
                                 #   distance to the training cycles <= this x the median of theirs to each other.

@@ -103,7 +103,8 @@ def test_model_objective_is_deterministic(fitted_model):
 
 
 def test_parallel_starts_give_the_serial_result(fitted_model):
-    """workers=2 runs the starts in processes: the same optimum, starts and evaluation count as one by one."""
+    """workers=2 runs the starts in processes: the same optimum, starts and evaluation count as one by one
+    (bit for bit on this small model; on larger ones only to round-off, see optimisation.parallel_starts)."""
     serial = optimise_cycle(CycleObjective(fitted_model, Objective(0.05, "symmetric")), FULL, random_starts=3,
                             seed=4)
     parallel = optimise_cycle(CycleObjective(fitted_model, Objective(0.05, "symmetric")), FULL, random_starts=3,

@@ -228,11 +228,11 @@ properties:
         type: boolean
         default: false
       order_search_jobs:
-        description: "Processes that fit the folds of the order search (actuator_input_order a list) side by side; the scores and the choice are the same for any number. The fit rule asks Snakemake for this many threads, and Snakemake lowers it to the cores it has (--cores); 1 fits the folds one after the other."
+        description: "Processes that fit the folds of the order search (actuator_input_order a list) side by side. A fold fitted in a worker process can differ from one fitted here in the last bits (see optimisation.parallel_starts), which could tip a near tie between orders; so the default 1 fits the folds one after the other. The fit rule asks Snakemake for this many threads (lowered to --cores)."
         type: integer
         minimum: 1
         maximum: 1000
-        default: 2
+        default: 1
       actuator_input_rate:
         description: "Whether the input rate u_dot (K/s) is an input variable of the actuator model besides u: a fast actuator (the crawler's deswelling takes minutes, its heating ramps hours) follows the ramp, so its shape rate is set by u_dot. Batch estimator only."
         type: boolean
@@ -336,11 +336,11 @@ properties:
         maximum: 1000
         default: 3
       parallel_starts:
-        description: "Processes that run the SLSQP starts of an optimisation side by side (the starts are independent, so the optimum is the same for any number). The optimise rule asks Snakemake for this many threads, and Snakemake lowers it to the cores it has (--cores); 1 runs the starts one after the other."
+        description: "Processes that run the SLSQP starts of an optimisation side by side. The starts are independent, but a start run in a worker process agrees with the same start run here only to round-off (1e-13 in F on the swimmer: the arrays and BLAS calls of the worker differ), and the later iterations amplify that (the swimmer's final F 0.46568 with 2 against 0.46322 with 1). So the default 1 runs the starts one after the other, and results do not depend on the cores; the optimise rule asks Snakemake for this many threads (lowered to --cores)."
         type: integer
         minimum: 1
         maximum: 1000
-        default: 2
+        default: 1
       maxiter:
         description: SLSQP iteration limit per start.
         type: integer

@@ -22,9 +22,8 @@ scheduler: greedy
 slurm-status-command: squeue
 slurm-init-seconds-before-status-checks: 40
 # Memory in MB and runtime in minutes, per sbatch job (they include the ~200 MB of the
-# Snakemake process that runs the rule inside the job); cpus_per_task is 1, but 2 for the fit and optimise
-# rules (model.order_search_jobs and optimisation.parallel_starts, default 2: processes of the order
-# search's folds and of the SLSQP starts).
+# Snakemake process that runs the rule inside the job); cpus_per_task follows the rules' threads (1; with
+# model.order_search_jobs or optimisation.parallel_starts above 1, set cpus_per_task of fit / optimise).
 # Measured here: one FE cycle of the default bilayer takes 9 s with a 135 MB peak, and a main-job
 # simulation has warmup_cycles + cycles_per_simulation = 11 cycles (about 2 min); a swimmer
 # simulation takes seconds. The runtimes leave room for slow nodes and stiff cycles.
@@ -49,11 +48,9 @@ set-resources:
   fit:
     mem_mb: 1000
     runtime: 15
-    cpus_per_task: 2
   optimise:
     mem_mb: 1000
     runtime: 15
-    cpus_per_task: 2
   plots:
     mem_mb: 1500
     runtime: 15
