@@ -265,8 +265,9 @@ def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray
         candidate 0.01 outside loses 0.1 % BL, so SLSQP ends within about ``|grad F| / (2 trust_penalty)``
         of the boundary and the end point is pulled back onto it.
     workers : int
-        Processes that run the starts (each start is independent, so the result is the same for any
-        number; 1 runs them here, one after the other).
+        Processes that run the starts; 1 runs them here, one after the other. A start run in a worker
+        agrees with the same start run here only to round-off in general (1e-13 in F on the swimmer's
+        main job), so results depend on this number in their last bits.
 
     Returns
     -------

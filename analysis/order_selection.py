@@ -132,8 +132,8 @@ class InputOrderSearch(BaseEstimator):
     folds : int
         Folds of whole training simulations, in ``[2, number of simulations]``.
     n_jobs : int
-        Processes that fit the folds side by side (each fit is independent, so the scores are the same for
-        any number); 1 fits them here, one after the other.
+        Processes that fit the folds side by side; 1 fits them here, one after the other. A fold fitted
+        in a worker can differ from one fitted here in the last bits (see ``analysis.optimise.optimise_cycle``).
 
     Learned attributes
     ------------------
