@@ -3,8 +3,9 @@
 ``summary.json`` has, per iteration, a ``results`` part (box, model scores,
 sampled displacement, predicted and verified optimum) that depends only on
 the config and seed, and an ``execution`` part (cache hits, wall time) that
-depends on how the run went; ``final`` compares the last verified optimum
-with the iteration-0 box centre and the best iteration-0 sampled cycle.
+depends on how the run went; ``final`` is the run's answer, the best verified
+optimum of any iteration (usually the last), compared with the iteration-0 box
+centre and the best iteration-0 sampled cycle.
 ``summary.md`` and ``summary.html`` show the same as tables, the final optimum
 first; :func:`render_front_page` puts each run's final optimum on the
 report's first page.
@@ -72,18 +73,37 @@ def iteration_summary(features: list[Features], notes: list[dict], metrics: dict
 
 
 def final_summary(iterations: dict) -> dict:
-    """The last iteration's verified optimum against the iteration-0 baselines."""
-    first, last_key = iterations["0"]["results"], max(iterations, key=int)
-    last = iterations[last_key]["results"]["optimum"]
-    out = {"iteration": int(last_key), "params": last["params"], "F_verified": last["F_verified"],
-           "F_pred": last["F_pred"], "dx_verified_percent": last["dx_verified_percent"],
-           "dx_pred_percent": last["dx_pred_percent"], "dx_rel_error": last["dx_rel_error"],
-           "margin_over_best_sampled_F": last["F_verified"] - first["sampled"]["best_F"]}
+    """The run's answer, the best verified optimum of any iteration, against the iteration-0 baselines.
+
+    Every iteration's optimum is simulated (verified), so the run's answer is the one that verified best
+    (the incumbent, as an optimiser reports its best point so far), not necessarily the last: an iteration
+    whose model optimum verifies below an earlier one has not improved on it. Ties go to the earlier
+    iteration. ``last`` keeps the last iteration's optimum, its predicted and verified dx, for comparison.
+
+    Parameters
+    ----------
+    iterations : dict
+        Per iteration (keys "0", "1", ...), the ``iteration_summary`` of that iteration.
+
+    Returns
+    -------
+    dict
+        ``iteration`` (the one whose optimum is the answer), its ``params``, ``F_verified``, ``F_pred``,
+        ``dx_verified_percent``, ``dx_pred_percent`` (%BL per cycle) and ``dx_rel_error``, the margins in F
+        over the best iteration-0 sampled cycle and (when verified) the iteration-0 box centre, and ``last``.
+    """
+    order = sorted(iterations, key=int)
+    first, last_key = iterations[order[0]]["results"], order[-1]
+    best = max(order, key=lambda k: (iterations[k]["results"]["optimum"]["F_verified"], -int(k)))
+    o = iterations[best]["results"]["optimum"]
+    out = {"iteration": int(best), "params": o["params"], "F_verified": o["F_verified"], "F_pred": o["F_pred"],
+           "dx_verified_percent": o["dx_verified_percent"], "dx_pred_percent": o["dx_pred_percent"],
+           "dx_rel_error": o["dx_rel_error"], "margin_over_best_sampled_F": o["F_verified"] - first["sampled"]["best_F"]}
     if "centre" in first:
-        out["margin_over_centre_F"] = last["F_verified"] - first["centre"]["F_verified"]
-    best = max(iterations, key=lambda k: iterations[k]["results"]["optimum"]["F_verified"])
-    out["best_verified"] = {"iteration": int(best), **{k: iterations[best]["results"]["optimum"][k]
-                                                       for k in ("params", "F_verified", "dx_verified_percent")}}
+        out["margin_over_centre_F"] = o["F_verified"] - first["centre"]["F_verified"]
+    last = iterations[last_key]["results"]["optimum"]
+    out["last"] = {"iteration": int(last_key), **{k: last[k] for k in (
+        "params", "F_verified", "F_pred", "dx_verified_percent", "dx_pred_percent", "dx_rel_error")}}
     return out
 
 
@@ -134,7 +154,7 @@ def _intro(summary: dict) -> str:
 
 
 def final_table(summary: dict) -> Table:
-    """The run's final verified optimum and its margins over the iteration-0 baselines.
+    """The run's final optimum (the best verified of any iteration) and its margins over the iteration-0 baselines.
 
     Parameters
     ----------
@@ -160,10 +180,12 @@ def final_table(summary: dict) -> Table:
     note = _extrapolation_note(summary)
     if note:
         rows.append(("warning", note))
-    b = f["best_verified"]
-    rows.append(("best verified optimum of any iteration",
-                 f"iteration {b['iteration']}: F = {b['F_verified']:.4f}, dx = {b['dx_verified_percent']:.4f} %BL "
-                 f"({_fmt_params(b['params'], order)})"))
+    b = f["last"]
+    if b["iteration"] != f["iteration"]:
+        rows.append(("the last iteration's optimum (verified below this one)",
+                     f"iteration {b['iteration']}: F verified {b['F_verified']:.4f} (predicted {b['F_pred']:.4f}), dx "
+                     f"verified {b['dx_verified_percent']:.4f} %BL (predicted {b['dx_pred_percent']:.4f}, "
+                     f"{100 * b['dx_rel_error']:.1f} % apart; {_fmt_params(b['params'], order)})"))
     return Table(f"Final optimum of run {summary['run']}", ("quantity", "value"), tuple(rows))
 
 
@@ -205,7 +227,8 @@ def checks_table(summary: dict) -> Table:
     else:
         rows.append(("final verified F above the verified iteration-0 box centre's", "no verified centre", "n/a"))
     rows.append((f"final optimum: predicted dx within {100 * DX_AGREEMENT:.0f} % of the verified dx",
-                 f"{100 * f['dx_rel_error']:.1f} % apart", verdict(f["dx_rel_error"] <= DX_AGREEMENT)))
+                 f"{100 * f['dx_rel_error']:.1f} % apart (iteration {f['iteration']})",
+                 verdict(f["dx_rel_error"] <= DX_AGREEMENT)))
     return Table(f"Checks of run {summary['run']}", ("check", "value", "result"), tuple(rows))
 
 

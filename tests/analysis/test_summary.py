@@ -50,12 +50,36 @@ def test_final_table_leaves_out_a_missing_centre(summary):
     assert not any("box centre" in row[0] for row in final_table(summary).rows)
 
 
+def test_the_final_optimum_is_the_best_verified_of_any_iteration(summary):
+    """An iteration whose optimum verifies below an earlier one's does not replace it as the run's answer."""
+    assert summary["final"]["iteration"] == 2 and summary["final"]["last"]["iteration"] == 2
+    assert not any(row[0].startswith("the last iteration") for row in final_table(summary).rows)
+    its = summary["iterations"]
+    its["1"]["results"]["optimum"] = {**its["1"]["results"]["optimum"], "F_verified": 0.48, "F_pred": 0.50,
+                                      "dx_pred_percent": 0.80, "dx_verified_percent": 0.78, "dx_rel_error": 0.0256}
+    its["2"]["results"]["optimum"] = {**its["2"]["results"]["optimum"], "dx_rel_error": 0.167}
+    final = final_summary(its)
+    assert final["iteration"] == 1 and final["F_verified"] == 0.48 and final["dx_rel_error"] == 0.0256
+    assert final["margin_over_best_sampled_F"] == pytest.approx(0.48 - 0.3277)
+    assert final["margin_over_centre_F"] == pytest.approx(0.48 + 0.0923)
+    assert final["last"]["iteration"] == 2 and final["last"]["F_verified"] == 0.4667
+    summary["final"] = final
+    cells = dict(final_table(summary).rows)
+    assert cells["iteration"] == "1"
+    assert cells["the last iteration's optimum (verified below this one)"].startswith(
+        "iteration 2: F verified 0.4667 (predicted 0.4697), dx verified 0.7646 %BL (predicted 0.7681, 16.7 % apart;")
+    rows = {row[0]: row[1:] for row in checks_table(summary).rows}
+    assert rows["final optimum: predicted dx within 15 % of the verified dx"] == ("2.6 % apart (iteration 1)", "pass")
+    its["1"]["results"]["optimum"]["F_verified"] = 0.4667  # a tie goes to the earlier iteration
+    assert final_summary(its)["iteration"] == 1
+
+
 def test_checks_pass_and_fail_on_the_targets(summary):
     rows = {row[0]: row[1:] for row in checks_table(summary).rows}
     assert rows["iteration 0: held-out Gamma r_dot and Gamma xi >= 0.5"] == ("0.910 and 0.870", "pass")
     assert rows["final verified F above the best iteration-0 sampled cycle's"] == ("margin +0.1390", "pass")
     assert rows["final verified F above the verified iteration-0 box centre's"] == ("margin +0.5590", "pass")
-    assert rows["final optimum: predicted dx within 15 % of the verified dx"] == ("0.5 % apart", "pass")
+    assert rows["final optimum: predicted dx within 15 % of the verified dx"] == ("0.5 % apart (iteration 2)", "pass")
     summary["iterations"]["0"]["results"]["model"]["gamma_xi"] = 0.49
     summary["final"]["dx_rel_error"] = 0.151
     summary["final"]["margin_over_best_sampled_F"] = -0.01
@@ -64,7 +88,7 @@ def test_checks_pass_and_fail_on_the_targets(summary):
     assert rows["iteration 0: held-out Gamma r_dot and Gamma xi >= 0.5"] == ("0.910 and 0.490", "FAIL")
     assert rows["final verified F above the best iteration-0 sampled cycle's"] == ("margin -0.0100", "FAIL")
     assert rows["final verified F above the verified iteration-0 box centre's"] == ("no verified centre", "n/a")
-    assert rows["final optimum: predicted dx within 15 % of the verified dx"] == ("15.1 % apart", "FAIL")
+    assert rows["final optimum: predicted dx within 15 % of the verified dx"] == ("15.1 % apart (iteration 2)", "FAIL")
 
 
 def test_every_table_row_fills_its_header(summary):
