@@ -1,7 +1,8 @@
 # gelcrawl default configuration: the main job (`snakemake --workflow-profile workflow/profiles/default`),
 # the FE hydrogel crawler (fea/plants/crawler.py, docs/crawler.md) on the dissertation's budget: 10 training
 # and 2 held-out simulations of 10 cycles per iteration, 4 iterations, 35 % shrink, the six-parameter
-# waveform. 1 h 16 min measured on 2 shared cores (53 simulations; about 6 s of CPU per default cycle).
+# waveform. 26 min measured on 2 idle cores (53 simulations; about 3 s of CPU per default cycle; an hour
+# on a host 2.3 times slower; README, "Measured timings").
 # The analytic swimmer runs the same pipeline in a minute: add `--configfile config/swimmer.yaml`.
 # Every key is described, with its default, in workflow/schemas/config.schema.yaml (the plant
 # sections are generated from each plant's settings: `python -m analysis schema` prints them all);
