@@ -19,9 +19,9 @@ tests nothing; it is retried with half the delay (up to three times).
 
 Examples
 --------
-The tiny config, 2 trials (what the test suite runs)::
+The tiny config, 1 trial (what the test suite runs)::
 
-    python benchmarks/kill_test.py --trials 2 --configfile config/test.yaml
+    python benchmarks/kill_test.py --trials 1 --configfile config/test.yaml
 
 The default config, 20 trials (about 20 main-job durations)::
 

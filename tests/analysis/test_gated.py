@@ -110,7 +110,8 @@ def test_kill_and_resume_gives_the_same_stopping_point_and_results(reference, tm
 
 
 def test_exact_rebase_keeps_the_predictions_and_zeroth_keeps_only_the_intercept(swimmer_dataset):
-    run = resolve_runs({"model": {"estimator": "rls"}})["main"]
+    # a quarter of the default filter samples: the identities hold for any fit, at a quarter of the cost
+    run = resolve_runs({"model": {"estimator": "rls", "rls_samples_per_cycle": 120}})["main"]
     model = chained_model_from_config(run["model"]).fit(swimmer_dataset["train_samples"])
     test = swimmer_dataset["test_samples"]
     before = model.actuator_.predict(test), model.locomotion_.predict(test)

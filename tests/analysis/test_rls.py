@@ -1,4 +1,4 @@
-"""The RLS filter: padasip as an oracle, the closed form of weighted ridge, positive definiteness over 1e5 updates."""
+"""The RLS filter: padasip as an oracle, the closed form of weighted ridge, positive definiteness over 3e4 updates."""
 
 import numpy as np
 import pytest
@@ -71,14 +71,14 @@ def test_weights_are_the_exponentially_weighted_ridge_solution(lam):
 
 
 @pytest.mark.parametrize("lam,collinear", [(0.7, False), (0.7, True), (0.99, True)])
-def test_covariance_stays_positive_definite_over_1e5_updates(lam, collinear):
+def test_covariance_stays_positive_definite_over_3e4_updates(lam, collinear):
     rng = np.random.default_rng(4)
     n, delta = 9, 1e3
     w = np.zeros((n, 3))
     P = delta * np.eye(n)
     w_true = rng.normal(size=(n, 3))
     min_eig, max_eig, asym = np.inf, 0.0, 0.0
-    for i in range(100_000):
+    for i in range(30_000):  # 1e4 forgetting times at lam = 0.7, 300 at 0.99
         if collinear:  # a window whose regressors span two directions only: wind-up without the bound
             a, b = rng.normal(size=2)
             x = np.r_[1.0, a * np.ones(4), 1e-3 * b * np.ones(4)]
@@ -86,7 +86,7 @@ def test_covariance_stays_positive_definite_over_1e5_updates(lam, collinear):
             x = rng.normal(size=n) * np.logspace(0, -3, n)
         y = x @ w_true + 1e-3 * rng.normal(size=3)
         w, P, _ = rls_update(w, P, x, y, lam, delta)
-        if i % 97 == 0 or i == 99_999:
+        if i % 97 == 0 or i == 29_999:
             vals = np.linalg.eigvalsh(P)
             min_eig, max_eig = min(min_eig, vals[0]), max(max_eig, vals[-1])
             asym = max(asym, float(np.max(np.abs(P - P.T))))

@@ -7,28 +7,30 @@ from pathlib import Path
 
 import pytest
 
+from analysis.config import ConfigError, load_config_files, resolve_runs
+
 REPO = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.workflow
 
 
+def _workflow_copy(tmp_path):
+    for name in ("Snakefile", "workflow", "config"):
+        src = REPO / name
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
+
+
+# Through Snakemake: a schema error (the Snakefile's resolve_runs) and common.smk's own check.
 @pytest.mark.parametrize(
     "text, message",
     [
         ("optimisation:\n  lambda_percent_per_h: .nan\n",
          "config error: config key 'optimisation.lambda_percent_per_h' = nan is not finite"),
-        ("swimmer:\n  output_dt_s: 7200\n", "model.limit_cycle_order = 10 needs at least 2 * 10 + 1 = 21 samples"),
-        ("features:\n  cutoff_harmonics: 1.0e6\n", "'1.0e6' is a string in YAML 1.1; write 1.0e+6"),
-        ("model:\n  estimator: kalman\n", "config error: config key 'model.estimator': 'kalman' is not one of"),
-        ("model:\n  estimator: rls\n  lambda_rls: 1.2\n",
-         "config error: config key 'model.lambda_rls': 1.2 is greater than the maximum of 1"),
         ("model:\n  estimator: rls\nsampling:\n  stop_at_gamma: 0.5\n",
          "config error: sampling.stop_at_gamma is set in run(s) ['main']"),
     ],
 )
 def test_snakemake_stops_on_one_line(tmp_path, text, message):
-    for name in ("Snakefile", "workflow", "config"):
-        src = REPO / name
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
+    _workflow_copy(tmp_path)
     (tmp_path / "bad.yaml").write_text(text)
     out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--configfile", "config/test.yaml", "bad.yaml"],
                          cwd=tmp_path, capture_output=True, text=True)
@@ -39,10 +41,29 @@ def test_snakemake_stops_on_one_line(tmp_path, text, message):
     assert not (tmp_path / "results").exists()
 
 
-def _workflow_copy(tmp_path):
-    for name in ("Snakefile", "workflow", "config"):
-        src = REPO / name
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
+# The others reach the Snakefile's resolve_runs on the merged files; in process (a Snakemake start costs 5-15 s).
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("swimmer:\n  output_dt_s: 7200\n", "model.limit_cycle_order = 10 needs at least 2 * 10 + 1 = 21 samples"),
+        ("features:\n  cutoff_harmonics: 1.0e6\n", "'1.0e6' is a string in YAML 1.1; write 1.0e+6"),
+        ("model:\n  estimator: kalman\n", "config key 'model.estimator': 'kalman' is not one of"),
+        ("model:\n  estimator: rls\n  lambda_rls: 1.2\n",
+         "config key 'model.lambda_rls': 1.2 is greater than the maximum of 1"),
+        ("sampling:\n  trian_simulations: 3\n", "unknown config key 'sampling.trian_simulations'"),
+        ("seed: many\n", "config key 'seed': 'many' is not of type 'integer'"),
+        ("waveform:\n  initial_box:\n    T_high: [40, 50]\n", "initial_box for T_high is [40.0, 50.0], outside"),
+        ("optimisation:\n  lambda_percent_per_h: -1\n", "'optimisation.lambda_percent_per_h': -1 is less than"),
+        ("optimisation:\n  iterations: 0\n", "'optimisation.iterations': 0 is less than the minimum of 1"),
+        ("optimisation:\n  shrink_factor: 1.5\n", "'optimisation.shrink_factor': 1.5 is greater than or equal"),
+    ],
+)
+def test_bad_configs_on_the_test_config_give_one_line(tmp_path, text, message):
+    (tmp_path / "bad.yaml").write_text(text)
+    config = load_config_files([REPO / "config/config.yaml", REPO / "config/test.yaml", tmp_path / "bad.yaml"])
+    with pytest.raises(ConfigError) as info:
+        resolve_runs(config)
+    assert message in str(info.value) and "\n" not in str(info.value)
 
 
 def test_a_failing_job_names_its_rule_log_and_error(tmp_path):

@@ -112,37 +112,34 @@ def test_tiny_run_loops_resumes_and_reuses_the_cache(workdir):
     assert check.returncode == 0, check.stdout
 
 
-def test_kill_harness_two_trials_identical(tmp_path):
-    """benchmarks/kill_test.py: 2 random SIGKILLs of the tiny main job, each resumed as the README says."""
-    out = subprocess.run([sys.executable, str(REPO / "benchmarks/kill_test.py"), "--trials", "2",
+def test_kill_harness_trial_is_identical(tmp_path):
+    """benchmarks/kill_test.py: a random SIGKILL of the tiny main job, resumed as the README says.
+
+    One trial here (each costs two tiny runs); the harness's own default is 20 (README, "Resume").
+    """
+    out = subprocess.run([sys.executable, str(REPO / "benchmarks/kill_test.py"), "--trials", "1",
                           "--configfile", "config/test.yaml", "--workdir", str(tmp_path / "w"),
                           "--max-fraction", "0.7", "--json", str(tmp_path / "kill.json")],
                          capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stdout + out.stderr
-    assert out.stdout.strip().splitlines()[-1] == "trials 2, identical 2, corrupt 0, failed 0", out.stdout
+    assert out.stdout.strip().splitlines()[-1] == "trials 1, identical 1, corrupt 0, failed 0", out.stdout
     doc = json.loads((tmp_path / "kill.json").read_text())
-    assert [r["verdict"] for r in doc["rows"]] == ["identical", "identical"]
+    assert [r["verdict"] for r in doc["rows"]] == ["identical"]
     assert all(r["resume_returncode"] == 0 and r["cache_invalid"] == [] for r in doc["rows"])
-    # the kills interrupted the run: each resume had jobs left to run
+    # the kill interrupted the run: the resume had jobs left to run
     assert all(r["resume_had_work"] for r in doc["rows"]), doc["rows"]
 
 
-@pytest.mark.parametrize(
-    "extra, message",
-    [
-        ("sampling:\n  trian_simulations: 3\n", "unknown config key 'sampling.trian_simulations'"),
-        ("seed: many\n", "config key 'seed': 'many' is not of type 'integer'"),
-        ("waveform:\n  initial_box:\n    T_high: [40, 50]\n", "initial_box for T_high is [40.0, 50.0], outside"),
-        ("optimisation:\n  lambda_percent_per_h: -1\n", "'optimisation.lambda_percent_per_h': -1 is less than"),
-        ("optimisation:\n  iterations: 0\n", "'optimisation.iterations': 0 is less than the minimum of 1"),
-        ("optimisation:\n  shrink_factor: 1.5\n", "'optimisation.shrink_factor': 1.5 is greater than or equal"),
-        ("plant: crawler\ncrawler:\n  linker_thickness_m: 5.0e-4\n",
-         "crawler geometry: the linker reaches y = 0.00055 m (linker_height_m + linker_thickness_m)"),
-        ("waveform:\n  parameterisation: six\n  full_ranges:\n    eta_heat: [0.01, 1.0]\n",
-         "box for ramp fraction eta_heat is [0.01, 1.0]; expected inside [1/32, 1]"),
-        ("plant: crawler\ncrawler:\n  linker_hieght_m: 1.0e-4\n", "unknown config key 'crawler.linker_hieght_m'"),
-    ],
-)
+# Issue 9's three bad inputs run through Snakemake itself: each must stop it before any job.
+# Other bad configs: tests/workflow/test_config_errors.py.
+SNAKEMAKE_BAD_CONFIGS = [
+    ("plant: crawler\ncrawler:\n  linker_thickness_m: 5.0e-4\n",
+     "crawler geometry: the linker reaches y = 0.00055 m (linker_height_m + linker_thickness_m)"),
+    ("waveform:\n  parameterisation: six\n  full_ranges:\n    eta_heat: [0.01, 1.0]\n",
+     "box for ramp fraction eta_heat is [0.01, 1.0]; expected inside [1/32, 1]"),
+    ("plant: crawler\ncrawler:\n  linker_hieght_m: 1.0e-4\n", "unknown config key 'crawler.linker_hieght_m'"),
+]
+@pytest.mark.parametrize("extra, message", SNAKEMAKE_BAD_CONFIGS)
 def test_bad_config_fails_before_any_job(workdir, extra, message):
     (workdir / "bad.yaml").write_text(extra)
     out = snakemake(workdir, configs=("config/test.yaml", "bad.yaml"))
@@ -180,8 +177,12 @@ def test_the_crawler_main_job_plans_the_dissertation_budget(workdir):
 
 
 def test_hydrogel_plant_runs_the_tiny_config(workdir):
-    """plant: hydrogel with a hydrogel: section (generated from HydrogelSettings) runs every step."""
-    out = snakemake(workdir, configs=("config/test.yaml", "config/test_hydrogel.yaml"))
+    """plant: hydrogel with a hydrogel: section (generated from HydrogelSettings) runs every step.
+
+    One iteration: the loop between iterations is the swimmer's test above, and the plant does not touch it.
+    """
+    (workdir / "one.yaml").write_text("optimisation:\n  iterations: 1\n")
+    out = snakemake(workdir, configs=("config/test.yaml", "config/test_hydrogel.yaml", "one.yaml"))
     assert out.returncode == 0, out.stderr
     settings = yaml.safe_load((workdir / "results/main/plant_settings.yaml").read_text())
     assert settings == {**HydrogelSettings().to_mapping(), "problem": "bilayer", "nx": 2, "ny_active": 1,
@@ -189,7 +190,7 @@ def test_hydrogel_plant_runs_the_tiny_config(workdir):
     record = read_record(workdir / "results/main/iter0/records/train00.h5")
     assert record.plant == "hydrogel" and record.shape.shape[1] == 3  # two layer areas and the curvature
     summary = json.loads((workdir / "results/main/summary.json").read_text())
-    assert summary["plant"] == "hydrogel" and list(summary["iterations"]) == ["0", "1"]
+    assert summary["plant"] == "hydrogel" and list(summary["iterations"]) == ["0"]
     final = summary["final"]
     # held at mid-length, the bilayer bends but does not move: F = -lambda t_cycle, lambda = 0.05 %BL/h
     assert abs(final["dx_verified_percent"]) < 1e-9

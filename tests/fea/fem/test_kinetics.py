@@ -44,7 +44,8 @@ def test_no_spurious_oscillation_above_the_minimum_step():
 
 
 def test_verify_command_writes_every_entry(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "fea", "verify", "--json", str(tmp_path / "v.json")],
+    # --quick: the full report (`python -m fea verify`, several minutes) is the verification command, not CI's
+    out = subprocess.run([sys.executable, "-m", "fea", "verify", "--quick", "--json", str(tmp_path / "v.json")],
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     data = json.loads((tmp_path / "v.json").read_text())
