@@ -1,6 +1,5 @@
 """Bad configs stop snakemake before any job, on one line naming the key (issue 14)."""
 
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -13,12 +12,6 @@ REPO = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.workflow
 
 
-def _workflow_copy(tmp_path):
-    for name in ("Snakefile", "workflow", "config"):
-        src = REPO / name
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
-
-
 # Through Snakemake: a schema error (the Snakefile's resolve_runs) and common.smk's own check.
 @pytest.mark.parametrize(
     "text, message",
@@ -29,16 +22,15 @@ def _workflow_copy(tmp_path):
          "config error: sampling.stop_at_gamma is set in run(s) ['main']"),
     ],
 )
-def test_snakemake_stops_on_one_line(tmp_path, text, message):
-    _workflow_copy(tmp_path)
-    (tmp_path / "bad.yaml").write_text(text)
+def test_snakemake_stops_on_one_line(workdir, text, message):
+    (workdir / "bad.yaml").write_text(text)
     out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--configfile", "config/test.yaml", "bad.yaml"],
-                         cwd=tmp_path, capture_output=True, text=True)
+                         cwd=workdir, capture_output=True, text=True)
     assert out.returncode != 0
     lines = [line for line in out.stderr.splitlines() if "config error:" in line]
     assert len(lines) == 1 and message in lines[0], out.stderr
     assert "Traceback" not in out.stderr and 'File "' not in out.stderr
-    assert not (tmp_path / "results").exists()
+    assert not (workdir / "results").exists()
 
 
 # The others reach the Snakefile's resolve_runs on the merged files; in process (a Snakemake start costs 5-15 s).
@@ -66,13 +58,12 @@ def test_bad_configs_on_the_test_config_give_one_line(tmp_path, text, message):
     assert message in str(info.value) and "\n" not in str(info.value)
 
 
-def test_a_failing_job_names_its_rule_log_and_error(tmp_path):
+def test_a_failing_job_names_its_rule_log_and_error(workdir):
     # the quiet profile hides Snakemake's "Error in rule" block; common.smk's JobErrorLines prints its gist
-    _workflow_copy(tmp_path)
-    (tmp_path / "afile").write_text("not a folder\n")
-    (tmp_path / "bad.yaml").write_text("cache_dir: afile/cache\n")  # valid config, every simulation exits 2
+    (workdir / "afile").write_text("not a folder\n")
+    (workdir / "bad.yaml").write_text("cache_dir: afile/cache\n")  # valid config, every simulation exits 2
     out = subprocess.run([sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default",
-                          "--configfile", "config/test.yaml", "bad.yaml"], cwd=tmp_path, capture_output=True,
+                          "--configfile", "config/test.yaml", "bad.yaml"], cwd=workdir, capture_output=True,
                          text=True)
     assert out.returncode != 0
     lines = out.stderr.splitlines()
@@ -86,26 +77,25 @@ def test_a_failing_job_names_its_rule_log_and_error(tmp_path):
     assert "ERROR fea: bad input: --cache afile/cache: afile is a file, not a folder" in lines[i + 3], lines[i + 3]
     # every failed simulation gets its block, and nothing after the simulations ran
     assert len(errors) == sum("CalledProcessError" in line for line in lines)
-    assert not (tmp_path / "results/main/iter0/model.h5").exists()
+    assert not (workdir / "results/main/iter0/model.h5").exists()
 
 
 @pytest.mark.parametrize("content, last_line", [
     (None, "No such file or directory: 'missing.yaml'"),
     (b"\x7fELF\x02\x01\x01\x00\xd0\xff\x00\x80\x81", "UnicodeDecodeError: 'utf-8' codec can't decode byte"),
 ])
-def test_an_unreadable_configfile_ends_snakemake_before_the_snakefile(tmp_path, content, last_line):
+def test_an_unreadable_configfile_ends_snakemake_before_the_snakefile(workdir, content, last_line):
     # Snakemake reads --configfile files before it runs the Snakefile, so this stays its own traceback
     # (README, "Config"); `python -m analysis check-config` reports the same file on one line.
-    _workflow_copy(tmp_path)
     if content is not None:
-        (tmp_path / "missing.yaml").write_bytes(content)
-    out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--configfile", "missing.yaml"], cwd=tmp_path,
+        (workdir / "missing.yaml").write_bytes(content)
+    out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--configfile", "missing.yaml"], cwd=workdir,
                          capture_output=True, text=True)
     assert out.returncode == 1
     console = (out.stdout + out.stderr).strip().splitlines()
     assert console and last_line in console[-1], console
-    assert not (tmp_path / "results").exists()
+    assert not (workdir / "results").exists()
     check = subprocess.run([sys.executable, "-m", "analysis", "check-config", "config/config.yaml", "missing.yaml"],
-                           cwd=tmp_path, capture_output=True, text=True)
+                           cwd=workdir, capture_output=True, text=True)
     assert check.returncode == 2
     assert len(check.stderr.strip().splitlines()) == 1 and "missing.yaml" in check.stderr, check.stderr

@@ -33,15 +33,14 @@ check_report = _check_report()
 
 
 @pytest.fixture(scope="module")
-def reported(tmp_path_factory):
-    """A tiny run and its single-file report, made once for this module."""
-    workdir = tmp_path_factory.mktemp("report")
-    for name in ("Snakefile", "workflow", "config"):
-        src = REPO / name
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, workdir / name)
-    for args in ((), ("--report", "report.html")):
-        out = subprocess.run(SNAKEMAKE + list(args), cwd=workdir, capture_output=True, text=True)
-        assert out.returncode == 0, out.stderr[-3000:]
+def reported(tiny_run_once, tmp_path_factory):
+    """The tiny run (tests/workflow/conftest.py) and its single-file report, made once for this module."""
+    source, first = tiny_run_once
+    assert first.returncode == 0, first.stderr[-3000:]
+    workdir = tmp_path_factory.mktemp("report") / "run"
+    shutil.copytree(source, workdir, symlinks=True)
+    out = subprocess.run(SNAKEMAKE + ["--report", "report.html"], cwd=workdir, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-3000:]
     summary = json.loads((workdir / "results/main/summary.json").read_text())
     return workdir, summary, (workdir / "report.html").read_text()
 

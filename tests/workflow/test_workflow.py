@@ -17,14 +17,6 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 pytestmark = pytest.mark.workflow
 
 
-@pytest.fixture
-def workdir(tmp_path):
-    for name in ("Snakefile", "workflow", "config"):
-        src = REPO / name
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
-    return tmp_path
-
-
 def snakemake(workdir, *args, configs=("config/test.yaml",)):
     cmd = SNAKEMAKE + ["--workflow-profile", "workflow/profiles/default", *(["--configfile", *configs] if configs else []),
                        *args]
@@ -62,9 +54,8 @@ def assert_quiet_console(out):
     assert len(lines) < 100, len(lines)
 
 
-def test_tiny_run_loops_resumes_and_reuses_the_cache(workdir):
-    first = snakemake(workdir)
-    assert first.returncode == 0, first.stderr
+def test_tiny_run_loops_resumes_and_reuses_the_cache(tiny_run):
+    workdir, first = tiny_run  # a copy of the first run, made from an empty folder
     assert_quiet_console(first)
     summary = json.loads((workdir / "results/main/summary.json").read_text())
     assert list(summary["iterations"]) == ["0", "1"]
