@@ -189,7 +189,8 @@ def test_the_fit_step_fits_and_saves_the_rls_model(swimmer_dataset, tmp_path):
             path = tmp_path / f"{f.sim_id}.h5"
             write_features(path, f)
             paths[role].append(str(path))
-    model_config = resolve_runs({"model": {"estimator": "rls", "lambda_rls": 0.98}})["main"]["model"]
+    model_config = resolve_runs({"model": {"estimator": "rls", "lambda_rls": 0.98,
+                                           "rls_samples_per_cycle": 120}})["main"]["model"]  # a quick fit
     metrics = fit_iteration(paths["train"], paths["test"], model_config, tmp_path / "model.h5",
                             tmp_path / "metrics.json")
     model = load_model(tmp_path / "model.h5")
