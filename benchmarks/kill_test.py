@@ -1,6 +1,6 @@
 """Kill harness: SIGKILL the main job at random times, resume it as the README says, compare.
 
-One clean reference run, then ``--trials`` trials. Each trial starts from an
+One clean reference run (or ``--reference``, one made already), then ``--trials`` trials. Each trial starts from an
 empty ``results/``, ``logs/`` and cache, starts the workflow in its own process
 group, kills the whole group with SIGKILL after a random delay (uniform in
 ``[--min-fraction, --max-fraction]`` of the reference run's wall time), then
@@ -161,7 +161,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--max-fraction", type=float, default=0.9,
                         help="latest kill, fraction of the clean run's wall time")
     parser.add_argument("--json", type=Path, default=None, help="also write every trial as JSON")
+    parser.add_argument("--reference", type=Path, default=None,
+                        help="a folder holding a finished clean run of the same config files (results/*/summary.json):"
+                             " its results are the expected ones, with --clean-run-s its wall time; default: run one")
+    parser.add_argument("--clean-run-s", type=float, default=None, help="wall time of the --reference run, s")
     args = parser.parse_args(argv)
+    if (args.reference is None) != (args.clean_run_s is None):
+        parser.error("--reference and --clean-run-s go together")
+    if args.clean_run_s is not None and not args.clean_run_s > 0:
+        parser.error(f"--clean-run-s must be > 0, got {args.clean_run_s}")
     if args.trials < 1:
         parser.error(f"--trials must be >= 1, got {args.trials}")
     if not 0 < args.min_fraction <= args.max_fraction:
@@ -176,16 +184,23 @@ def main(argv: list[str] | None = None) -> int:
     configfiles = [name if (workdir / name).exists() else Path(name).name for name in args.configfile]
     cache = cache_dir(workdir, configfiles)
 
-    clean(workdir, cache)
-    start = time.perf_counter()
-    reference = snakemake(workdir, configfiles)
-    reference_s = time.perf_counter() - start
-    if reference.returncode != 0:
-        print(f"the clean reference run failed (exit {reference.returncode}):\n{reference.stderr[-3000:]}",
-              file=sys.stderr)
-        return 2
-    expected = summaries(workdir)
-    print(f"clean run: {reference_s:.1f} s in {workdir}", flush=True)
+    if args.reference is not None:
+        expected, reference_s = summaries(args.reference), args.clean_run_s
+        if not expected:
+            print(f"--reference {args.reference} holds no results/*/summary.json", file=sys.stderr)
+            return 2
+        print(f"clean run: {reference_s:.1f} s in {args.reference} (given)", flush=True)
+    else:
+        clean(workdir, cache)
+        start = time.perf_counter()
+        reference = snakemake(workdir, configfiles)
+        reference_s = time.perf_counter() - start
+        if reference.returncode != 0:
+            print(f"the clean reference run failed (exit {reference.returncode}):\n{reference.stderr[-3000:]}",
+                  file=sys.stderr)
+            return 2
+        expected = summaries(workdir)
+        print(f"clean run: {reference_s:.1f} s in {workdir}", flush=True)
 
     rng = random.Random(args.seed)
     rows = []

@@ -4,6 +4,7 @@ import importlib.util
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -32,17 +33,21 @@ def workdir(tmp_path):
 
 @pytest.fixture(scope="session")
 def tiny_run_once(tmp_path_factory):
-    """The tiny config run once from an empty folder: ``(workdir, completed process)``; do not modify it."""
+    """The tiny config run once from an empty folder: ``(workdir, completed process, wall time in s)``.
+
+    Do not modify ``workdir``: copy it (:func:`tiny_run`).
+    """
     workdir = copy_workflow(tmp_path_factory.mktemp("tiny_run"))
+    start = time.perf_counter()
     out = subprocess.run(SNAKEMAKE + ["--workflow-profile", "workflow/profiles/default", "--configfile",
                                       "config/test.yaml"], cwd=workdir, capture_output=True, text=True)
-    return workdir, out
+    return workdir, out, time.perf_counter() - start
 
 
 @pytest.fixture
 def tiny_run(tiny_run_once, tmp_path):
     """A copy of the finished tiny run (files, cache, Snakemake's metadata and mtimes) to carry on from."""
-    source, out = tiny_run_once
+    source, out, _ = tiny_run_once
     assert out.returncode == 0, out.stderr[-3000:]
     workdir = tmp_path / "run"
     shutil.copytree(source, workdir, symlinks=True)  # copy2: the mtimes Snakemake compares come along

@@ -19,7 +19,7 @@ from analysis.summary import final_table
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default",
              "--configfile", "config/test.yaml"]
-pytestmark = pytest.mark.workflow
+pytestmark = [pytest.mark.workflow, pytest.mark.xdist_group("tiny_run")]  # the session's tiny run
 
 
 def _check_report():
@@ -35,7 +35,7 @@ check_report = _check_report()
 @pytest.fixture(scope="module")
 def reported(tiny_run_once, tmp_path_factory):
     """The tiny run (tests/workflow/conftest.py) and its single-file report, made once for this module."""
-    source, first = tiny_run_once
+    source, first, _ = tiny_run_once
     assert first.returncode == 0, first.stderr[-3000:]
     workdir = tmp_path_factory.mktemp("report") / "run"
     shutil.copytree(source, workdir, symlinks=True)

@@ -54,6 +54,7 @@ def assert_quiet_console(out):
     assert len(lines) < 100, len(lines)
 
 
+@pytest.mark.xdist_group("tiny_run")
 def test_tiny_run_loops_resumes_and_reuses_the_cache(tiny_run):
     workdir, first = tiny_run  # a copy of the first run, made from an empty folder
     assert_quiet_console(first)
@@ -103,13 +104,17 @@ def test_tiny_run_loops_resumes_and_reuses_the_cache(tiny_run):
     assert check.returncode == 0, check.stdout
 
 
-def test_kill_harness_trial_is_identical(tmp_path):
+@pytest.mark.xdist_group("tiny_run")
+def test_kill_harness_trial_is_identical(tiny_run_once, tmp_path):
     """benchmarks/kill_test.py: a random SIGKILL of the tiny main job, resumed as the README says.
 
-    One trial here (each costs two tiny runs); the harness's own default is 20 (README, "Resume").
+    One trial here, against the session's clean tiny run; the harness's own default is 20 (README, "Resume").
     """
+    reference, first, reference_s = tiny_run_once
+    assert first.returncode == 0, first.stderr[-3000:]
     out = subprocess.run([sys.executable, str(REPO / "benchmarks/kill_test.py"), "--trials", "1",
                           "--configfile", "config/test.yaml", "--workdir", str(tmp_path / "w"),
+                          "--reference", str(reference), "--clean-run-s", str(reference_s),
                           "--max-fraction", "0.7", "--json", str(tmp_path / "kill.json")],
                          capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stdout + out.stderr
