@@ -35,20 +35,28 @@ def workdir(tmp_path):
 def tiny_run_once(tmp_path_factory):
     """The tiny config run once from an empty folder: ``(workdir, completed process, wall time in s)``.
 
-    Do not modify ``workdir``: copy it (:func:`tiny_run`).
+    Every test that uses it errors here if that run failed. Do not modify ``workdir``: copy it
+    (the ``copy_tiny_run`` fixture).
     """
     workdir = copy_workflow(tmp_path_factory.mktemp("tiny_run"))
     start = time.perf_counter()
     out = subprocess.run(SNAKEMAKE + ["--workflow-profile", "workflow/profiles/default", "--configfile",
                                       "config/test.yaml"], cwd=workdir, capture_output=True, text=True)
-    return workdir, out, time.perf_counter() - start
+    wall_s = time.perf_counter() - start
+    assert out.returncode == 0, out.stderr[-3000:]
+    return workdir, out, wall_s
+
+
+@pytest.fixture(scope="session")
+def copy_tiny_run(tiny_run_once):
+    """``copy_tiny_run(dest)``: a copy of the finished tiny run at ``dest`` (files, cache, Snakemake's metadata)."""
+    def copy(dest: Path) -> Path:
+        shutil.copytree(tiny_run_once[0], dest, symlinks=True)  # copy2: the mtimes Snakemake compares come along
+        return dest
+    return copy
 
 
 @pytest.fixture
-def tiny_run(tiny_run_once, tmp_path):
-    """A copy of the finished tiny run (files, cache, Snakemake's metadata and mtimes) to carry on from."""
-    source, out, _ = tiny_run_once
-    assert out.returncode == 0, out.stderr[-3000:]
-    workdir = tmp_path / "run"
-    shutil.copytree(source, workdir, symlinks=True)  # copy2: the mtimes Snakemake compares come along
-    return workdir, out
+def tiny_run(tiny_run_once, copy_tiny_run, tmp_path):
+    """``(copy of the finished tiny run, its completed process)``, to carry on from."""
+    return copy_tiny_run(tmp_path / "run"), tiny_run_once[1]

@@ -7,7 +7,6 @@ The structural checks read the report file; the browser check renders it in head
 import importlib.util
 import json
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -33,12 +32,9 @@ check_report = _check_report()
 
 
 @pytest.fixture(scope="module")
-def reported(tiny_run_once, tmp_path_factory):
+def reported(copy_tiny_run, tmp_path_factory):
     """The tiny run (tests/workflow/conftest.py) and its single-file report, made once for this module."""
-    source, first, _ = tiny_run_once
-    assert first.returncode == 0, first.stderr[-3000:]
-    workdir = tmp_path_factory.mktemp("report") / "run"
-    shutil.copytree(source, workdir, symlinks=True)
+    workdir = copy_tiny_run(tmp_path_factory.mktemp("report") / "run")
     out = subprocess.run(SNAKEMAKE + ["--report", "report.html"], cwd=workdir, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr[-3000:]
     summary = json.loads((workdir / "results/main/summary.json").read_text())

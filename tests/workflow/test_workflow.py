@@ -110,8 +110,7 @@ def test_kill_harness_trial_is_identical(tiny_run_once, tmp_path):
 
     One trial here, against the session's clean tiny run; the harness's own default is 20 (README, "Resume").
     """
-    reference, first, reference_s = tiny_run_once
-    assert first.returncode == 0, first.stderr[-3000:]
+    reference, _, reference_s = tiny_run_once
     out = subprocess.run([sys.executable, str(REPO / "benchmarks/kill_test.py"), "--trials", "1",
                           "--configfile", "config/test.yaml", "--workdir", str(tmp_path / "w"),
                           "--reference", str(reference), "--clean-run-s", str(reference_s),
