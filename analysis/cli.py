@@ -14,11 +14,11 @@ import json
 import logging
 from pathlib import Path
 
-from analysis.waveforms import build_schedule, cycle_time_h, parameter_names
+from analysis.waveforms import WaveformError, build_schedule, cycle_time_h, max_cycles, parameter_names
 from fea.core.clitools import base_parser, configure_logging
 from fea.core.atomic import write_json_atomic
 from fea.core.paths import check_input_file, check_output_file, describe_os_error
-from fea.core.schedule import MAX_DURATION_S
+from fea.core.schedule import BATH_RANGE_C, MAX_BREAKPOINTS, MAX_DURATION_S
 
 log = logging.getLogger("analysis")
 
@@ -89,14 +89,21 @@ def _run(args: argparse.Namespace) -> int:
         names = parameter_names(args.parameterisation)
         if len(args.cycle) != len(names):
             raise ValueError(f"--cycle needs {len(names)} values {list(names)}, got {len(args.cycle)}")
-        hours = float(cycle_time_h([args.cycle], args.parameterisation)[0])
-        max_cycles = int(MAX_DURATION_S // (hours * 3600.0))
-        if max_cycles < 1:
+        try:
+            hours = float(cycle_time_h([args.cycle], args.parameterisation)[0])
+        except WaveformError as exc:
+            raise WaveformError(f"--cycle: {exc}") from None
+        most = max_cycles(hours)
+        if most < 1:
             raise ValueError(f"--cycle: one cycle lasts {hours:g} h; a schedule lasts at most {MAX_DURATION_S:g} s "
                              f"({MAX_DURATION_S / 3600:g} h)")
-        if not 1 <= args.cycles <= max_cycles:
-            raise ValueError(f"--cycles = {args.cycles}: {hours:g} h cycles allow a value in [1, {max_cycles}] "
-                             f"(schedules last at most {MAX_DURATION_S:g} s)")
+        if not 1 <= args.cycles <= most:
+            raise ValueError(f"--cycles = {args.cycles}: {hours:g} h cycles allow a value in [1, {most}] "
+                             f"(schedules last at most {MAX_DURATION_S:g} s and hold at most {MAX_BREAKPOINTS} "
+                             f"breakpoints)")
+        if not BATH_RANGE_C[0] <= args.initial_temperature <= BATH_RANGE_C[1]:
+            raise ValueError(f"--initial-temperature = {args.initial_temperature!r} degC is outside the liquid bath; "
+                             f"expected a value in [{BATH_RANGE_C[0]:g}, {BATH_RANGE_C[1]:g}] degC")
         schedule = build_schedule([args.cycle] * args.cycles, args.parameterisation, args.initial_temperature)
         write_json_atomic(args.out, schedule.to_json_dict(), indent=None, sort_keys=False)
         log.info("wrote %s: %d cycles, %.2f h", args.out, args.cycles, schedule.duration_s / 3600)

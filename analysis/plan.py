@@ -16,8 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from analysis.box import Box, sample_cycles
-from analysis.waveforms import build_schedule
+from analysis.waveforms import WaveformError, build_schedule
 from fea.core.atomic import write_json_atomic
+from fea.core.errors import ScheduleError
 from fea.core.schedule import Schedule
 
 __all__ = ["SimulationPlan", "simulation_ids", "plan_iteration", "write_plan", "schedule_from_samples"]
@@ -75,11 +76,47 @@ def write_plan(plans: list[SimulationPlan], box: Box, samples_path: str | Path, 
     write_json_atomic(samples_path, doc, indent=1, sort_keys=False)
 
 
-def schedule_from_samples(samples: dict, sim_id: str) -> Schedule:
-    """The schedule of simulation ``sim_id`` in a ``samples.json`` document."""
-    for sim in samples["simulations"]:
+def schedule_from_samples(samples: dict, sim_id: str, source: str = "samples.json") -> Schedule:
+    """The schedule of simulation ``sim_id`` in a ``samples.json`` document.
+
+    Parameters
+    ----------
+    samples : dict
+        The document :func:`write_plan` writes.
+    sim_id : str
+        The simulation id, e.g. ``train03``.
+    source : str
+        Where the document came from (its path), for the messages.
+
+    Raises
+    ------
+    WaveformError
+        On one line naming ``source``: not a samples document (a missing or
+        mistyped key), an unknown ``sim_id``, or invalid cycle parameters.
+    """
+    if not isinstance(samples, dict):
+        raise WaveformError(f"{source}: a samples file holds a JSON object, got {type(samples).__name__}")
+    missing = [k for k in ("simulations", "parameterisation", "initial_temperature_C") if k not in samples]
+    if missing:
+        raise WaveformError(f"{source}: not a samples file: key(s) {missing} missing")
+    sims = samples["simulations"]
+    if not isinstance(sims, list) or not all(isinstance(s, dict) and isinstance(s.get("id"), str) for s in sims):
+        raise WaveformError(f"{source}: 'simulations' must be a list of objects with a string 'id'")
+    T0 = samples["initial_temperature_C"]
+    if isinstance(T0, bool) or not isinstance(T0, (int, float)):
+        raise WaveformError(f"{source}: 'initial_temperature_C' = {T0!r:.40} is not a number")
+    for sim in sims:
         if sim["id"] == sim_id:
-            return build_schedule(sim["cycle_params"], samples["parameterisation"],
-                                  samples["initial_temperature_C"])
-    known = [s["id"] for s in samples["simulations"]]
-    raise KeyError(f"simulation {sim_id!r} is not in the samples; known ids are {known}")
+            params = sim.get("cycle_params")
+            if not isinstance(params, list) or not params or not all(
+                    isinstance(row, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                  for v in row) for row in params):
+                raise WaveformError(f"{source}: simulation {sim_id!r}: 'cycle_params' must be a non-empty list "
+                                    f"of rows of numbers")
+            try:
+                return build_schedule(params, samples["parameterisation"], float(T0))
+            except (WaveformError, ScheduleError) as exc:
+                raise WaveformError(f"{source}: simulation {sim_id!r}: {exc}") from None
+    known = [s["id"] for s in sims]
+    shown = known if len(known) <= 20 else known[:20] + [f"... ({len(known)} in all)"]
+    raise WaveformError(f"{source}: simulation {sim_id!r} is not in the samples; known ids are {shown}")

@@ -95,7 +95,7 @@ def write_plant_settings(settings: dict, out: str | Path) -> None:
 
 def write_sim_schedule(samples_path: str | Path, sim_id: str, out: str | Path) -> None:
     """Write the ``W.json`` schedule of one planned simulation."""
-    schedule = schedule_from_samples(read_json(samples_path), sim_id)
+    schedule = schedule_from_samples(read_json(samples_path, "samples file"), sim_id, source=str(samples_path))
     write_json_atomic(out, schedule.to_json_dict(), indent=None, sort_keys=False)
 
 

@@ -27,13 +27,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from fea.core.schedule import MAX_DURATION_S, Schedule
+from fea.core.schedule import BATH_RANGE_C, MAX_BREAKPOINTS, MAX_DURATION_S, Schedule
 
 __all__ = [
     "SIX",
     "SYMMETRIC",
     "UNITS",
     "ETA_MIN",
+    "HALF_CYCLE_RANGE_H",
+    "BREAKPOINTS_PER_CYCLE",
+    "max_cycles",
     "DEFAULT_FULL_RANGES",
     "WaveformError",
     "parameter_names",
@@ -54,6 +57,12 @@ UNITS = {"T_low": "degC", "t_cool": "h", "eta_cool": "1", "T_high": "degC", "t_h
 ETA_MIN = 1.0 / 32.0
 ETA_NAMES = ("eta_cool", "eta_heat", "eta_ramp")
 DURATION_NAMES = ("t_cool", "t_heat", "t_cycle")
+HALF_CYCLE_RANGE_H = (0.025, 100.0)
+"""Shortest and longest half-cycle (cooling or heating), h: a stirred bath follows a set-point change no
+faster than about a minute, so a half-cycle under 90 s is not a temperature the body sees; the longest
+bounds one cycle at 200 h, beyond every gel's swelling time."""
+BREAKPOINTS_PER_CYCLE = 4
+"""Most breakpoints one cycle adds to a schedule (ramp and hold, twice)."""
 DEFAULT_FULL_RANGES = {
     "T_low": (20.0, 41.0),
     "t_cool": (2.0, 8.0),
@@ -115,14 +124,40 @@ def validate_params(params, parameterisation: str) -> np.ndarray:
             bad |= (col < ETA_MIN - 1e-12) | (col > 1.0 + 1e-12)
             expected = "a ramp fraction in [1/32, 1]"
         elif name in DURATION_NAMES:
-            bad |= col <= 0
-            expected = "a positive duration in hours"
+            halves = 2.0 if name == "t_cycle" else 1.0
+            low, high = (halves * h for h in HALF_CYCLE_RANGE_H)
+            bad |= (col < low) | (col > high)
+            expected = f"a duration in [{low:g}, {high:g}] h"
         else:
-            expected = "a finite temperature in degC"
+            bad |= (col < BATH_RANGE_C[0]) | (col > BATH_RANGE_C[1])
+            expected = f"a temperature in the liquid bath, [{BATH_RANGE_C[0]:g}, {BATH_RANGE_C[1]:g}] degC"
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise WaveformError(f"cycle {i}: {name} = {float(col[i])!r} is invalid; expected {expected}")
+    T_low, T_high = arr[:, names.index("T_low")], arr[:, names.index("T_high")]
+    inverted = np.flatnonzero(~(T_low < T_high))
+    if inverted.size:
+        i = int(inverted[0])
+        raise WaveformError(f"cycle {i}: T_low = {float(T_low[i])!r} is not below T_high = {float(T_high[i])!r} "
+                            f"degC; expected T_low < T_high (the cycle cools, then heats)")
     return arr
+
+
+def max_cycles(cycle_h: float) -> int:
+    """Most cycles of ``cycle_h`` hours one schedule may hold (its duration and breakpoint bounds).
+
+    Parameters
+    ----------
+    cycle_h : float
+        Duration of one cycle, h (> 0).
+
+    Returns
+    -------
+    int
+        ``min(MAX_DURATION_S // cycle, (MAX_BREAKPOINTS - 1) // BREAKPOINTS_PER_CYCLE)``; 0 when one
+        cycle is already too long.
+    """
+    return int(min(MAX_DURATION_S // (cycle_h * _HOUR), (MAX_BREAKPOINTS - 1) // BREAKPOINTS_PER_CYCLE))
 
 
 def to_six(params, parameterisation: str) -> np.ndarray:
@@ -161,6 +196,12 @@ def build_schedule(params, parameterisation: str, initial_temperature_C: float,
         adds no breakpoint, so times stay strictly increasing.
     """
     arr = validate_params(params, parameterisation)
+    if len(arr) * BREAKPOINTS_PER_CYCLE + 1 > MAX_BREAKPOINTS:
+        raise WaveformError(f"{len(arr)} cycles need up to {len(arr) * BREAKPOINTS_PER_CYCLE + 1} breakpoints; a "
+                            f"schedule holds at most {MAX_BREAKPOINTS}")
+    if not BATH_RANGE_C[0] <= initial_temperature_C <= BATH_RANGE_C[1]:
+        raise WaveformError(f"initial temperature {initial_temperature_C!r} degC is outside the liquid bath; expected "
+                            f"a temperature in [{BATH_RANGE_C[0]:g}, {BATH_RANGE_C[1]:g}] degC")
     six = to_six(arr, parameterisation)
     duration_s = float(np.sum(six[:, 1] + six[:, 4])) * _HOUR
     if duration_s > MAX_DURATION_S:

@@ -20,6 +20,9 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
 
+from fea.core.errors import InputFileError
+from fea.core.paths import read_text_input
+
 __all__ = ["atomic_path", "write_text_atomic", "write_json_atomic", "read_json"]
 
 
@@ -79,6 +82,20 @@ def write_json_atomic(path: str | Path, doc: Any, *, indent: int | None = 2, sor
     write_text_atomic(path, json.dumps(doc, indent=indent, sort_keys=sort_keys) + "\n")
 
 
-def read_json(path: str | Path) -> Any:
-    """The JSON document in ``path``."""
-    return json.loads(Path(path).read_text())
+def read_json(path: str | Path, what: str = "JSON file") -> Any:
+    """The JSON document in ``path``.
+
+    Raises
+    ------
+    InputFileError
+        On one line naming ``what`` and the path: missing, a folder, binary,
+        too large (:data:`fea.core.paths.MAX_INPUT_BYTES`), invalid JSON or
+        nested too deeply to parse.
+    """
+    text = read_text_input(path, what, "JSON", InputFileError)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputFileError(f"{what} {path} is not valid JSON: {exc}") from None
+    except RecursionError:
+        raise InputFileError(f"{what} {path} nests its JSON too deeply to read") from None

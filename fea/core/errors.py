@@ -13,6 +13,10 @@ class ScheduleError(ValueError):
     """A temperature schedule is malformed (lengths, order, NaN, ...)."""
 
 
+class InputFileError(ValueError):
+    """An input file (JSON written by the workflow or a user) is missing, unreadable or malformed."""
+
+
 class RecordError(ValueError):
     """A simulation record is missing, incomplete or not in the expected format."""
 

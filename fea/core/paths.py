@@ -11,7 +11,12 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["PathError", "check_input_file", "check_output_file", "check_output_folder", "describe_os_error"]
+__all__ = ["PathError", "MAX_INPUT_BYTES", "check_input_file", "check_output_file", "check_output_folder",
+           "describe_os_error", "read_text_input"]
+
+MAX_INPUT_BYTES = 64 << 20
+"""Largest text input (config, settings, schedule, samples) read, bytes: parsed JSON or YAML takes several
+times its text in memory, and the largest file a main job writes for itself is well under 1 MiB."""
 
 
 class PathError(ValueError):
@@ -125,6 +130,10 @@ def read_text_input(path: str | Path, what: str, kind: str, error: type) -> str:
     """
     path = Path(path)
     try:
+        size = path.stat().st_size if path.is_file() else 0
+        if size > MAX_INPUT_BYTES:
+            raise error(f"{what} {path} holds {size} bytes; input files of at most {MAX_INPUT_BYTES} bytes "
+                        f"({MAX_INPUT_BYTES >> 20} MiB) are read")
         raw = path.read_bytes()
     except FileNotFoundError:
         raise error(f"{what} not found: {path}") from None

@@ -19,6 +19,7 @@ converted). Schedules are bounded so that a typo fails with a named error
 before anything large is allocated: at most :data:`MAX_BREAKPOINTS`
 breakpoints, a duration of at most :data:`MAX_DURATION_S` and an output grid
 of at most :data:`MAX_OUTPUT_POINTS` points (:meth:`Schedule.output_grid`).
+Every temperature lies in the liquid water bath, :data:`BATH_RANGE_C`.
 """
 
 from __future__ import annotations
@@ -33,7 +34,10 @@ import numpy as np
 from fea.core.errors import ScheduleError
 from fea.core.paths import read_text_input
 
-__all__ = ["Schedule", "load_schedule", "MAX_BREAKPOINTS", "MAX_DURATION_S", "MAX_OUTPUT_POINTS"]
+__all__ = ["Schedule", "load_schedule", "BATH_RANGE_C", "MAX_BREAKPOINTS", "MAX_DURATION_S", "MAX_OUTPUT_POINTS"]
+
+BATH_RANGE_C = (0.0, 100.0)
+"""The liquid water bath, degC: every temperature of a schedule (and of a cycle) lies inside it."""
 
 MAX_BREAKPOINTS = 1_000_000
 """Most breakpoints a schedule may have."""
@@ -115,6 +119,13 @@ class Schedule:
             )
         if t.size < 2:
             raise ScheduleError(f"schedule needs at least 2 breakpoints, got {t.size}")
+        outside = np.flatnonzero((T < BATH_RANGE_C[0]) | (T > BATH_RANGE_C[1]))
+        if outside.size:
+            i = int(outside[0])
+            raise ScheduleError(
+                f"schedule 'temperature_C[{i}]' = {float(T[i])!r} degC is outside the liquid water bath; "
+                f"expected a temperature in [{BATH_RANGE_C[0]:g}, {BATH_RANGE_C[1]:g}] degC"
+            )
         if t.size > MAX_BREAKPOINTS:
             raise ScheduleError(
                 f"schedule 'time_s' has {t.size} breakpoints; at most {MAX_BREAKPOINTS} are allowed"
@@ -258,4 +269,7 @@ def load_schedule(path: str | Path) -> Schedule:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise ScheduleError(f"schedule file {path} is not valid JSON: {exc}") from None
+    except RecursionError:
+        raise ScheduleError(f"schedule file {path} nests its JSON too deeply; a schedule is a flat "
+                            f"object of number lists") from None
     return Schedule.from_json_dict(data, source=str(path))

@@ -1,8 +1,9 @@
 import numpy as np
+import pytest
 
 from analysis.box import Box
 from analysis.plan import plan_iteration, schedule_from_samples, simulation_ids, write_plan
-from analysis.waveforms import DEFAULT_FULL_RANGES
+from analysis.waveforms import DEFAULT_FULL_RANGES, WaveformError
 
 BOX = Box.from_mapping(DEFAULT_FULL_RANGES, "symmetric")
 KW = dict(parameterisation="symmetric", seed=5, iteration=0, cycles=4, warmup_cycles=1,
@@ -39,5 +40,21 @@ def test_samples_file_rebuilds_the_same_schedules(tmp_path):
         np.testing.assert_array_equal(s.temperature_C, p.schedule.temperature_C)
     import pytest
 
-    with pytest.raises(KeyError, match="simulation 'train07' is not in the samples"):
+    with pytest.raises(WaveformError, match="simulation 'train07' is not in the samples"):
         schedule_from_samples(doc, "train07")
+
+
+@pytest.mark.parametrize("doc, message", [
+    ([1, 2], "holds a JSON object, got list"),
+    ({"simulations": []}, "not a samples file: key(s) ['parameterisation', 'initial_temperature_C'] missing"),
+    ({"simulations": {"train00": 1}, "parameterisation": "six", "initial_temperature_C": 50},
+     "'simulations' must be a list of objects"),
+    ({"simulations": [{"id": "train00", "cycle_params": [["30"]]}], "parameterisation": "symmetric",
+      "initial_temperature_C": 50}, "simulation 'train00': 'cycle_params' must be a non-empty list"),
+    ({"simulations": [{"id": "train00", "cycle_params": [[30, 55, 5, 0.5]]}], "parameterisation": "symmetric",
+      "initial_temperature_C": 1000.0}, "simulation 'train00': initial temperature 1000.0 degC is outside the liquid bath"),
+])
+def test_a_malformed_samples_document_is_named_with_its_source(doc, message):
+    with pytest.raises(WaveformError) as info:
+        schedule_from_samples(doc, "train00", source="my/samples.json")
+    assert str(info.value).startswith("my/samples.json: ") and message in str(info.value)

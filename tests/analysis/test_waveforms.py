@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from analysis.waveforms import (SIX, WaveformError, build_schedule, cycle_bounds, cycle_time_h, input_phase,
-                                to_six, validate_params)
+                                max_cycles, to_six, validate_params)
 
 H = 3600.0
 
@@ -63,8 +63,13 @@ def test_phase_is_monotone_and_hits_pi_at_the_cooling_end():
     [
         ([[30, 55, 5, 0.01]], r"cycle 0: eta_ramp = 0.01 is invalid; expected a ramp fraction in \[1/32, 1\]"),
         ([[30, 55, 5, 0.5], [30, 55, 5, 1.5]], "cycle 1: eta_ramp = 1.5 is invalid"),
-        ([[30, 55, -5, 0.5]], "t_cycle = -5.0 is invalid; expected a positive duration"),
+        ([[30, 55, -5, 0.5]], r"t_cycle = -5.0 is invalid; expected a duration in \[0.05, 200\] h"),
+        ([[30, 55, 0.01, 0.5]], r"t_cycle = 0.01 is invalid; expected a duration in \[0.05, 200\] h"),
         ([[np.nan, 55, 5, 0.5]], "T_low = nan is invalid"),
+        ([[-300, 55, 5, 0.5]], r"T_low = -300.0 is invalid; expected a temperature in the liquid bath, \[0, 100\]"),
+        ([[30, 1e300, 5, 0.5]], r"T_high = 1e\+300 is invalid; expected a temperature in the liquid bath"),
+        ([[60, 30, 5, 0.5]], "cycle 0: T_low = 60.0 is not below T_high = 30.0 degC"),
+        ([[40, 40, 5, 0.5]], "cycle 0: T_low = 40.0 is not below T_high = 40.0 degC"),
         ([[30, 55, 5]], r"symmetric cycle parameters need 4 columns"),
     ],
 )
@@ -76,3 +81,22 @@ def test_bad_parameters_are_named(params, message):
 def test_unknown_parameterisation():
     with pytest.raises(WaveformError, match="unknown parameterisation 'five'"):
         build_schedule([[1, 2, 3, 4, 5]], "five", 50.0)
+
+
+def test_max_cycles_is_set_by_the_duration_or_the_breakpoints():
+    """A 5 h cycle is bounded by the 1e7 s duration, a 36 s one (shorter than validate_params allows) by the
+    million breakpoints."""
+    assert max_cycles(5.0) == int(1.0e7 // (5 * 3600.0)) == 555
+    assert max_cycles(0.05) == 55_555
+    assert max_cycles(0.01) == (1_000_000 - 1) // 4 == 249_999
+    assert max_cycles(1e6) == 0
+
+
+def test_too_many_cycles_are_refused_before_the_breakpoints_are_built():
+    with pytest.raises(WaveformError, match="250000 cycles need up to 1000001 breakpoints; a schedule holds at most"):
+        build_schedule(np.tile([30.0, 55.0, 0.05, 0.5], (250_000, 1)), "symmetric", 50.0)
+
+
+def test_an_initial_temperature_outside_the_bath_is_refused():
+    with pytest.raises(WaveformError, match="initial temperature 1000.0 degC is outside the liquid bath"):
+        build_schedule([[30, 55, 5, 0.5]], "symmetric", 1000.0)

@@ -23,6 +23,10 @@ def test_interpolation_and_grid():
         ([0, 10], [1, 2, 3], "has 2 breakpoints but 'temperature_C' has 3"),
         ([0, np.nan], [1, 2], "non-finite value at flat index 1"),
         ([0], [1], "at least 2 breakpoints"),
+        ([0, 10], [50, -300], r"'temperature_C\[1\]' = -300.0 degC is outside the liquid water bath; expected a "
+                              r"temperature in \[0, 100\] degC"),
+        ([0, 10], [1000, 50], r"'temperature_C\[0\]' = 1000.0 degC is outside the liquid water bath"),
+        ([0, 10], [50, 1e300], r"'temperature_C\[1\]' = 1e\+300 degC is outside"),
     ],
 )
 def test_bad_breakpoints_are_named(times, temps, message):
@@ -60,3 +64,18 @@ def test_json_round_trip_and_file_errors(tmp_path):
         load_schedule(path)
     with pytest.raises(ScheduleError, match="schedule file not found"):
         load_schedule(tmp_path / "missing.json")
+
+
+def test_a_deeply_nested_or_oversized_schedule_file_is_one_named_error(tmp_path):
+    """A parser's recursion limit and a file too large to read are input errors, not tracebacks."""
+    from fea.core.paths import MAX_INPUT_BYTES
+
+    path = tmp_path / "W.json"
+    path.write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(ScheduleError, match=f"schedule file {path} nests its JSON too deeply"):
+        load_schedule(path)
+    with open(path, "wb") as fh:  # a sparse file: MAX_INPUT_BYTES + 1 bytes without writing them
+        fh.truncate(MAX_INPUT_BYTES + 1)
+    with pytest.raises(ScheduleError, match=f"schedule file {path} holds {MAX_INPUT_BYTES + 1} bytes; input files of "
+                                            f"at most {MAX_INPUT_BYTES} bytes"):
+        load_schedule(path)
