@@ -82,12 +82,11 @@ class WaveformError(ValueError):
 
 def parameter_names(parameterisation: str) -> tuple[str, ...]:
     """Parameter names of ``"six"`` or ``"symmetric"``."""
-    try:
-        return PARAMETERISATIONS[parameterisation]
-    except KeyError:
+    if not isinstance(parameterisation, str) or parameterisation not in PARAMETERISATIONS:
         raise WaveformError(
-            f"unknown parameterisation {parameterisation!r}; expected one of {sorted(PARAMETERISATIONS)}"
-        ) from None
+            f"unknown parameterisation {parameterisation!r:.40}; expected one of {sorted(PARAMETERISATIONS)}"
+        )
+    return PARAMETERISATIONS[parameterisation]
 
 
 def parameterisation_of(names) -> str:

@@ -1,11 +1,13 @@
-"""Fuzz the inputs with hypothesis: configs, schedules, schedule files and plant settings.
+"""Fuzz the inputs with hypothesis: configs, schedules, schedule files, plant settings and the command lines.
 
     python benchmarks/fuzz_inputs.py                 # 1,000 examples per strategy (profile "benchmark")
     python benchmarks/fuzz_inputs.py --examples 5000 --only config schedule
 
-Uses the strategies and checks of ``tests/property/fuzz_cases.py``. Every
+Uses the strategies and checks of ``tests/property/fuzz_cases.py`` and
+``tests/property/fuzz_cli.py`` (each under a 1 GiB traced-memory bound). Every
 example must be accepted and run (a cheap dry run) or be rejected with a named
-ConfigError/SettingsError/ScheduleError/WaveformError. Unlike the test suite,
+ConfigError/SettingsError/ScheduleError/WaveformError; a command line must
+exit 0, or 2 with one error line. Unlike the test suite,
 an unexpected exception does not stop the run: each distinct one (type and
 first line) is counted, printed with one input that raised it, and makes the
 exit status 1. Prints, per strategy: examples, accepted, rejected, unexpected
@@ -25,12 +27,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "prope
 
 from hypothesis import given, settings  # noqa: E402
 
-import fuzz_cases  # noqa: E402
+import fuzz_cli  # noqa: E402
 
 
 def run_case(name: str, examples: int, seed: int) -> dict:
     """Run one strategy for ``examples`` examples; count outcomes and collect unexpected exceptions."""
-    strategy, check = fuzz_cases.CASES[name]
+    strategy, check = fuzz_cli.ALL_CASES[name]
     outcomes: Counter = Counter()
     unexpected: dict[str, tuple[int, str, str]] = {}
 
@@ -60,12 +62,12 @@ def run_case(name: str, examples: int, seed: int) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--examples", type=int, default=1000, help="examples per strategy (default 1000)")
-    parser.add_argument("--only", nargs="+", choices=sorted(fuzz_cases.CASES), default=None)
+    parser.add_argument("--only", nargs="+", choices=sorted(fuzz_cli.ALL_CASES), default=None)
     parser.add_argument("--seed", type=int, default=None, help="hypothesis seed (default: random)")
     args = parser.parse_args(argv)
     if args.examples < 1:
         parser.error(f"--examples must be >= 1, got {args.examples}")
-    names = args.only or list(fuzz_cases.CASES)
+    names = args.only or list(fuzz_cli.ALL_CASES)
     rows = [run_case(name, args.examples, args.seed) for name in names]
     print(f"{'strategy':<20}{'examples':>10}{'accepted':>10}{'rejected':>10}{'unexpected':>12}{'wall s':>9}")
     for r in rows:

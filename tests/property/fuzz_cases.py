@@ -29,13 +29,14 @@ from analysis.waveforms import WaveformError, build_schedule
 from fea.core.errors import ScheduleError, SettingsError
 from fea.core.schedule import Schedule, load_schedule
 from fea.plants.hydrogel import HydrogelSettings
+from fea.plants.registry import PLANTS, get_plant
 from fea.plants.swimmer import SwimmerSettings, simulate_swimmer
 
-__all__ = ["EXPECTED", "config_inputs", "schedule_inputs", "swimmer_settings_inputs", "hydrogel_settings_inputs",
+__all__ = ["EXPECTED", "CONFIG_LEAVES", "value_for", "schema_config_inputs", "config_inputs", "schedule_inputs", "swimmer_settings_inputs", "hydrogel_settings_inputs",
            "schedule_file_inputs", "check_config", "check_schedule", "check_swimmer_settings", "check_hydrogel_settings",
            "check_schedule_file", "CASES"]
 
-settings.register_profile("ci", max_examples=30, deadline=None, derandomize=True, database=None,
+settings.register_profile("ci", max_examples=100, deadline=None, derandomize=True, database=None,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("benchmark", max_examples=1000, deadline=None, database=None,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
@@ -110,6 +111,52 @@ PARAMS = {"symmetric": ("T_low", "T_high", "t_cycle", "eta_ramp"),
           "six": ("T_low", "t_cool", "eta_cool", "T_high", "t_heat", "eta_heat")}
 
 
+# --- values from a schema node ---------------------------------------------------------------------
+
+def _number(node: dict, integer: bool) -> st.SearchStrategy:
+    low = node.get("minimum", node.get("exclusiveMinimum"))
+    high = node.get("maximum", node.get("exclusiveMaximum"))
+    if integer:
+        low = -10 if low is None else int(low) + (1 if "exclusiveMinimum" in node else 0)
+        high = low + 10**6 if high is None else int(high)
+        return st.integers(low, high)
+    return st.floats(-1e6 if low is None else low, 1e6 if high is None else high,
+                     exclude_min="exclusiveMinimum" in node, exclude_max="exclusiveMaximum" in node,
+                     allow_nan=False)
+
+
+def value_for(node: dict) -> st.SearchStrategy:
+    """Values a schema node allows (its enum, type and bounds), for a settings or config key."""
+    if "enum" in node:
+        return st.sampled_from(node["enum"])
+    kinds = node.get("type", "number")
+    kinds = kinds if isinstance(kinds, list) else [kinds]
+    options = []
+    for kind in kinds:
+        if kind == "null":
+            options.append(st.none())
+        elif kind == "boolean":
+            options.append(st.booleans())
+        elif kind in ("integer", "number"):
+            options.append(_number(node, kind == "integer"))
+        elif kind == "string":
+            options.append(st.text(min_size=1, max_size=8))
+        elif kind == "array":
+            items = node.get("items", {"type": "number"})
+            size = dict(min_size=node.get("minItems", 0), max_size=node.get("maxItems", node.get("minItems", 0) + 3))
+            options.append(st.lists(value_for(items), unique=bool(node.get("uniqueItems")), **size))
+    return st.one_of(options)
+
+
+def _confused(node: dict) -> st.SearchStrategy:
+    """A value of a confusable type: an integer written as a float, a number as a string, junk."""
+    kinds = node.get("type", "number")
+    extra = [_bad]
+    if kinds == "integer" or (isinstance(kinds, list) and "integer" in kinds):
+        extra.append(_number(node, True).map(float))
+    return st.one_of(extra)
+
+
 @st.composite
 def config_inputs(draw) -> dict:
     """A config mapping as a user might write it: a few keys set, some to bad values."""
@@ -169,6 +216,50 @@ def config_inputs(draw) -> dict:
             st.just({"cache_dir": "x"}).filter(lambda _: draw(_one_in(3)))))}
     if draw(_one_in(20)):
         cfg[draw(st.sampled_from(["colour", "Seed", "sampling "]))] = 1
+    return cfg
+
+
+def _leaves(node: dict, root: dict, path: tuple = ()) -> list[tuple[tuple[str, ...], dict]]:
+    """Every leaf key of the schema below ``node``: (dotted path as a tuple, its schema node)."""
+    ref = node.get("$ref")
+    if ref:
+        target = root
+        for part in ref[2:].split("/"):
+            target = target[part]
+        node = {**target, **{k: v for k, v in node.items() if k != "$ref"}}
+    if node.get("type") == "object" and "properties" in node:
+        out = []
+        for key, sub in node["properties"].items():
+            out += _leaves(sub, root, path + (key,))
+        return out
+    return [(path, node)]
+
+
+CONFIG_LEAVES = [(path, node) for path, node in _leaves(_SCHEMA, _SCHEMA)
+                 if path[0] not in ("runs", "active_runs", "cache_dir")]
+"""Every leaf key of the config schema (the plant sections included) that a run may set."""
+
+
+@st.composite
+def schema_config_inputs(draw) -> dict:
+    """A config setting one to five keys drawn from every key of the schema: mostly in range, some confused.
+
+    One config in three also picks the plant, so the hydrogel and crawler sections are reached as the
+    plant's own settings, not only as ignored sections.
+    """
+    cfg: dict = {}
+    for index in draw(st.sets(st.integers(0, len(CONFIG_LEAVES) - 1), min_size=1, max_size=5)):
+        path, node = CONFIG_LEAVES[index]
+        value = draw(_one_in(5).flatmap(lambda bad, node=node: _confused(node) if bad else value_for(node)))
+        target = cfg
+        for part in path[:-1]:
+            target = target.setdefault(part, {})
+            if not isinstance(target, dict):
+                break
+        else:
+            target[path[-1]] = value
+    if draw(_one_in(3)):
+        cfg["plant"] = draw(st.sampled_from(sorted(PLANTS)))
     return cfg
 
 
@@ -250,7 +341,8 @@ def _expect(exc: Exception, keys: set[str]) -> str:
 
 
 def check_config(cfg: dict) -> str:
-    """Resolve ``cfg``; if accepted, plan iteration 0, build the output grids and simulate one short schedule."""
+    """Resolve ``cfg``; if accepted, plan iteration 0 and build its schedules and output grids; on the
+    swimmer also simulate the first simulation's warm-up and first cycle (the FE plants are validated only)."""
     original = copy.deepcopy(cfg)
     try:
         runs = resolve_runs(cfg)
@@ -267,11 +359,14 @@ def check_config(cfg: dict) -> str:
                                n_train=min(sampling["train_simulations"], 2), n_test=1,
                                cycles=sampling["cycles_per_simulation"], warmup_cycles=sampling["warmup_cycles"],
                                initial_temperature_C=wf["initial_temperature_C"])
-        swimmer = SwimmerSettings.from_mapping(run["swimmer"])
+        plant = get_plant(run["plant"])
+        settings = plant.settings_from_mapping(run[run["plant"]])
         for plan in plans:
-            plan.schedule.output_grid(swimmer.output_dt_s)
+            plan.schedule.output_grid(settings.output_dt_s)
+        if run["plant"] != "swimmer":
+            continue
         first = plans[0].params[: sampling["warmup_cycles"] + 1]
-        record = simulate_swimmer(build_schedule(first, wf["parameterisation"], wf["initial_temperature_C"]), swimmer)
+        record = simulate_swimmer(build_schedule(first, wf["parameterisation"], wf["initial_temperature_C"]), settings)
         assert np.all(np.isfinite(record.pose)), "accepted config gave a non-finite pose"
     return "accepted"
 
@@ -342,6 +437,7 @@ def check_hydrogel_settings(mapping: dict) -> str:
 
 CASES = {
     "config": (config_inputs, check_config),
+    "config_keys": (schema_config_inputs, check_config),
     "schedule": (schedule_inputs, check_schedule),
     "swimmer_settings": (swimmer_settings_inputs, check_swimmer_settings),
     "hydrogel_settings": (hydrogel_settings_inputs, check_hydrogel_settings),
