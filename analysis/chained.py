@@ -1,4 +1,4 @@
-"""Chained prediction: temperature cycle -> shape -> body velocity -> pose (DESIGN section 7.7).
+"""Chained prediction: temperature cycle -> shape -> body velocity -> pose (docs/design.md, section 7.7).
 
 The prediction runs on a phase-locked grid: each half-cycle gets
 ``steps_per_cycle / 2`` equal steps, so every candidate in a batch has the

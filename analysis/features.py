@@ -1,4 +1,4 @@
-"""Per-simulation features: shape, pose, body velocity, input and phase (DESIGN section 7.1).
+"""Per-simulation features: shape, pose, body velocity, input and phase (docs/design.md, section 7.1).
 
 ``features.h5`` layout (every dataset has a ``units`` attribute)::
 

@@ -1,4 +1,4 @@
-"""Polynomial input terms of the actuator model (DESIGN section 7.4, extended).
+"""Polynomial input terms of the actuator model (docs/design.md, section 7.4, extended).
 
 The dissertation's actuator model is the first-order Taylor expansion of
 ``r_dot = f(r, u)`` about the limit cycle (its eq. 4.5). Two things break it

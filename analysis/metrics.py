@@ -1,4 +1,4 @@
-"""Model metrics on held-out simulations (DESIGN section 7.8).
+"""Model metrics on held-out simulations (docs/design.md, section 7.8).
 
 * one-step ``Gamma`` for the shape velocity and the body velocity (chained:
   the locomotion model is driven by the actuator model's ``r_dot``);

@@ -1,4 +1,4 @@
-"""Local linear models in phase windows, smoothed across phase (DESIGN section 7).
+"""Local linear models in phase windows, smoothed across phase (docs/design.md, section 7).
 
 The phase circle carries ``n_windows`` equally spaced window centres
 ``phi_m = 2 pi m / n_windows``; window ``m`` holds the samples within
@@ -13,7 +13,7 @@ a fixed point on the limit cycle, ``theta_r(phi_m)`` and ``theta_u(phi_m)``:
   ``drdot = r_dot - mean_window(r_dot)``. For ``xi = -A(r) r_dot`` the
   coefficient ``G_k`` estimates ``-A_k`` at the window's limit-cycle shape, so
   :meth:`LocomotionModel.connection` returns ``-G`` in the convention of
-  DESIGN section 6.
+  docs/design.md, section 6.
 
 The locomotion model's form (which terms are fitted, how the coefficients
 are smoothed and read) is a strategy object, :class:`analysis.forms.KinematicForm`
@@ -56,7 +56,7 @@ KINEMATIC = KinematicForm()
 
 
 def gamma(pred: np.ndarray, base: np.ndarray, truth: np.ndarray) -> float:
-    """``1 - sum ||pred - truth|| / sum ||base - truth||`` over rows (DESIGN section 7.8)."""
+    """``1 - sum ||pred - truth|| / sum ||base - truth||`` over rows (docs/design.md, section 7.8)."""
     num = np.linalg.norm(np.atleast_2d((pred - truth).T).T, axis=1).sum()
     den = np.linalg.norm(np.atleast_2d((base - truth).T).T, axis=1).sum()
     if den == 0:

@@ -1,4 +1,4 @@
-"""The objective of the optimisation loop: ``F = dx - lambda t_cycle`` (DESIGN section 8).
+"""The objective of the optimisation loop: ``F = dx - lambda t_cycle`` (docs/design.md, section 8).
 
 ``dx`` is the forward displacement per cycle in % of body length, ``t_cycle``
 the cycle time in hours and ``lambda`` (``optimisation.lambda_percent_per_h``)

@@ -1,4 +1,4 @@
-"""Optimise the temperature cycle on the chained model (DESIGN section 8).
+"""Optimise the temperature cycle on the chained model (docs/design.md, section 8).
 
 Objective to maximise: :class:`analysis.objective.Objective` of the model's
 forward displacement per cycle (% of body length) of the cycle ``p`` repeated

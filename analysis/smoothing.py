@@ -1,4 +1,4 @@
-"""Zero-phase low-pass smoothing and derivatives (DESIGN section 7.3).
+"""Zero-phase low-pass smoothing and derivatives (docs/design.md, section 7.3).
 
 A Butterworth filter (second-order sections) runs forward and backward, so it
 adds no lag and its amplitude response is squared. The cutoff is set relative

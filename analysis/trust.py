@@ -1,4 +1,4 @@
-"""A trust region for the optimiser: stay near the sampled training cycles (DESIGN section 8, extended).
+"""A trust region for the optimiser: stay near the sampled training cycles (docs/design.md, section 8, extended).
 
 The chained model is a local expansion about the sampled tube, so where the box holds no
 training cycle it extrapolates, and SLSQP finds the model's errors there: on the crawler

@@ -1,4 +1,4 @@
-"""Neo-Hookean + Flory-Huggins gel: free energy, stress, solvent content and tangents (DESIGN 5.1).
+"""Neo-Hookean + Flory-Huggins gel: free energy, stress, solvent content and tangents (docs/design.md, section 5.1).
 
 Conventions and units
 ---------------------

@@ -1,4 +1,4 @@
-"""Verification suite of the gel solver (``python -m fea verify``, DESIGN 5.3).
+"""Verification suite of the gel solver (``python -m fea verify``, docs/design.md, section 5.3).
 
 Every check compares the solver with a reference that does not use the code
 it checks, and has a tolerance and a pass flag; :func:`run` collects them,
@@ -13,7 +13,7 @@ Groups (``--only`` names) and their JSON keys:
 * ``free_swelling`` (:mod:`fea.verify.swelling`): the FE free block against the
   minimum of the free energy written in :mod:`fea.verify.reference`, in
   plane strain (``free_swelling``) and generalised plane strain / free 3-D
-  swelling (``free_swelling_3d``, also against the DESIGN strains); the
+  swelling (``free_swelling_3d``, also against the strains of docs/design.md); the
   solver's material constants (``material_constants``).
 * ``kinetics`` (:mod:`fea.verify.transient`): a layer on a rigid base after a
   small bath step against Crank's series (``kinetics``) and a

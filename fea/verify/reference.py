@@ -1,4 +1,4 @@
-"""The gel model written out again from DESIGN 5.1, independently of :mod:`fea.fem.material`.
+"""The gel model written out again from docs/design.md, section 5.1, independently of :mod:`fea.fem.material`.
 
 Nothing here imports the solver's material code: the constants are typed in
 from the design document, the free energy is written in principal stretches,
@@ -37,7 +37,7 @@ T_CURE = 323.0  # K
 
 @dataclass(frozen=True)
 class RefGel:
-    """Parameters of one gel as stated in DESIGN 5.1 (SI units, ``G`` in the as-cured state)."""
+    """Parameters of one gel as stated in docs/design.md, section 5.1 (SI units, ``G`` in the as-cured state)."""
 
     name: str
     G: float
@@ -63,7 +63,7 @@ class RefGel:
         return brentq(lambda p: np.log(1.0 - p) + p + chi * p * p, 1e-6, 1.0 - 1e-9, xtol=1e-16, rtol=1e-15)
 
 
-#: DESIGN 5.1: chi 0.8031 (cold, swollen) to 1.0483 (hot, collapsed), G = 2.32 kPa, D 1e-11 to 1e-10 m^2/s.
+#: docs/design.md, section 5.1: chi 0.8031 (cold, swollen) to 1.0483 (hot, collapsed), G = 2.32 kPa, D 1e-11 to 1e-10 m^2/s.
 REF_PNIPAM = RefGel("pNIPAM", 2320.0, 0.8031, 1.0483, 1e-11, 1e-10)
 #: pAAm as documented in docs/fea.md: G = 15.36 G_pNIPAM, chi = 0.6, D = 1e-9 m^2/s, none temperature dependent.
 REF_PAAM = RefGel("pAAm", 15.36 * 2320.0, 0.6, 0.6, 1e-9, 1e-9)

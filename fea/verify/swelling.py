@@ -7,12 +7,12 @@ energy written in the check), not from :mod:`fea.fem.material`.
 * Plane strain (out-of-plane stretch 1): the in-plane stretch ``l`` of
   ``psi(l, l, 1)``; the FE block is ``discretise(..., kinematics="plane_strain")``.
 * Generalised plane strain with a free out-of-plane stretch and zero net
-  out-of-plane force: free 3-D swelling, ``psi(l, l, l)``; DESIGN 5.1
+  out-of-plane force: free 3-D swelling, ``psi(l, l, l)``; docs/design.md, section 5.1
   states +8.49 %, +4.63 % and -1.41 % at 20, 41 and 65 C.
 
 The tolerance is 0.05 % on the linear strain (the FE block is homogeneous, so
 its error is rounding and the Newton tolerance; the margin is for the
-solver's tolerances). The DESIGN values are given to 0.01 %, so the
+solver's tolerances). The values of docs/design.md are given to 0.01 %, so the
 reference is checked against them to half the last digit (0.005 %).
 """
 
@@ -27,11 +27,11 @@ from fea.fem.newton import solve_step
 from fea.verify.bending import supports_kinematics
 from fea.verify.reference import REF_PAAM, REF_PNIPAM, equilibrium_stretch, from_layer
 
-__all__ = ["free_swelling", "free_swelling_3d", "material_constants", "STRAIN_TOLERANCE", "DESIGN_STRAINS"]
+__all__ = ["free_swelling", "free_swelling_3d", "material_constants", "STRAIN_TOLERANCE", "STATED_STRAINS"]
 
 STRAIN_TOLERANCE = 5e-4
-#: DESIGN 5.1: free 3-D linear swelling strain of pNIPAM relative to the cured state.
-DESIGN_STRAINS = {20.0: 0.0849, 41.0: 0.0463, 65.0: -0.0141}
+#: docs/design.md, section 5.1: free 3-D linear swelling strain of pNIPAM relative to the cured state.
+STATED_STRAINS = {20.0: 0.0849, 41.0: 0.0463, 65.0: -0.0141}
 _NEWTON = {"tol_residual": 1e-10, "tol_increment": 1e-10}
 
 
@@ -70,10 +70,10 @@ def free_swelling(temperatures_C=(20, 30, 41, 45, 50, 60, 65), nx: int = 2, ny: 
 
 
 def free_swelling_3d(temperatures_C=(20, 41, 65)) -> list[dict]:
-    """Free 3-D swelling: the reference against DESIGN 5.1 and the generalised-plane-strain FE block.
+    """Free 3-D swelling: the reference against the strains of docs/design.md and the generalised-plane-strain FE block.
 
     Per temperature two entries: ``source = "design"`` (the free-energy minimum
-    ``psi(l, l, l)`` against the DESIGN value) and ``source = "fe_gps"`` (the FE
+    ``psi(l, l, l)`` against the value of docs/design.md) and ``source = "fe_gps"`` (the FE
     block's in-plane and out-of-plane strains against the minimum; skipped
     when :func:`fea.fem.assembly.discretise` has no ``kinematics``).
     """
@@ -81,8 +81,8 @@ def free_swelling_3d(temperatures_C=(20, 41, 65)) -> list[dict]:
     for T_C in temperatures_C:
         T = T_C + 273.15
         strain = equilibrium_stretch(T, REF_PNIPAM, "isotropic") - 1
-        if float(T_C) in DESIGN_STRAINS:
-            design = DESIGN_STRAINS[float(T_C)]
+        if float(T_C) in STATED_STRAINS:
+            design = STATED_STRAINS[float(T_C)]
             out.append({"T_C": float(T_C), "source": "design", "strain_reference": strain, "strain_design": design,
                         "error": abs(strain - design), "tolerance": 5e-5, "kind": "verification"})
         entry = {"T_C": float(T_C), "source": "fe_gps", "strain_reference": strain}
@@ -97,7 +97,7 @@ def free_swelling_3d(temperatures_C=(20, 41, 65)) -> list[dict]:
 
 
 def material_constants() -> list[dict]:
-    """The solver's material parameters and formulas against DESIGN 5.1 / :mod:`fea.verify.reference`.
+    """The solver's material parameters and formulas against docs/design.md, section 5.1, and :mod:`fea.verify.reference`.
 
     * parameters: every field of ``PNIPAM`` and ``PAAM`` against the values typed into
       :mod:`fea.verify.reference` (relative difference, must be 0 to rounding);
@@ -109,7 +109,7 @@ def material_constants() -> list[dict]:
         mine = from_layer(layer)
         diffs = [abs(getattr(mine, f) / getattr(ref, f) - 1) for f in ("G", "chi_sw", "chi_col", "D_cold", "D_hot",
                                                                          "T_tr", "width")]
-        out.append({"name": f"{layer.name} parameters vs DESIGN 5.1", "error": float(max(diffs)),
+        out.append({"name": f"{layer.name} parameters vs the strains of docs/design.md", "error": float(max(diffs)),
                     "tolerance": 1e-12, "kind": "verification"})
     worst = 0.0
     for T_C in (20, 41, 65):

@@ -76,7 +76,7 @@ def rows(results: dict) -> list[dict]:
                         f"{r['volume_ratio_analytic']:.10f} ({_pct(r['strain_reference'])}, minimum of psi)"))
     for r in results.get("free_swelling_3d", []):
         if r["source"] == "design":
-            out.append(_row(r, f"free 3-D swelling {r['T_C']:g} C: minimum of psi vs DESIGN 5.1",
+            out.append(_row(r, f"free 3-D swelling {r['T_C']:g} C: minimum of psi vs the strains of docs/design.md",
                             _pct(r["strain_reference"]), _pct(r["strain_design"])))
         elif r["kind"] == "skipped":
             out.append(_row(r, f"free swelling (gen. plane strain) {r['T_C']:g} C", "", _pct(r["strain_reference"])))

@@ -64,7 +64,7 @@ def test_quick_suite_passes_and_labels_every_row(tmp_path, capsys):
 
 
 def test_design_strains_follow_from_the_free_energy():
-    # DESIGN 5.1: free 3-D linear swelling strain relative to the cured state
+    # docs/design.md, section 5.1: free 3-D linear swelling strain relative to the cured state
     for T_C, strain in ((20, 0.0849), (41, 0.0463), (65, -0.0141)):
         lam = reference.equilibrium_stretch(T_C + 273.15, reference.REF_PNIPAM, "isotropic")
         assert lam - 1 == pytest.approx(strain, abs=5e-5)

@@ -8,7 +8,7 @@ from fea.fem.material import PNIPAM, T_CURE_K
 from fea.fem.mesh import layered_rectangle
 from fea.fem.newton import solve_step
 
-RHO_G = 100.0 * 9.81  # N/m^3, gravity less buoyancy (DESIGN 5.1)
+RHO_G = 100.0 * 9.81  # N/m^3, gravity less buoyancy (docs/design.md, section 5.1)
 
 
 def _block(nx=4, ny=2, length=4e-4, thickness=1e-4):

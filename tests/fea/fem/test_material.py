@@ -58,7 +58,7 @@ def test_tangents_match_finite_differences(layer, rng):
 
 
 def test_free_swelling_strains_and_equilibrium():
-    # DESIGN 5.1: about +8.5 % at 20 C, +4.6 % at 41 C, -1.4 % at 65 C (unconstrained linear strain)
+    # docs/design.md, section 5.1: about +8.5 % at 20 C, +4.6 % at 41 C, -1.4 % at 65 C (unconstrained linear strain)
     strain = {TC: free_swelling_J(TC + 273.15, PNIPAM, plane_strain=False) ** (1 / 3) - 1 for TC in (20, 41, 65)}
     assert strain[20] == pytest.approx(0.085, abs=1e-3)
     assert strain[41] == pytest.approx(0.046, abs=1e-3)

@@ -273,7 +273,7 @@ def test_runs_start_in_drained_equilibrium_anywhere_in_the_bath_range(T_C):
     F = deformation_gradient(problem.disc, U)
     lam = _free_swelling_stretch_3d(T_C + 273.15)
     if T_C == 20.0:
-        assert lam - 1 == pytest.approx(0.0849, abs=5e-4)  # DESIGN: about +8.5 % at 20 C
+        assert lam - 1 == pytest.approx(0.0849, abs=5e-4)  # docs/design.md: about +8.5 % at 20 C
     np.testing.assert_allclose(F, np.broadcast_to(lam * np.eye(2), F.shape), atol=1e-9)
     assert problem.disc.dofs.stretch_z(U) == pytest.approx(lam, rel=1e-9)
 
