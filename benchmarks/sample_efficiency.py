@@ -227,7 +227,7 @@ def _feature_flags(run: dict) -> list[str]:
 def _simulate(bench: Bench, settings: Path, schedule: Path, folder: Path, sim: str) -> None:
     """Simulate ``schedule`` and extract its features as the simulate rules do (the two CLIs, in-process).
 
-    Writes ``folder/records/{sim}.h5`` (a hard link to the cache entry), ``records/{sim}.json``
+    Writes ``folder/records/{sim}.h5`` (a copy of the cache entry), ``records/{sim}.json``
     (provenance: key, cache hit, wall time) and ``features/{sim}.h5``.
     """
     record, note, features = (folder / "records" / f"{sim}.h5", folder / "records" / f"{sim}.json",

@@ -3,7 +3,10 @@
 Exit status: 0 on success, 2 for bad input (settings, schedule, record, or a
 file or folder that cannot be read or written), 1 for a solver failure. Errors
 are logged on one line that names the value or the path. ``simulate`` checks
-its output paths (``--out``, ``--cache``, ``--provenance``) before simulating.
+its output paths (``--out``, ``--provenance``) and ``--cache`` (an existing
+folder must be readable; writable only to store a miss) before simulating.
+``check-cache`` exits 1 if any entry is invalid and lists each with its path
+and the reason.
 """
 
 from __future__ import annotations
@@ -19,7 +22,8 @@ from fea.core.errors import ConvergenceError
 from fea.plants.registry import PLANTS
 from fea.core.clitools import base_parser, configure_logging
 from fea.core.atomic import write_json_atomic
-from fea.core.paths import PathError, check_output_file, check_output_folder, describe_os_error
+from fea.core.paths import (PathError, check_cache_folder, check_output_file, check_output_folder,
+                            describe_os_error)
 from fea.core.schedule import load_schedule
 from fea.core.settings import load_settings_file
 
@@ -105,7 +109,7 @@ def _simulate(args: argparse.Namespace) -> int:
     if args.provenance is not None:
         check_output_file(args.provenance, "--provenance")
     if args.cache is not None:
-        check_output_folder(args.cache, "--cache")
+        check_cache_folder(args.cache, "--cache")  # read-only is fine: its hits are served, misses not stored
     cache = SimulationCache(args.cache) if args.cache is not None else None
     record, hit = simulate_cached(args.plant, settings, schedule, cache)
     publish(record, args.out, cache)

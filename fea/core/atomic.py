@@ -27,10 +27,18 @@ __all__ = ["atomic_path", "write_text_atomic", "write_json_atomic", "read_json"]
 
 
 @contextmanager
-def atomic_path(target: str | Path) -> Iterator[Path]:
+def atomic_path(target: str | Path, mode: int | None = None) -> Iterator[Path]:
     """Yield a temporary path beside ``target``; on success fsync and rename it over ``target``.
 
     On any exception the temporary file is removed and ``target`` is left untouched.
+
+    Parameters
+    ----------
+    target : str or Path
+    mode : int, optional
+        Permission bits of the finished file, less the umask (default 0o666,
+        what ``open()`` gives); set before the rename, so the file never
+        appears under its name with other bits.
     """
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -43,7 +51,7 @@ def atomic_path(target: str | Path) -> Iterator[Path]:
             os.fsync(fh.fileno())
         # mkstemp makes the file owner-only (0600); give it the mode a plain open() would (0666 less the
         # umask), so results on a shared (cluster) file system are readable by the group as usual
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, (0o666 if mode is None else mode) & ~_umask())
         os.replace(tmp, target)
         dir_fd = os.open(target.parent, os.O_RDONLY)
         try:

@@ -87,6 +87,33 @@ def check_output_folder(path: str | Path, option: str) -> Path:
     return path
 
 
+def check_cache_folder(path: str | Path, option: str) -> Path:
+    """Check that ``path`` is a folder that can be read, or can be created as one.
+
+    An existing folder need not be writable: a read-only cache serves its
+    hits, and only a miss would be stored (:class:`fea.cache.SimulationCache`
+    then computes it without storing it).
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    PathError
+        If ``path`` is a file, if an existing folder cannot be read and entered,
+        or if a missing one cannot be created.
+    """
+    path = Path(path)
+    if os.path.lexists(path) and not path.is_dir():
+        raise PathError(f"{option} {path}: {path} is a file, not a folder")
+    if path.is_dir():
+        if not os.access(path, os.R_OK | os.X_OK):
+            raise PathError(f"{option} {path}: the folder cannot be read")
+        return path
+    return check_output_folder(path, option)
+
+
 def check_input_file(path: str | Path, option: str) -> Path:
     """Check that ``path`` is an existing, readable regular file.
 

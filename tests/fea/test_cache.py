@@ -75,12 +75,17 @@ def test_corrupt_entry_is_recomputed(tmp_path, nominal_schedule, caplog):
     path.write_bytes(data[: len(data) // 2])
     report = cache.verify()
     assert report["valid"] == 0 and len(report["invalid"]) == 1
+    caplog.clear()
     with caplog.at_level(logging.INFO, logger="fea.cache"):
         again, hit = simulate_cached("swimmer", {}, nominal_schedule, cache)
     assert not hit
-    assert "invalid entry will be recomputed" in caplog.text
+    warnings = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]
+    assert len(warnings) == 1 and record.key in warnings[0] and str(path) in warnings[0], warnings
+    assert "truncated file" in warnings[0] and "moved to" in warnings[0]
     np.testing.assert_array_equal(again.pose, record.pose)
     assert read_record(path).key == record.key
+    moved = cache.root / "quarantine" / f"{record.key}.0.h5"
+    assert moved.read_bytes() == data[: len(data) // 2]  # kept, out of the way, for inspection
 
 
 def test_stale_temp_files_are_reported_and_removed(tmp_path, nominal_schedule):
@@ -93,7 +98,7 @@ def test_stale_temp_files_are_reported_and_removed(tmp_path, nominal_schedule):
     assert not stale.exists()
 
 
-def test_publish_links_and_refreshes_mtime(tmp_path, nominal_schedule):
+def test_publish_copies_and_refreshes_mtime(tmp_path, nominal_schedule):
     import os
     import time
 

@@ -98,9 +98,9 @@ def test_waiter_loads_the_entry_stored_while_it_waited(tmp_path, nominal_schedul
     first, _ = simulate_cached("swimmer", {}, nominal_schedule, cache)
     real_load, calls = cache.load, []
 
-    def miss_first(key):  # the first look-up misses, as if the entry was being written meanwhile
+    def miss_first(key, **options):  # the first look-up misses, as if the entry was being written meanwhile
         calls.append(key)
-        return None if len(calls) == 1 else real_load(key)
+        return None if len(calls) == 1 else real_load(key, **options)
 
     monkeypatch.setattr(cache, "load", miss_first)
     plant = get_plant("swimmer")
