@@ -6,6 +6,7 @@ The structural checks read the report file; the browser check renders it in head
 
 import importlib.util
 import json
+import os
 import re
 import subprocess
 import sys
@@ -13,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from analysis.summary import final_table
+from analysis.summary import final_table, run_tables
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default",
@@ -70,6 +71,8 @@ def test_summary_entry_is_an_html_page_and_figures_have_captions(reported):
 
 def test_report_renders_in_headless_chromium(reported):
     chromium = check_report.find_chromium()
+    if chromium is None and os.environ.get("GELCRAWL_REQUIRE_CHROMIUM"):
+        pytest.fail("chromium is not installed but GELCRAWL_REQUIRE_CHROMIUM is set (.ci/run installs it)")
     if chromium is None:
         pytest.skip("chromium is not installed (apt-get install -y chromium); the report is checked "
                     "structurally by the other tests of this module")
@@ -79,6 +82,7 @@ def test_report_renders_in_headless_chromium(reported):
                          cwd=workdir, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stdout + out.stderr
     assert "first page: final optimum table rendered" in out.stdout
-    assert "all 4 tables rendered" in out.stdout
+    summary = json.loads((workdir / "results/main/summary.json").read_text())
+    assert f"all {len(run_tables(summary))} tables rendered" in out.stdout
     for name in ("shot.png", "shot_summary.png", "shot_summary_in_report.png"):
         assert (workdir / name).stat().st_size > 10_000, name
