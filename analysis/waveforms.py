@@ -1,4 +1,4 @@
-"""The parameterised temperature cycle (DESIGN section 4).
+"""The parameterised temperature cycle (docs/design.md, section 4).
 
 Six parameters per cycle, in the units users think in:
 
