@@ -50,6 +50,10 @@ def _parser() -> argparse.ArgumentParser:
         job.add_argument(option, required=True, help=f"passed to python -m fea simulate {option}")
     job.add_argument("--record", type=Path, required=True, help="the record (python -m fea simulate --out)")
     job.add_argument("--features", type=Path, required=True, help="the features file to write")
+    # resource limits, passed to python -m fea simulate (the run's limits: section, fea/core/resources.py)
+    job.add_argument("--max-dofs", type=int, default=None, help="passed to python -m fea simulate --max-dofs")
+    job.add_argument("--max-memory-gib", type=float, default=None,
+                     help="passed to python -m fea simulate --max-memory-gib")
     _feature_options(job)
     chk = sub.add_parser("check-config", help="validate config files and print the resolved runs")
     chk.add_argument("configfiles", type=Path, nargs="+", help="merged left to right, like snakemake")
@@ -127,7 +131,8 @@ def _run(args: argparse.Namespace) -> int:
                               record=args.record, note=args.provenance, features=args.features, sim_id=args.sim_id,
                               warmup_cycles=args.warmup_cycles, samples=args.samples,
                               cutoff_harmonics=args.cutoff_harmonics, filter_order=args.filter_order,
-                              phase=args.phase, phaser_order=args.phaser_order)
+                              phase=args.phase, phaser_order=args.phaser_order,
+                              max_dofs=args.max_dofs, max_memory_gib=args.max_memory_gib)
     elif args.command == "check-config":
         from analysis.config import load_config_files, resolve_runs
 

@@ -17,9 +17,13 @@ than zero; ``T_low``'s full range below ``T_high``'s (both inside the liquid
 bath, 0-100 C, as the schema says); an output grid with at least
 ``2 K + 1`` samples in the shortest cycle for every Fourier order ``K`` fitted
 per cycle (``model.limit_cycle_order``, and ``features.phaser_order`` with
-``phase: phaser``); and simulations inside the schedule bounds of
-:mod:`fea.core.schedule` (duration, output points). A string that reads as a
-number is explained: YAML 1.1 reads ``1.0e6`` as a string.
+``phase: phaser``); simulations inside the schedule bounds of
+:mod:`fea.core.schedule` (duration, output points); and the longest
+simulation's mesh unknowns and peak memory, estimated from the plant settings
+alone (:meth:`fea.plants.registry.Plant.check_resources`), within the run's
+``limits`` (:class:`fea.core.resources.ResourceLimits`). A string that reads
+as a number is explained: YAML 1.1 reads ``1.0e6`` as a string; an integer key
+rejects a float such as ``2.0`` (:data:`StrictValidator`).
 """
 
 from __future__ import annotations
@@ -36,12 +40,13 @@ from analysis.box import Box
 from analysis.waveforms import WaveformError, parameter_names
 from analysis.windows import check_window_params
 from fea.core.errors import SettingsError
+from fea.core.resources import ResourceLimits, limits_schema
 from fea.core.schedule import MAX_DURATION_S, MAX_OUTPUT_POINTS
 from fea.core.settings import numeric_string_hint, read_yaml_file
 from fea.plants.registry import PLANTS, Plant, get_plant
 
 __all__ = ["ConfigError", "GLOBAL_KEYS", "BATH_RANGE_C", "load_schema", "load_config_files", "validate_config",
-           "deep_merge", "resolve_runs", "check_run", "full_box", "initial_box"]
+           "deep_merge", "resolve_runs", "check_run", "full_box", "initial_box", "StrictValidator"]
 
 BATH_RANGE_C = (0.0, 100.0)
 """The liquid water bath, degC: every temperature of a cycle lies inside it (also in the schema)."""
@@ -57,10 +62,13 @@ class ConfigError(ValueError):
 def load_schema(path: str | Path = DEFAULT_SCHEMA, plants: Mapping[str, Plant] | None = None) -> dict:
     """The config schema: the YAML (or JSON) file plus the plant keys from the plant registry.
 
-    The file describes every key except the plants': this adds the ``plant``
-    enum (the registry's names) and one section per plant, generated from its
-    settings dataclass (:meth:`fea.plants.registry.Plant.config_section`), so
-    the config always agrees with the plants.
+    The file describes every key except the plants' and the resource limits':
+    this adds the ``plant`` enum (the registry's names), one section per plant,
+    generated from its settings dataclass
+    (:meth:`fea.plants.registry.Plant.config_section`), so the config always
+    agrees with the plants, and the ``limits`` section
+    (:func:`fea.core.resources.limits_schema`, with the defaults and ranges of
+    :class:`fea.core.resources.ResourceLimits`).
 
     Parameters
     ----------
@@ -72,7 +80,7 @@ def load_schema(path: str | Path = DEFAULT_SCHEMA, plants: Mapping[str, Plant] |
     Raises
     ------
     ConfigError
-        If the file itself defines a plant's section or a ``plant`` enum (a second list of plants).
+        If the file itself defines a plant's section, a ``plant`` enum (a second list of plants) or ``limits``.
     """
     schema = yaml.safe_load(Path(path).read_text())
     plants = PLANTS if plants is None else plants
@@ -81,9 +89,13 @@ def load_schema(path: str | Path = DEFAULT_SCHEMA, plants: Mapping[str, Plant] |
     if written or "enum" in properties["plant"]:
         raise ConfigError(f"schema file {path} defines {written or ['plant.enum']}; the plant enum and the plant "
                           f"sections come from the plant registry (fea/plants/registry.py), not from the file")
+    if "limits" in properties:
+        raise ConfigError(f"schema file {path} defines 'limits'; that section comes from fea/core/resources.py "
+                          f"(limits_schema), not from the file")
     properties["plant"]["enum"] = sorted(plants)
     for name, plant in plants.items():
         properties[name] = plant.config_section()
+    properties["limits"] = limits_schema()
     return schema
 
 
@@ -188,20 +200,36 @@ def _dotted(prefix: str, path) -> str:
     return ".".join(parts) if parts else "<top level>"
 
 
+def _is_strict_integer(checker: Any, instance: Any) -> bool:
+    """JSON Schema's ``integer``, but only Python ints: ``2.0`` is a float here, not an integer (bools neither)."""
+    return isinstance(instance, int) and not isinstance(instance, bool)
+
+
+StrictValidator = jsonschema.validators.extend(
+    jsonschema.Draft202012Validator,
+    type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine("integer", _is_strict_integer),
+)
+"""Draft 2020-12 validation whose ``integer`` rejects floats such as ``2.0`` (the draft itself accepts them)."""
+
+
 def validate_config(config: dict, schema: dict, where: str = "") -> dict:
     """Fill defaults and validate ``config``; return a new dict.
+
+    Validation uses :data:`StrictValidator`: a key of type ``integer`` must
+    hold an integer (``2``), not a float with an integral value (``2.0``,
+    which draft 2020-12 would accept and the code downstream would not).
 
     Raises
     ------
     ConfigError
-        Naming the first offending key (dotted path) and what was expected.
+        Naming the first offending key (dotted path), its value and what was expected.
     """
     if not isinstance(config, dict):
         raise ConfigError(f"config {where or ''} must be a mapping, got {type(config).__name__}")
     data = copy.deepcopy(config)
     _check_finite(data, schema, where)
     _fill_defaults(data, schema, schema)
-    validator = jsonschema.Draft202012Validator(schema)
+    validator = StrictValidator(schema)
     errors = sorted(validator.iter_errors(data), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path))))
     if errors:
         err = errors[0]
@@ -213,6 +241,8 @@ def validate_config(config: dict, schema: dict, where: str = "") -> dict:
         message = err.message
         if err.validator == "type":
             message += numeric_string_hint(err.instance)
+            if isinstance(err.instance, float) and err.instance.is_integer() and "integer" in err.validator_value:
+                message += f" (a float; write {int(err.instance)}, without a decimal point)"
         allowed = _allowed(_schema_at(schema, schema, list(err.absolute_path)))
         if allowed and err.validator in ("type", "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum",
                                          "multipleOf"):
@@ -279,11 +309,17 @@ def _longest_cycle_h(full: Box) -> float:
     return float(high["t_cycle"]) if "t_cycle" in high else float(high["t_cool"] + high["t_heat"])
 
 
-def _check_grid(where: str, run: dict, full: Box, settings: dict) -> None:
-    """Output grid fine enough for the Fourier fits and small enough for the schedule bounds."""
+def _check_grid(where: str, run: dict, full: Box, settings: dict) -> int | None:
+    """Output grid fine enough for the Fourier fits and small enough for the schedule bounds.
+
+    Returns
+    -------
+    int or None
+        The output points of the run's longest simulation (None for a plant without ``output_dt_s``).
+    """
     plant = run["plant"]
     if "output_dt_s" not in settings:
-        return
+        return None
     dt = float(settings["output_dt_s"])
     shortest_h, source = _shortest_cycle_h(full)
     orders = [("model.limit_cycle_order", run["model"]["limit_cycle_order"])]
@@ -325,6 +361,18 @@ def _check_grid(where: str, run: dict, full: Box, settings: dict) -> None:
                 f"{settings['substeps']} give about {steps:.3g} pose steps in the longest simulation; at most "
                 f"{MAX_POSE_STEPS} are allowed"
             )
+    return int(math.ceil(points))
+
+
+def _check_resources(where: str, run: dict, plant: Plant, points: int | None) -> None:
+    """The longest simulation's estimated DOFs and peak memory within the run's ``limits``, before any job."""
+    if points is None:
+        return
+    try:
+        limits = ResourceLimits.from_mapping(run["limits"])
+        plant.check_resources(run[run["plant"]], points, limits)
+    except SettingsError as exc:
+        raise ConfigError(f"{where}: {run['plant']}: {exc}") from None
 
 
 def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -> None:
@@ -414,7 +462,8 @@ def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -
         settings = plant.canonical_settings(run[run["plant"]])
     except SettingsError as exc:
         raise ConfigError(f"{where}: {run['plant']}: {exc}") from None
-    _check_grid(where, run, full, settings)
+    points = _check_grid(where, run, full, settings)
+    _check_resources(where, run, plant, points)
 
 
 def resolve_runs(config: dict, schema: dict | None = None,

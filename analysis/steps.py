@@ -109,7 +109,8 @@ def write_record_features(record_path: str | Path, out: str | Path, sim_id: str,
 
 def simulation_job(schedule: str | Path, *, plant: str, settings: str | Path, cache: str | Path, record: str | Path,
                    note: str | Path, features: str | Path, sim_id: str, warmup_cycles: int,
-                   samples: str | Path | None = None, **options) -> int:
+                   samples: str | Path | None = None, max_dofs: int | None = None,
+                   max_memory_gib: float | None = None, **options) -> int:
     """One simulation job in one process: (the schedule,) the simulation, the features.
 
     The three steps of the simulate rules, which would otherwise start three
@@ -117,6 +118,8 @@ def simulation_job(schedule: str | Path, *, plant: str, settings: str | Path, ca
     ``schedule`` for ``sim_id`` from ``samples.json``; then run ``python -m fea
     simulate`` in this process (:func:`fea.cli.main`: the same checks, cache,
     provenance note and exit codes); then extract and write the features.
+    ``max_dofs`` and ``max_memory_gib`` are passed as ``--max-dofs`` and
+    ``--max-memory-gib`` (the run's ``limits:``; None: the simulator's defaults).
 
     Returns
     -------
@@ -127,8 +130,10 @@ def simulation_job(schedule: str | Path, *, plant: str, settings: str | Path, ca
 
     if samples is not None:
         write_sim_schedule(samples, sim_id, schedule)
+    limits = [] if max_dofs is None else ["--max-dofs", str(max_dofs)]
+    limits += [] if max_memory_gib is None else ["--max-memory-gib", repr(float(max_memory_gib))]
     code = fea_main(["simulate", "--plant", plant, "--settings", str(settings), "--schedule", str(schedule),
-                     "--out", str(record), "--cache", str(cache), "--provenance", str(note)])
+                     "--out", str(record), "--cache", str(cache), "--provenance", str(note), *limits])
     if code != 0:
         return code
     result = write_record_features(record, features, sim_id, warmup_cycles, **options)

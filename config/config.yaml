@@ -96,6 +96,10 @@ optimisation:                   # shrinking-box optimisation loop
                                 #   region"; python benchmarks/optimiser_trust.py results/main/iter0)
   trust_bandwidth: 0.2          # kernel bandwidth of that distance, box-normalised
 
+limits:                         # resource limits of every simulation, checked on an estimate before any job
+  max_dofs: 25000               # most unknowns of a finite-element mesh (the default crawler has 1,242)
+  max_memory_gib: 1.5           # most estimated peak memory of one simulation process, GiB (docs/fea.md, "Memory")
+
 crawler: {}                     # FE crawler settings (fea/plants/crawler.py, CrawlerSettings; `python -m analysis
                                 #   schema` lists every key); the defaults are the design study's pick
 

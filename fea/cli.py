@@ -7,6 +7,11 @@ its output paths (``--out``, ``--provenance``) and ``--cache`` (an existing
 folder must be readable; writable only to store a miss) before simulating.
 ``check-cache`` exits 1 if any entry is invalid and lists each with its path
 and the reason.
+
+Resource limits: ``simulate`` rejects settings whose estimated mesh unknowns
+or peak memory (:mod:`fea.core.resources`, from the settings and the
+schedule's number of outputs alone) exceed ``--max-dofs`` or
+``--max-memory-gib``, with exit 2, before any mesh is built.
 """
 
 from __future__ import annotations
@@ -24,6 +29,8 @@ from fea.core.clitools import base_parser, configure_logging
 from fea.core.atomic import write_json_atomic
 from fea.core.paths import (PathError, check_cache_folder, check_output_file, check_output_folder,
                             describe_os_error)
+from fea.core.resources import (DEFAULT_MAX_DOFS, DEFAULT_MAX_MEMORY_GIB, MAX_DOFS_RANGE, MAX_MEMORY_GIB_RANGE,
+                                ResourceLimits)
 from fea.core.schedule import load_schedule
 from fea.core.settings import load_settings_file
 
@@ -40,6 +47,13 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--cache", type=Path, default=None, help="content-addressed cache folder")
     sim.add_argument("--provenance", type=Path, default=None,
                      help="also write a JSON note of the key, cache hit and wall time")
+    # resource limits (fea/core/resources.py): checked on the estimate from the settings before anything runs
+    sim.add_argument("--max-dofs", type=int, default=DEFAULT_MAX_DOFS,
+                     help=f"most unknowns of a finite-element mesh (default {DEFAULT_MAX_DOFS}; range "
+                          f"{list(MAX_DOFS_RANGE)})")
+    sim.add_argument("--max-memory-gib", type=float, default=DEFAULT_MAX_MEMORY_GIB,
+                     help=f"most estimated peak memory of the simulation, GiB (default {DEFAULT_MAX_MEMORY_GIB}; "
+                          f"range {list(MAX_MEMORY_GIB_RANGE)})")
     chk = sub.add_parser("check-cache", help="verify every cache entry; exit 1 if any is invalid")
     chk.add_argument("--cache", type=Path, required=True, help="cache folder")
     chk.add_argument("--remove-stale", action="store_true",
@@ -101,6 +115,21 @@ def _check_cache(args: argparse.Namespace) -> int:
     return 1 if report["invalid"] else 0
 
 
+def _check_resources(args: argparse.Namespace, settings: dict, schedule) -> None:
+    """Reject settings whose estimated DOFs or peak memory exceed ``--max-dofs`` / ``--max-memory-gib``.
+
+    The estimate (:meth:`fea.plants.registry.Plant.check_resources`) comes
+    from the settings and the schedule's number of outputs alone, before any
+    mesh is built or the cache is looked up; a :class:`SettingsError` (exit 2).
+    """
+    limits = ResourceLimits(args.max_dofs, args.max_memory_gib, names=("--max-dofs", "--max-memory-gib"))
+    plant = PLANTS[args.plant]
+    dt = plant.canonical_settings(settings).get("output_dt_s")
+    if dt is not None:
+        plant.check_resources(settings, len(schedule.output_grid(dt, key=f"{args.plant} setting 'output_dt_s'")),
+                              limits)
+
+
 def _simulate(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     settings = load_settings_file(args.settings)
@@ -110,6 +139,7 @@ def _simulate(args: argparse.Namespace) -> int:
         check_output_file(args.provenance, "--provenance")
     if args.cache is not None:
         check_cache_folder(args.cache, "--cache")  # read-only is fine: its hits are served, misses not stored
+    _check_resources(args, settings, schedule)
     cache = SimulationCache(args.cache) if args.cache is not None else None
     record, hit = simulate_cached(args.plant, settings, schedule, cache)
     publish(record, args.out, cache)

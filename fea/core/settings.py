@@ -85,6 +85,8 @@ def read_yaml_file(path: str | Path, what: str, error: type[ValueError]) -> Any:
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise error(f"{what} {path} is not valid YAML{where}: {problem}") from None
+    except RecursionError:
+        raise error(f"{what} {path} nests its YAML too deeply to read") from None
 
 
 def bounded(default: Any, *, low: float | None = None, high: float | None = None,
@@ -99,13 +101,22 @@ def bounded(default: Any, *, low: float | None = None, high: float | None = None
 
 
 def _check_number(plant: str, key: str, value: Any, kind: type, meta: dict) -> float | int:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    """The value of one numeric field, checked: its type, finite, inside the field's bounds.
+
+    An ``int`` field takes Python ints only: ``2.0`` (a float, as YAML reads
+    ``2.0``) and ``True`` are rejected, not converted. A ``float`` field takes
+    ints and floats (not bools) and converts them to float.
+    """
     if kind is int:
-        ok = ok and float(value).is_integer()
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    else:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
     if not ok:
+        hint = numeric_string_hint(value)
+        if kind is int and isinstance(value, float) and value.is_integer():
+            hint = f" (a float; write {int(value)}, without a decimal point)"
         raise SettingsError(
-            f"{plant} setting {key!r} must be {'an integer' if kind is int else 'a number'}, got {value!r}"
-            f"{numeric_string_hint(value)}"
+            f"{plant} setting {key!r} must be {'an integer' if kind is int else 'a number'}, got {value!r}{hint}"
         )
     value = kind(value)
     if not math.isfinite(value):

@@ -35,6 +35,7 @@ import numpy as np
 from fea.core.checkpoint import load_checkpoint, save_checkpoint, simulation_fingerprint
 from fea.core.errors import SettingsError
 from fea.core.record import Record
+from fea.core.resources import ResourceEstimate, fe_estimate
 from fea.core.schedule import Schedule
 from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
 from fea.fem.assembly import deformation_gradient, discretise, inverse_2x2
@@ -42,10 +43,10 @@ from fea.fem.contact import LOBATTO, FloorContact, floor_kernel
 from fea.fem.material import R_GAS, T_CURE_K, collective_diffusivity
 from fea.fem.mesh import boundary_loop_of
 from fea.fem.stepping import C_TO_K, StepControl
-from fea.plants.crawler_geometry import ACTIVE, PASSIVE, SEGMENTS, CrawlerGeometry, crawler_mesh
+from fea.plants.crawler_geometry import ACTIVE, PASSIVE, SEGMENTS, CrawlerGeometry, crawler_mesh, crawler_mesh_size
 from fea.plants.hydrogel import GelSolverSettings, initial_state, integrate_reporting_spinodal
 
-__all__ = ["CrawlerSettings", "simulate_crawler", "GRAVITY_M_S2"]
+__all__ = ["CrawlerSettings", "simulate_crawler", "crawler_resources", "GRAVITY_M_S2"]
 
 GRAVITY_M_S2 = 9.81
 log = logging.getLogger(__name__)
@@ -56,30 +57,47 @@ class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
     """Geometry, floor, loads and solver settings of the crawler (SI units)."""
 
     friction_coefficient: float = bounded(0.1, low=0.0, low_open=True, high=2.0,
-                                          doc="kinetic Coulomb coefficient mu_k (the only horizontal support)")
-    contact_stiffness_Pa_per_m: float = bounded(1e9, low=0.0, low_open=True, high=1e15,
-                                                doc="floor penalty: normal traction per penetration")
-    contact_smoothing_m: float = bounded(1e-10, low=0.0, low_open=True, high=1e-6,
-                                         doc="width of the smoothed (softplus) penalty")
-    friction_stick_slip_m: float = bounded(5e-8, low=0.0, low_open=True, high=1e-5,
-                                           doc="elastic slip of a contact point at the friction limit (the "
-                                               "friction law's regularisation: the stick spring is mu_k p / s_e)")
-    drag_velocity_m_s: float = bounded(1e-5, low=0.0, low_open=True, high=1.0,
-                                       doc="sliding speed at which the lubrication drag equals the normal traction")
+                                          doc="kinetic Coulomb coefficient mu_k (the only horizontal support): "
+                                              "above 0 (without friction nothing holds the body), at most 2 (more "
+                                              "than any wet gel on a solid)")
+    contact_stiffness_Pa_per_m: float = bounded(1e9, low=1e6, high=1e15,
+                                                doc="floor penalty: normal traction per penetration, Pa/m: from 1e6 "
+                                                    "(the body's weight, 0.3 Pa, then sinks 0.3 um into the floor) "
+                                                    "to 1e15 (1e7 times pAAm's shear modulus over a layer, "
+                                                    "the LU's pivots lose their digits)")
+    contact_smoothing_m: float = bounded(1e-10, low=1e-13, high=1e-6,
+                                         doc="width of the smoothed (softplus) penalty, m: from 1e-13 (sharper is a "
+                                             "kink to Newton) to 1 um (the floor would push from a hundredth of a "
+                                             "layer away)")
+    friction_stick_slip_m: float = bounded(5e-8, low=1e-10, high=1e-5,
+                                           doc="elastic slip of a contact point at the friction limit, m (the "
+                                               "friction law's regularisation: the stick spring is mu_k p / s_e): "
+                                               "from 1e-10 (an atom; a stiffer stick spring than the floor's "
+                                               "penalty) to 10 um (more slip than the crawl of a cycle)")
+    drag_velocity_m_s: float = bounded(1e-5, low=1e-10, high=1.0,
+                                       doc="sliding speed at which the lubrication drag equals the normal traction, "
+                                           "m/s: from 1e-10 (a third of the crawl's own 1 um/h; slower, drag "
+                                           "would hold every contact) to 1 m/s (no drag at any sliding speed a gel reaches)")
     contact_points_per_edge: int = bounded(5, low=3, high=9,
-                                           doc="Gauss-Lobatto contact points on each element edge (3, 5, 7 or 9)")
-    net_density_kg_m3: float = bounded(100.0, low=0.0, high=1e4, doc="density less the bath's (gravity less buoyancy)")
+                                           doc="Gauss-Lobatto contact points on each element edge (3, 5, 7 or 9: the "
+                                               "Lobatto rules of fea.fem.contact)")
+    net_density_kg_m3: float = bounded(100.0, low=0.0, high=1e4,
+                                       doc="density less the bath's (gravity less buoyancy), kg/m^3: from 0 "
+                                           "(neutrally buoyant) to 1e4 (far above any hydrogel, about 1.1e3 "
+                                           "kg/m^3 in all)")
     # water's viscosity over the layers' thickness (1e-3 Pa s / 100 um): without it a bilayer balanced on one
     # point has no stiffness against tipping over, and quasi-static Newton stalls there (docs/crawler.md)
     bath_drag_Pa_s_per_m: float = bounded(10.0, low=0.0, high=1e6,
                                           doc="viscous drag of the bath on the body's surface: traction per "
-                                              "surface velocity (0: none)")
+                                              "surface velocity, Pa s/m: from 0 (none) to 1e6 (1e5 times water's "
+                                              "1e-3 Pa s over 100 um)")
     # tighter than the gel problems' 1e-2 (on the first-cut design doubling 1e-2 moved the motion per cycle by
     # 6.7 %); on the default, 1e-2 and 2e-2 move it by under 0.5 % but save no CPU: Newton works harder on the
     # longer steps (docs/crawler.md, "Speed (session 5)")
-    time_rtol: float = bounded(5e-3, low=0.0, high=0.1, low_open=True,
+    time_rtol: float = bounded(5e-3, low=1e-6, high=0.1,
                                doc="local error tolerance per step (of the thinnest layer for displacements, "
-                                   "of R T / 100 for mu)")
+                                   "of R T / 100 for mu): from 1e-6 (below Newton's increment tolerance, 1e-5 of an element) "
+                                   "to 0.1 (an error of a tenth of a layer per step)")
 
     def __post_init__(self) -> None:
         CrawlerGeometry.__post_init__(self)
@@ -100,6 +118,21 @@ class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
 
     def to_mapping(self) -> dict:
         return settings_to_mapping(self)
+
+
+def crawler_resources(settings: CrawlerSettings, output_points: int) -> ResourceEstimate:
+    """Estimated DOFs and peak memory of a crawler simulation with ``output_points`` outputs, from the settings alone.
+
+    Counts the mesh (:func:`fea.plants.crawler_geometry.crawler_mesh_size`:
+    arithmetic on its few blocks, no mesh built) and applies
+    :func:`fea.core.resources.fe_peak_memory_gib`.
+    """
+    size = crawler_mesh_size(settings)
+    keys = (f"'element_length_m' = {settings.element_length_m!r}, 'elements_per_layer' = "
+            f"{settings.elements_per_layer} (a body {settings.body_length_m * 1e3:.3g} mm long, its thinnest "
+            f"layer {settings.element_height_m * settings.elements_per_layer * 1e6:.3g} um)")
+    return fe_estimate("crawler", size, settings.kinematics == "generalised_plane_strain", output_points,
+                       settings.output_dt_s, keys)
 
 
 def _first_step(settings: CrawlerSettings, layers) -> float:

@@ -41,10 +41,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from fea.core.errors import SettingsError
+from fea.core.resources import BlockGridSize, block_grid_size
 from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
 from fea.fem.mesh import Mesh, block_mesh
 
-__all__ = ["CrawlerGeometry", "crawler_mesh", "SEGMENTS", "X_ORDER", "PASSIVE", "ACTIVE", "FLOOR_LAYERS"]
+__all__ = ["CrawlerGeometry", "crawler_mesh", "crawler_grid", "crawler_mesh_size", "SEGMENTS", "X_ORDER", "PASSIVE", "ACTIVE", "FLOOR_LAYERS"]
 
 SEGMENTS = ("A", "linker", "B")
 #: the segments' indices in :data:`SEGMENTS` from left (x = 0) to right: B, the linker, A
@@ -53,24 +54,35 @@ PASSIVE, ACTIVE = 0, 1
 FLOOR_LAYERS = ("passive", "active")
 
 
+_LENGTH = ": from 10 um (a few layer thicknesses) to 10 cm (a lab-scale body)"
+_THICKNESS = ": from 1 um (a thin film) to 1 cm (which swells in H^2 / D_c of about 90 days)"
+
+
 @dataclass(frozen=True)
 class CrawlerGeometry:
     """Cured dimensions (m) and mesh density of the crawler (see the module docstring)."""
 
-    length_A_m: float = bounded(1.6e-3, low=0.0, low_open=True, high=0.1, doc="bilayer A length")
-    passive_A_m: float = bounded(2e-4, low=0.0, low_open=True, high=0.01, doc="bilayer A pAAm thickness")
-    active_A_m: float = bounded(1.25e-4, low=0.0, low_open=True, high=0.01, doc="bilayer A pNIPAM thickness")
-    length_B_m: float = bounded(0.8e-3, low=0.0, low_open=True, high=0.1, doc="bilayer B length")
-    passive_B_m: float = bounded(2e-4, low=0.0, low_open=True, high=0.01, doc="bilayer B pAAm thickness")
-    active_B_m: float = bounded(1e-4, low=0.0, low_open=True, high=0.01, doc="bilayer B pNIPAM thickness")
-    linker_length_m: float = bounded(5e-4, low=0.0, low_open=True, high=0.1, doc="linker length")
-    linker_thickness_m: float = bounded(5e-5, low=0.0, low_open=True, high=0.01, doc="linker thickness")
-    linker_height_m: float = bounded(5e-5, low=0.0, low_open=True, high=0.01,
-                                     doc="height of the linker's underside above the floor (suspended: > 0)")
+    length_A_m: float = bounded(1.6e-3, low=1e-5, high=0.1, doc="bilayer A length, m" + _LENGTH)
+    passive_A_m: float = bounded(2e-4, low=1e-6, high=0.01, doc="bilayer A pAAm thickness, m" + _THICKNESS)
+    active_A_m: float = bounded(1.25e-4, low=1e-6, high=0.01, doc="bilayer A pNIPAM thickness, m" + _THICKNESS)
+    length_B_m: float = bounded(0.8e-3, low=1e-5, high=0.1, doc="bilayer B length, m" + _LENGTH)
+    passive_B_m: float = bounded(2e-4, low=1e-6, high=0.01, doc="bilayer B pAAm thickness, m" + _THICKNESS)
+    active_B_m: float = bounded(1e-4, low=1e-6, high=0.01, doc="bilayer B pNIPAM thickness, m" + _THICKNESS)
+    linker_length_m: float = bounded(5e-4, low=1e-5, high=0.1, doc="linker length, m" + _LENGTH)
+    linker_thickness_m: float = bounded(5e-5, low=1e-6, high=0.01, doc="linker thickness, m" + _THICKNESS)
+    linker_height_m: float = bounded(5e-5, low=1e-6, high=0.01,
+                                     doc="height of the linker's underside above the floor, m (suspended: > 0): "
+                                         "from 1 um (clear of the floor's contact smoothing) to 1 cm (the "
+                                         "thickness bound of every layer)")
     floor_layer: str = bounded("active", doc="the bilayers' layer that faces the floor", choices=FLOOR_LAYERS)
-    element_length_m: float = bounded(1e-4, low=0.0, low_open=True, high=0.01,
-                                      doc="target element length along x")
-    elements_per_layer: int = bounded(1, low=1, high=64, doc="elements (at least) through every layer")
+    element_length_m: float = bounded(1e-4, low=1e-9, high=0.01,
+                                      doc="target element length along x, m: from 1 nm (the continuum gel has no "
+                                          "meaning below its network mesh of about 10 nm; the resource limits, "
+                                          "fea/core/resources.py, reject far coarser meshes already) to 1 cm (one "
+                                          "element per segment)")
+    elements_per_layer: int = bounded(1, low=1, high=64,
+                                      doc="elements (at least) through every layer: from 1 (a Q2 element bends) "
+                                          "to 64 (the mesh's size is bounded by the resource limits too)")
 
     def __post_init__(self) -> None:
         positive = ("length_A_m", "passive_A_m", "active_A_m", "length_B_m", "passive_B_m", "active_B_m",
@@ -166,13 +178,18 @@ class CrawlerGeometry:
         return settings_to_mapping(self)
 
 
-def crawler_mesh(geometry: CrawlerGeometry) -> Mesh:
-    """The conforming Q2 mesh of the crawler in its cured state (tags: see the module docstring).
+def crawler_grid(geometry: CrawlerGeometry) -> tuple:
+    """The crawler's tensor grid of blocks: breaks, elements per block and the blocks' tags.
 
-    Raises
-    ------
-    SettingsError
-        If a segment or layer ends up without elements.
+    Cheap arithmetic on the settings (a few blocks), shared by :func:`crawler_mesh`
+    and :func:`crawler_mesh_size`.
+
+    Returns
+    -------
+    x_breaks, nx, y_breaks, ny, layer, segment
+        The breaks (m) and element counts along x and y, and per block
+        ``(row j, column i)`` its material (:data:`PASSIVE`, :data:`ACTIVE`, or -1
+        outside the body) and its segment index in :data:`SEGMENTS`.
     """
     g = geometry
     xb, yb = g.x_breaks, g.y_breaks
@@ -194,6 +211,30 @@ def crawler_mesh(geometry: CrawlerGeometry) -> Mesh:
                 material = PASSIVE if g.layer_is_passive(name, y) else ACTIVE
             if inside:
                 layer[j, i], segment[j, i] = material, seg
+    return xb, nx, yb, ny, layer, segment
+
+
+def crawler_mesh_size(geometry: CrawlerGeometry) -> BlockGridSize:
+    """Element, node and vertex counts of :func:`crawler_mesh`, and its contour nodes, without building it.
+
+    The contours are the record's: each segment's boundary loop and each
+    bilayer layer's (seven loops, :func:`fea.plants.crawler.simulate_crawler`).
+    """
+    _, nx, _, ny, layer, segment = crawler_grid(geometry)
+    regions = [segment == k for k in range(len(SEGMENTS))]
+    regions += [(segment == k) & (layer == tag) for k in (0, 2) for tag in (PASSIVE, ACTIVE)]
+    return block_grid_size(nx, ny, layer >= 0, regions)
+
+
+def crawler_mesh(geometry: CrawlerGeometry) -> Mesh:
+    """The conforming Q2 mesh of the crawler in its cured state (tags: see the module docstring).
+
+    Raises
+    ------
+    SettingsError
+        If a segment or layer ends up without elements.
+    """
+    xb, nx, yb, ny, layer, segment = crawler_grid(geometry)
     mesh = block_mesh(xb, nx, yb, ny, layer, segment)
     for seg, name in enumerate(SEGMENTS):
         materials = (PASSIVE,) if name == "linker" else (PASSIVE, ACTIVE)

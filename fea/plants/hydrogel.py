@@ -47,12 +47,13 @@ from fea.fem.assembly import KINEMATICS, MIXING, Discretisation, deformation_gra
 from fea.core.errors import ConvergenceError, SettingsError
 from fea.fem.mesh import Mesh, layered_rectangle
 from fea.core.record import Record
+from fea.core.resources import BlockGridSize, ResourceEstimate, block_grid_size, fe_estimate
 from fea.core.schedule import Schedule
 from fea.core.settings import bounded, settings_from_mapping, settings_to_mapping
 from fea.fem.newton import solve_step
 from fea.fem.stepping import C_TO_K, StepControl, integrate
 
-__all__ = ["GelSolverSettings", "HydrogelSettings", "integrate_reporting_spinodal", "PROBLEMS", "simulate_hydrogel", "boundary_loop", "fit_curvature", "minimum_step"]
+__all__ = ["GelSolverSettings", "HydrogelSettings", "integrate_reporting_spinodal", "PROBLEMS", "simulate_hydrogel", "hydrogel_mesh_size", "hydrogel_resources", "boundary_loop", "fit_curvature", "minimum_step"]
 
 PROBLEMS = ("free_block", "substrate_layer", "bilayer")
 log = logging.getLogger(__name__)
@@ -71,21 +72,37 @@ class GelSolverSettings:
     mixing: str = bounded("projected", doc="projected (the default, robust to fast heating) or pointwise mixing "
                                            "energy, see fea.fem.assembly.discretise and docs/fea.md",
                           choices=MIXING)
-    output_dt_s: float = bounded(120.0, low=0.0, low_open=True, high=1e6, doc="output grid spacing")
-    min_dt_fraction: float = bounded(0.25, low=0.0, low_open=True,
-                                     doc="first time step, in units of h^2 / D_c (h: thinnest element)")
-    time_rtol: float = bounded(1e-2, low=0.0, high=0.1, low_open=True,
+    output_dt_s: float = bounded(120.0, low=0.0, low_open=True, high=1e6,
+                                 doc="output grid spacing, s: above 0 (the grid's points are bounded by the schedule's "
+                                     "MAX_OUTPUT_POINTS), at most 1e6 s (11.6 days, longer than any cycle)")
+    min_dt_fraction: float = bounded(0.25, low=1e-3, high=10.0,
+                                     doc="first time step, in units of h^2 / D_c (h: thinnest element): from 1e-3 (a "
+                                         "diffusion layer 3 % of an element thick; already at 0.02 mu undershoots by "
+                                         "22 %, fea.verify's oscillation check) to 10 (ten diffusion times of the thinnest element: the first step "
+                                         "would skip the transient it is there to resolve)")
+    time_rtol: float = bounded(1e-2, low=1e-6, high=0.1,
                                doc="local error tolerance per step (of the thinnest layer for displacements, "
-                                   "of R T / 100 for mu)")
-    max_dt_s: float = bounded(1800.0, low=0.0, low_open=True, doc="largest time step")
-    max_dT_K: float = bounded(1.0, low=0.0, low_open=True, doc="largest bath temperature change per step")
-    diffusivity_cold_m2_s: float = bounded(1e-11, low=0.0, low_open=True, doc="solvent diffusivity, cold side")
-    diffusivity_hot_m2_s: float = bounded(1e-10, low=0.0, low_open=True, doc="solvent diffusivity, hot side")
-    diffusivity_passive_m2_s: float = bounded(gel.PAAM_DIFFUSIVITY_M2_S, low=0.0, low_open=True,
-                                              doc="pAAm solvent diffusivity (temperature-independent)")
+                                   "of R T / 100 for mu): from 1e-6 (below Newton's increment tolerance, 1e-5 of an element) "
+                                   "to 0.1 (an error of a tenth of a layer per step)")
+    max_dt_s: float = bounded(1800.0, low=1.0, high=1e6,
+                              doc="largest time step, s: from 1 s (a 200 h cycle in 720,000 steps, days of CPU) to "
+                                  "1e6 s (11.6 days, no cap on any cycle)")
+    max_dT_K: float = bounded(1.0, low=1e-3, high=10.0,
+                              doc="largest bath temperature change per step, K: from 1e-3 K (a 45 K ramp in 45,000 "
+                                  "steps) to 10 K (a step across pNIPAM's 8 K wide transition)")
+    diffusivity_cold_m2_s: float = bounded(1e-11, low=1e-13, high=1e-7,
+                                           doc="pNIPAM solvent diffusivity, cold side, m^2/s: physical gel "
+                                               "diffusivities lie in 1e-13..1e-7 m^2/s (water's own is 2.3e-9)")
+    diffusivity_hot_m2_s: float = bounded(1e-10, low=1e-13, high=1e-7,
+                                          doc="pNIPAM solvent diffusivity, hot side, m^2/s: physical gel "
+                                              "diffusivities lie in 1e-13..1e-7 m^2/s (water's own is 2.3e-9)")
+    diffusivity_passive_m2_s: float = bounded(gel.PAAM_DIFFUSIVITY_M2_S, low=1e-13, high=1e-7,
+                                              doc="pAAm solvent diffusivity (temperature-independent), m^2/s: "
+                                                  "physical gel diffusivities lie in 1e-13..1e-7 m^2/s")
     volume_viscosity_Pa_s: float = bounded(1e7, low=0.0, high=1e9,
-                                           doc="volumetric network viscosity of both gels (regularises fast "
-                                               "heating, see docs/fea.md)")
+                                           doc="volumetric network viscosity of both gels, Pa s (regularises fast "
+                                               "heating, see docs/fea.md): 0 (none) to 1e9 (the network then "
+                                               "creeps over days, slower than any cycle)")
 
     def layers(self) -> tuple:
         """(passive, active) gel layers with this run's diffusivities and viscosity."""
@@ -108,12 +125,19 @@ class HydrogelSettings(GelSolverSettings):
     """Settings of the hydrogel test problems (SI units)."""
 
     problem: str = bounded("free_block", doc="the test problem", choices=PROBLEMS)
-    length_m: float = bounded(2e-3, low=0.0, low_open=True, doc="body length")
-    active_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pNIPAM thickness")
-    passive_thickness_m: float = bounded(1e-4, low=0.0, low_open=True, doc="pAAm thickness (bilayer)")
-    nx: int = bounded(16, low=1, high=4096, doc="elements along the length")
-    ny_active: int = bounded(4, low=1, high=1024, doc="elements through the pNIPAM layer")
-    ny_passive: int = bounded(4, low=1, high=1024, doc="elements through the pAAm layer (bilayer)")
+    length_m: float = bounded(2e-3, low=1e-5, high=0.1,
+                              doc="body length, m: from 10 um (a few layer thicknesses) to 10 cm (a lab-scale strip)")
+    active_thickness_m: float = bounded(1e-4, low=1e-6, high=0.01,
+                                        doc="pNIPAM thickness, m: from 1 um (a thin film) to 1 cm (which swells in "
+                                            "H^2 / D_c of about 90 days)")
+    passive_thickness_m: float = bounded(1e-4, low=1e-6, high=0.01,
+                                         doc="pAAm thickness (bilayer), m: from 1 um (a thin film) to 1 cm")
+    nx: int = bounded(16, low=1, high=4096, doc="elements along the length (the mesh's size is bounded by the "
+                                                "resource limits too, fea/core/resources.py)")
+    ny_active: int = bounded(4, low=1, high=1024, doc="elements through the pNIPAM layer (the mesh's size is "
+                                                      "bounded by the resource limits too)")
+    ny_passive: int = bounded(4, low=1, high=1024, doc="elements through the pAAm layer (bilayer; the mesh's size "
+                                                       "is bounded by the resource limits too)")
 
     def __post_init__(self) -> None:
         if self.problem not in PROBLEMS:
@@ -126,6 +150,33 @@ class HydrogelSettings(GelSolverSettings):
 
     def to_mapping(self) -> dict:
         return settings_to_mapping(self)
+
+
+def hydrogel_mesh_size(settings: HydrogelSettings) -> BlockGridSize:
+    """Element, node and vertex counts of the problem's mesh, and its contour nodes, without building it.
+
+    The mesh is ``nx`` elements along the length over one layer (``ny_active``)
+    or, for the bilayer, two (``ny_passive`` below ``ny_active``); the record
+    stores its boundary loop.
+    """
+    ny = [settings.ny_passive, settings.ny_active] if settings.problem == "bilayer" else [settings.ny_active]
+    everything = np.ones((len(ny), 1), dtype=bool)
+    return block_grid_size([settings.nx], ny, everything, [everything])
+
+
+def hydrogel_resources(settings: HydrogelSettings, output_points: int) -> ResourceEstimate:
+    """Estimated DOFs and peak memory of a hydrogel simulation with ``output_points`` outputs, from the settings alone.
+
+    Counts the mesh (:func:`hydrogel_mesh_size`, no mesh built) and applies
+    :func:`fea.core.resources.fe_peak_memory_gib`.
+    """
+    size = hydrogel_mesh_size(settings)
+    stretch = settings.problem != "substrate_layer" and settings.kinematics == "generalised_plane_strain"
+    keys = f"'nx' = {settings.nx}, 'ny_active' = {settings.ny_active}"
+    if settings.problem == "bilayer":
+        keys += f", 'ny_passive' = {settings.ny_passive}"
+    keys += f" (problem {settings.problem!r})"
+    return fe_estimate("hydrogel", size, stretch, output_points, settings.output_dt_s, keys)
 
 
 def boundary_loop(mesh: Mesh) -> np.ndarray:

@@ -20,6 +20,7 @@ from typing import Callable
 
 from fea.core.errors import SettingsError
 from fea.core.record import Record
+from fea.core.resources import ResourceEstimate, ResourceLimits, check_estimate
 from fea.core.schedule import Schedule
 from fea.core.settings import settings_schema
 
@@ -37,6 +38,9 @@ class Plant:
     #: raised whenever a code change alters the records of unchanged settings (part of the cache key and the
     #: checkpoint fingerprint, so stale records are never served)
     revision: int = 1
+    #: ``resources(settings, output_points) -> ResourceEstimate`` in ``module``: the simulation's DOFs and peak
+    #: memory estimated from the settings alone (:mod:`fea.core.resources`); None: no estimate, no check
+    resources_function: str | None = None
 
     @property
     def settings_type(self) -> type:
@@ -64,6 +68,20 @@ class Plant:
         """Validated settings with every default filled in (the cache key's input)."""
         return self.settings_from_mapping(mapping).to_mapping()
 
+    def estimate_resources(self, settings: dict | None, output_points: int) -> ResourceEstimate | None:
+        """The simulation's estimated DOFs and peak memory with ``output_points`` outputs (None: no estimate).
+
+        Validates ``settings`` first (a :class:`SettingsError` for a bad one); builds no mesh.
+        """
+        if self.resources_function is None:
+            return None
+        estimate = getattr(importlib.import_module(self.module), self.resources_function)
+        return estimate(self.settings_from_mapping(settings), int(output_points))
+
+    def check_resources(self, settings: dict | None, output_points: int, limits: ResourceLimits) -> None:
+        """Raise a :class:`SettingsError` naming the settings, the estimate and the limit if it exceeds ``limits``."""
+        check_estimate(self.estimate_resources(settings, output_points), limits)
+
     @property
     def checkpoints(self) -> bool:
         """Whether the plant's simulate function takes a ``checkpoint`` path (resumes mid-simulation)."""
@@ -82,7 +100,8 @@ PLANTS: dict[str, Plant] = {
     # pattern's pivots; the crawler's column order COLAMD instead of MMD_AT_PLUS_A): records change in the
     # last bits; hydrogel revision 3 (crawler 7): the LU's row and column scales multiplied into one factor
     # before they scale the tangent
-    "hydrogel": Plant("hydrogel", "fea.plants.hydrogel", "HydrogelSettings", "simulate_hydrogel", revision=3),
+    "hydrogel": Plant("hydrogel", "fea.plants.hydrogel", "HydrogelSettings", "simulate_hydrogel", revision=3,
+                      resources_function="hydrogel_resources"),
     # crawler revision 2: the body laid out B, linker, A (A, the larger bilayer, on the right: its crawl is +x);
     # each layer meshed at its own thickness over elements_per_layer (not the thinnest layer's); revision 3:
     # the last-resort retry factorises with the crawler's LU ordering, the rigid balance sums the friction in
@@ -91,7 +110,8 @@ PLANTS: dict[str, Plant] = {
     # revision 6: the floor's terms and the rigid balance compiled (records change in the last bits);
     # revision 7: the whole rigid balance in one compiled call (its sums in point order), and the LU's
     # scales as one factor (Newton's iterates change at the solver's tolerances)
-    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=7),
+    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=7,
+                     resources_function="crawler_resources"),
 }
 
 

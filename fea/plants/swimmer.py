@@ -78,15 +78,24 @@ MAX_POSE_STEPS = 500_000
 class SwimmerSettings:
     """Settings of the three-link swimmer (all keys optional in ``S.yaml``)."""
 
-    drag_ratio: float = bounded(2.0, low=1.0, high=1000.0, doc="lateral / longitudinal drag per unit length")
+    drag_ratio: float = bounded(2.0, low=1.0, high=1000.0,
+                                doc="lateral / longitudinal drag per unit length: from 1 (isotropic drag, no "
+                                    "propulsion) to 1000 (far beyond a slender body's 2)")
     joint_rate_per_h: tuple[float, ...] = bounded((4.0, 1.0), low=1e-3, high=3600.0, length=2,
-                                                  doc="joint relaxation rates c_i, 1/h (time constants 1 s to 1000 h)")
+                                                  doc="joint relaxation rates c_i, 1/h (time constants 1 s to "
+                                                      "1000 h, the schedules' step and far beyond a cycle)")
     gain_rad_per_C: tuple[float, ...] = bounded((0.02, -0.02), low=-1.0, high=1.0, length=2,
-                                                doc="steady-state joint angle per degree C, rad/C")
+                                                doc="steady-state joint angle per degree C, rad/C (at most 1 "
+                                                    "rad per degree: the links would fold over in a few degrees)")
     reference_C: float = bounded(50.0, low=-100.0, high=200.0,
-                                 doc="input at which both steady-state angles are zero, C")
-    output_dt_s: float = bounded(120.0, low=0.0, low_open=True, high=1e6, doc="output grid spacing, s")
-    substeps: int = bounded(4, low=1, high=64, doc="RK4 pose steps per output interval")
+                                 doc="input at which both steady-state angles are zero, C (a hundred degrees "
+                                     "beyond either end of the liquid bath)")
+    output_dt_s: float = bounded(120.0, low=0.0, low_open=True, high=1e6,
+                                 doc="output grid spacing, s: above 0 (the pose steps are bounded by "
+                                     "MAX_POSE_STEPS), at most 1e6 s (11.6 days, longer than any cycle)")
+    substeps: int = bounded(4, low=1, high=64, doc="RK4 pose steps per output interval: from 1 to 64 (RK4's "
+                                                   "error then 1.7e7 times below one step's; more only costs pose "
+                                                   "steps, bounded by MAX_POSE_STEPS)")
 
     @classmethod
     def from_mapping(cls, mapping: dict | None) -> "SwimmerSettings":

@@ -32,7 +32,9 @@ def test_runs_deep_merge_their_overrides():
         ({"waveform": {"initial_box": {"T_low": [10, 30]}}},
          r"initial_box for T_low is \[10.0, 30.0\], outside the full range \[20.0, 41.0\]"),
         ({"waveform": {"initial_box": {"t_cool": [2, 3]}}}, r"sets \['t_cool'\], which the symmetric"),
-        ({"waveform": {"full_ranges": {"eta_ramp": [0.01, 1]}}}, r"ramp fraction eta_ramp is \[0.01, 1.0\]"),
+        ({"waveform": {"full_ranges": {"eta_ramp": [0.01, 1]}}},
+         r"'waveform.full_ranges.eta_ramp.0': 0.01 is less than the minimum of 0.03125; expected a finite number in "
+         r"\[0.03125, 1\]"),
         ({"waveform": {"full_ranges": {"T_low": [41, 20]}}}, "low 41.0 above high 20.0"),
         ({"runs": {"x": {"swimmer": {"drag_ratio": 0.2}}}}, "config key 'runs.x.swimmer.drag_ratio': 0.2 is less"),
         ({"runs": {"x": {"cache_dir": "elsewhere"}}}, r"runs.x may not override the global key\(s\) \['cache_dir'\]"),

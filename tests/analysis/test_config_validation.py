@@ -14,9 +14,9 @@ from analysis.config import ConfigError, load_config_files, resolve_runs
     "config, pieces",
     [
         ({"optimisation": {"lambda_percent_per_h": float("nan")}},
-         ["'optimisation.lambda_percent_per_h' = nan is not finite", "[0, inf)"]),
+         ["'optimisation.lambda_percent_per_h' = nan is not finite", "[0, 100]"]),
         ({"optimisation": {"lambda_percent_per_h": float("inf")}},
-         ["'optimisation.lambda_percent_per_h' = inf is not finite", "[0, inf)"]),
+         ["'optimisation.lambda_percent_per_h' = inf is not finite", "[0, 100]"]),
         ({"runs": {"hot": {"swimmer": {"gain_rad_per_C": [0.02, float("-inf")]}}}},
          ["'runs.hot.swimmer.gain_rad_per_C.1' = -inf is not finite", "[-1, 1]"]),
         ({"waveform": {"full_ranges": {"T_low": [30, 30]}}},
@@ -43,7 +43,7 @@ from analysis.config import ConfigError, load_config_files, resolve_runs
          ["'waveform.initial_box.T_low.0': -5 is less than the minimum of 0"]),
         ({"swimmer": {"output_dt_s": 0.001}},
          ["'swimmer.output_dt_s' = 0.001 s", "output points", "at most 200000", ">= 1.584 s"]),
-        ({"waveform": {"full_ranges": {"t_cycle": [2, 1.0e9]}}},
+        ({"waveform": {"full_ranges": {"t_cycle": [2, 200]}}, "sampling": {"cycles_per_simulation": 20}},
          ["longest simulation", "sampling.warmup_cycles", "optimisation.verify_cycles", "(0, 1e+07] s"]),
         ({"sampling": {"train_simulations": 10**9}},
          ["'sampling.train_simulations': 1000000000 is greater than the maximum of 1000", "[1, 1000]"]),
@@ -60,13 +60,13 @@ def test_semantic_errors_name_key_value_and_range(config, pieces):
 
 
 def test_yaml_numeric_strings_are_explained():
-    config = yaml.safe_load("features:\n  cutoff_harmonics: 1.0e6\n")
-    assert config["features"]["cutoff_harmonics"] == "1.0e6"  # YAML 1.1
-    with pytest.raises(ConfigError, match=r"'features.cutoff_harmonics': '1.0e6' is not of type 'number'; "
-                                          r"'1.0e6' is a string in YAML 1.1; write 1.0e\+6; "
-                                          r"expected a finite number in \(0, inf\)"):
+    config = yaml.safe_load("features:\n  cutoff_harmonics: 1.0e2\n")
+    assert config["features"]["cutoff_harmonics"] == "1.0e2"  # YAML 1.1
+    with pytest.raises(ConfigError, match=r"'features.cutoff_harmonics': '1.0e2' is not of type 'number'; "
+                                          r"'1.0e2' is a string in YAML 1.1; write 1.0e\+2; "
+                                          r"expected a finite number in \[1, 1000\]"):
         resolve_runs(config)
-    assert resolve_runs(yaml.safe_load("features:\n  cutoff_harmonics: 1.0e+6\n"))
+    assert resolve_runs(yaml.safe_load("features:\n  cutoff_harmonics: 1.0e+2\n"))
 
 
 def test_shipped_configs_still_resolve():
@@ -134,7 +134,7 @@ def test_check_config_prints_strict_json(tmp_path, capsys):
      "config key 'model.lambda_rls': 0 is less than or equal to the minimum of 0; expected a finite number in (0, 1]"),
     ({"model": {"lambda_gamma": 1.01}}, "config key 'model.lambda_gamma': 1.01 is greater than the maximum of 1"),
     ({"model": {"initial_covariance": 0}}, "config key 'model.initial_covariance': 0 is less than or equal to the "
-                                           "minimum of 0; expected a finite number in (0, inf)"),
+                                           "minimum of 0; expected a finite number in (0, 1000000000000.0]"),
     ({"model": {"rebase": "first"}}, "config key 'model.rebase': 'first' is not one of ['exact', 'zeroth', 'none']"),
     ({"sampling": {"stop_at_gamma": 1.5}, "model": {"estimator": "rls"}},
      "config key 'sampling.stop_at_gamma': 1.5 is greater than the maximum of 1; expected null or a finite number"),

@@ -20,6 +20,12 @@ pytestmark = pytest.mark.workflow
          "config error: config key 'optimisation.lambda_percent_per_h' = nan is not finite"),
         ("model:\n  estimator: rls\nsampling:\n  stop_at_gamma: 0.5\n",
          "config error: sampling.stop_at_gamma is set in run(s) ['main']"),
+        # JSON Schema's integer takes 2.0; the Snakefile's resolve_runs does not (and snakemake's own
+        # validate() is not called, so nothing else would check it)
+        ("sampling:\n  train_simulations: 2.0\n",
+         "config error: config key 'sampling.train_simulations': 2.0 is not of type 'integer'"),
+        ("plant: crawler\ncrawler:\n  elements_per_layer: 64\n",
+         "config error: runs.main: crawler: crawler settings 'element_length_m' = 0.0001, 'elements_per_layer' = 64"),
     ],
 )
 def test_snakemake_stops_on_one_line(workdir, text, message):
@@ -48,6 +54,10 @@ def test_snakemake_stops_on_one_line(workdir, text, message):
         ("optimisation:\n  lambda_percent_per_h: -1\n", "'optimisation.lambda_percent_per_h': -1 is less than"),
         ("optimisation:\n  iterations: 0\n", "'optimisation.iterations': 0 is less than the minimum of 1"),
         ("optimisation:\n  shrink_factor: 1.5\n", "'optimisation.shrink_factor': 1.5 is greater than or equal"),
+        ("seed: 5.0\n", "config key 'seed': 5.0 is not of type 'integer' (a float; write 5, without a decimal point)"),
+        ("features:\n  cutoff_harmonics: 1.0e-9\n", "'features.cutoff_harmonics': 1e-09 is less than the minimum of 1"),
+        ("plant: hydrogel\nhydrogel:\n  nx: 4096\n", "estimated 167,960 DOF"),
+        ("limits:\n  max_dofs: 1.0e+5\n", "'limits.max_dofs': 100000.0 is not of type 'integer'"),
     ],
 )
 def test_bad_configs_on_the_test_config_give_one_line(tmp_path, text, message):

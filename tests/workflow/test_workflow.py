@@ -131,9 +131,20 @@ SNAKEMAKE_BAD_CONFIGS = [
     ("plant: crawler\ncrawler:\n  linker_thickness_m: 5.0e-4\n",
      "crawler geometry: the linker reaches y = 0.00055 m (linker_height_m + linker_thickness_m)"),
     ("waveform:\n  parameterisation: six\n  full_ranges:\n    eta_heat: [0.01, 1.0]\n",
-     "box for ramp fraction eta_heat is [0.01, 1.0]; expected inside [1/32, 1]"),
+     "'waveform.full_ranges.eta_heat.0': 0.01 is less than the minimum of 0.03125; expected a finite number in "
+     "[0.03125, 1]"),
     ("plant: crawler\ncrawler:\n  linker_hieght_m: 1.0e-4\n", "unknown config key 'crawler.linker_hieght_m'"),
 ]
+def test_raised_limits_reach_every_simulation_job(workdir):
+    """A config that raises limits: runs its jobs with them (python -m fea simulate --max-dofs, --max-memory-gib)."""
+    (workdir / "limits.yaml").write_text("limits:\n  max_dofs: 60000\n  max_memory_gib: 1.75\n")
+    out = snakemake(workdir, "-n", "-p", "--quiet", "host", configs=("config/test.yaml", "limits.yaml"))
+    assert out.returncode == 0, out.stderr
+    commands = [line for line in (out.stdout + out.stderr).splitlines() if "-m analysis simulation-job" in line]
+    assert len(commands) == 9  # 2 iterations x 3 sampled + 2 optima + the centre (test_dry_run_plans_every_simulation)
+    assert all("--max-dofs 60000 --max-memory-gib 1.75" in line for line in commands), commands[:1]
+
+
 @pytest.mark.parametrize("extra, message", SNAKEMAKE_BAD_CONFIGS)
 def test_bad_config_fails_before_any_job(workdir, extra, message):
     (workdir / "bad.yaml").write_text(extra)

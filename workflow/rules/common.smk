@@ -158,14 +158,20 @@ def _features_cmd(wildcards):
             f" --phase {f['phase']} --phaser-order {f['phaser_order']}")
 
 
+def _limits_cmd(wildcards):
+    """The run's resource limits (its ``limits:`` section) as ``python -m fea simulate`` options."""
+    limits = run_cfg(wildcards)["limits"]
+    return f"--max-dofs {limits['max_dofs']} --max-memory-gib {limits['max_memory_gib']!r}"
+
+
 def _simulate_cmd(schedule, samples=""):
     """Shell command of one simulation job, in one process (``python -m analysis simulation-job``): write
     ``schedule`` from ``samples`` if given (placeholders such as ``{output.schedule:q}``), run ``python -m fea
-    simulate`` on it through the cache, extract the features."""
+    simulate`` on it through the cache (with the run's resource limits, ``params.limits``), extract the features."""
     return (
         "{params.python:q} -m analysis simulation-job"
         + (f" --samples {samples}" if samples else "")
         + f" --schedule {schedule} --sim-id {{wildcards.sim}} --plant {{params.plant}} --settings {{input.settings:q}}"
         " --cache {params.cache:q} --record {output.record:q} --provenance {output.note:q}"
-        " --features {output.features:q} {params.features} 2> {log:q}"
+        " --features {output.features:q} {params.features} {params.limits} 2> {log:q}"
     )

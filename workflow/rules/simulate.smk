@@ -34,6 +34,7 @@ rule simulate:
         plant=lambda w: run_cfg(w)["plant"],
         cache=lambda w: run_cfg(w)["cache_dir"],
         features=_features_cmd,
+        limits=_limits_cmd,
     log:
         "logs/{run}/iter{iter}/simulate_{sim}.log",
     threads: 1
@@ -58,6 +59,7 @@ rule simulate_check:
         plant=lambda w: run_cfg(w)["plant"],
         cache=lambda w: run_cfg(w)["cache_dir"],
         features=_features_cmd,
+        limits=_limits_cmd,
     log:
         "logs/{run}/iter{iter}/simulate_{sim}.log",
     threads: 1
