@@ -41,15 +41,13 @@ from analysis.waveforms import WaveformError, parameter_names
 from analysis.windows import check_window_params
 from fea.core.errors import SettingsError
 from fea.core.resources import ResourceLimits, limits_schema
-from fea.core.schedule import MAX_DURATION_S, MAX_OUTPUT_POINTS
+from fea.core.schedule import BATH_RANGE_C, MAX_DURATION_S, MAX_OUTPUT_POINTS
 from fea.core.settings import numeric_string_hint, read_yaml_file
 from fea.plants.registry import PLANTS, Plant, get_plant
 
 __all__ = ["ConfigError", "GLOBAL_KEYS", "BATH_RANGE_C", "load_schema", "load_config_files", "validate_config",
            "deep_merge", "resolve_runs", "check_run", "full_box", "initial_box", "StrictValidator"]
 
-BATH_RANGE_C = (0.0, 100.0)
-"""The liquid water bath, degC: every temperature of a cycle lies inside it (also in the schema)."""
 
 GLOBAL_KEYS = ("cache_dir", "active_runs", "runs")
 DEFAULT_SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
