@@ -132,7 +132,7 @@ def test_write_optimum_records_the_trust_region(swimmer_dataset, fitted_model, t
      "config key 'optimisation.trust_radius': 0 is less than or equal to the minimum of 0"),
     ({"optimisation": {"trust_radius": "1.0e0"}}, "config key 'optimisation.trust_radius': '1.0e0' is not of type"),
     ({"optimisation": {"trust_bandwidth": 0}},
-     "config key 'optimisation.trust_bandwidth': 0 is less than or equal to the minimum of 0"),
+     "config key 'optimisation.trust_bandwidth': 0 is less than the minimum of 0.001; expected a finite number in [0.001, 10]"),
 ])
 def test_bad_trust_keys_are_named(override, message):
     with pytest.raises(ConfigError) as err:
