@@ -37,6 +37,7 @@ import jsonschema
 import yaml
 
 from analysis.box import Box
+from analysis.job_memory import model_job_memory_gib
 from analysis.waveforms import WaveformError, parameter_names
 from analysis.windows import check_window_params
 from fea.core.errors import SettingsError
@@ -373,6 +374,17 @@ def _check_resources(where: str, run: dict, plant: Plant, points: int | None) ->
         raise ConfigError(f"{where}: {run['plant']}: {exc}") from None
 
 
+def _check_model_jobs(where: str, run: dict, samples_per_cycle: float) -> None:
+    """The fit's and the predictions' estimated peak memory within ``limits.max_memory_gib``, before any job."""
+    limit = run["limits"]["max_memory_gib"]
+    for job, (gib, source) in model_job_memory_gib(run, samples_per_cycle).items():
+        if gib > limit:
+            raise ConfigError(
+                f"{where}: the {job} job would need about {gib:.3g} GiB ({source}); 'limits.max_memory_gib' = "
+                f"{limit:g} GiB; expected a smaller budget or model, or a higher limits.max_memory_gib"
+            )
+
+
 def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -> None:
     """Semantic checks of one validated run config (see the module docstring).
 
@@ -462,6 +474,7 @@ def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -
         raise ConfigError(f"{where}: {run['plant']}: {exc}") from None
     points = _check_grid(where, run, full, settings)
     _check_resources(where, run, plant, points)
+    _check_model_jobs(where, run, _longest_cycle_h(full) * 3600.0 / float(settings["output_dt_s"]))
 
 
 def resolve_runs(config: dict, schema: dict | None = None,
