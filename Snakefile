@@ -3,13 +3,13 @@
 #   snakemake --workflow-profile workflow/profiles/default            # main job
 #   snakemake ... --configfile config/sweep.example.yaml              # a sweep
 #
-# The config is validated against workflow/schemas/config.schema.yaml, whose plant
-# keys come from the plant registry (analysis.config.load_schema), and checked
+# The config is validated against analysis/pipeline/config/config.schema.yaml, whose plant
+# keys come from the plant registry (analysis.pipeline.config.load_schema), and checked
 # semantically here, before any rule is defined or any job runs.
 import os
 import sys
 
-from analysis.config import ConfigError, resolve_runs
+from analysis.pipeline.config import ConfigError, resolve_runs
 
 
 configfile: "config/config.yaml"

@@ -21,11 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.chained import ChainedModel
-from analysis.features import read_features
-from analysis.metrics import free_run_errors, one_step_gammas
-from analysis.models import ActuatorModel, LocomotionModel
-from analysis.samples import PhaseSamples
+from analysis.model.chained import ChainedModel
+from analysis.features.extract import read_features
+from analysis.model.metrics import free_run_errors, one_step_gammas
+from analysis.model.local import ActuatorModel, LocomotionModel
+from analysis.model.data import PhaseSamples
 from fea.core.atomic import write_text_atomic
 
 log = logging.getLogger("actuator_terms")

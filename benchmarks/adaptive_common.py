@@ -2,10 +2,10 @@
 
 A *trial* is one swimmer simulation: one warm-up cycle at the box centre and
 ``cycles`` perturbed cycles drawn uniformly from the box, exactly as the
-loop's sampling plan draws them (:func:`analysis.plan.plan_iteration`, its
+loop's sampling plan draws them (:func:`analysis.cycle.plan.plan_iteration`, its
 seeds ``(seed, iteration, role, index)``), simulated in memory through the
 simulation cache API with the default features. Models are the config's
-(:func:`analysis.chained.chained_model_from_config`) so the benchmarks test
+(:func:`analysis.model.chained.chained_model_from_config`) so the benchmarks test
 what the loop runs.
 """
 
@@ -25,11 +25,11 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from analysis.chained import chained_model_from_config  # noqa: E402
-from analysis.config import initial_box, load_config_files, resolve_runs  # noqa: E402
-from analysis.features import Features, extract_features  # noqa: E402
-from analysis.plan import plan_iteration  # noqa: E402
-from analysis.samples import PhaseSamples  # noqa: E402
+from analysis.model.chained import chained_model_from_config  # noqa: E402
+from analysis.pipeline.config import initial_box, load_config_files, resolve_runs  # noqa: E402
+from analysis.features.extract import Features, extract_features  # noqa: E402
+from analysis.cycle.plan import plan_iteration  # noqa: E402
+from analysis.model.data import PhaseSamples  # noqa: E402
 from fea.cache import simulate_cached  # noqa: E402
 
 __all__ = ["default_run", "trial", "first_cycles", "model_for", "machine", "write_json", "bench_parser", "pyplot",

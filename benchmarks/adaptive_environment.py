@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from adaptive_common import bench_parser, default_run, machine, model_for, pyplot, save_figure, trial, write_json
-from analysis.samples import PhaseSamples
+from analysis.model.data import PhaseSamples
 
 DRAG_RATIOS = (2.0, 3.0, 4.0)
 CYCLES = 40

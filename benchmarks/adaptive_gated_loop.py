@@ -2,7 +2,7 @@
 
 Three arms, each the default config on the swimmer (``config/config.yaml`` +
 ``config/swimmer.yaml``: 4 iterations, 10 training and 2 test simulations of 1 + 10 cycles per iteration, periodic
-verification of every optimum) run by :func:`analysis.gated.run_gated_loop`
+verification of every optimum) run by :func:`analysis.pipeline.gated.run_gated_loop`
 (the workflow's step functions in the rules' order, every simulation through
 the cache):
 
@@ -47,8 +47,8 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 from adaptive_common import REPO, bench_parser, machine, pyplot, save_figure, write_json  # noqa: E402
-from analysis.config import deep_merge, load_config_files, resolve_runs  # noqa: E402
-from analysis.gated import run_gated_loop  # noqa: E402
+from analysis.pipeline.config import deep_merge, load_config_files, resolve_runs  # noqa: E402
+from analysis.pipeline.gated import run_gated_loop  # noqa: E402
 from fea.core.atomic import read_json  # noqa: E402
 
 ARMS = {"batch": {}, "rls": {"model": {"estimator": "rls"}},

@@ -28,7 +28,7 @@ import numpy as np
 
 from adaptive_common import (bench_parser, default_run, first_cycles, machine, model_for, pyplot, save_figure, trial,
                              write_json)
-from analysis.samples import PhaseSamples
+from analysis.model.data import PhaseSamples
 
 SIZES = tuple(range(5, 45, 5))
 LAMBDAS = (0.99, 0.7)

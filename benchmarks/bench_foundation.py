@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.box import Box, sample_cycles
-from analysis.waveforms import DEFAULT_FULL_RANGES, build_schedule
+from analysis.cycle.box import Box, sample_cycles
+from analysis.cycle.waveforms import DEFAULT_FULL_RANGES, build_schedule
 from fea.cache import SimulationCache, cache_key, simulate_cached
 from fea.core.atomic import write_json_atomic
 from fea.plants.registry import get_plant

@@ -11,12 +11,12 @@ from __future__ import annotations
 import argparse
 import numpy as np
 
-from analysis.box import Box
-from analysis.chained import ChainedModel
-from analysis.features import extract_features
-from analysis.plan import plan_iteration
-from analysis.samples import PhaseSamples
-from analysis.waveforms import DEFAULT_FULL_RANGES
+from analysis.cycle.box import Box
+from analysis.model.chained import ChainedModel
+from analysis.features.extract import extract_features
+from analysis.cycle.plan import plan_iteration
+from analysis.model.data import PhaseSamples
+from analysis.cycle.waveforms import DEFAULT_FULL_RANGES
 from fea.plants.swimmer import SwimmerSettings, simulate_swimmer
 from timing import timed
 

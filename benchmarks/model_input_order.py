@@ -4,7 +4,7 @@ Run on an iteration's features (``train*.h5`` and ``test*.h5``), e.g. the crawle
     python benchmarks/model_input_order.py results/main/iter0/features [--orders 2 3 4] [--folds 5] [--json out.json]
 
 The model is config/config.yaml's (the crawler's) ``model`` section with the listed candidate
-orders; :class:`analysis.order_selection.InputOrderSearch` (what ``analysis.steps.fit_iteration`` runs
+orders; :class:`analysis.model.order_selection.InputOrderSearch` (what ``analysis.pipeline.steps.fit.fit_iteration`` runs
 when ``model.actuator_input_order`` is a list) cross-validates them over whole training simulations
 and refits the chosen one. For comparison each candidate is also fitted on all training simulations
 and scored on the held-out test simulations (which the fit step never sees).
@@ -18,11 +18,11 @@ import logging
 import sys
 from pathlib import Path
 
-from analysis.chained import chained_model_from_config
-from analysis.config import load_config_files, resolve_runs
-from analysis.metrics import free_run_errors, one_step_gammas
-from analysis.order_selection import InputOrderSearch
-from analysis.samples import PhaseSamples
+from analysis.model.chained import chained_model_from_config
+from analysis.pipeline.config import load_config_files, resolve_runs
+from analysis.model.metrics import free_run_errors, one_step_gammas
+from analysis.model.order_selection import InputOrderSearch
+from analysis.model.data import PhaseSamples
 from fea.core.atomic import write_text_atomic
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

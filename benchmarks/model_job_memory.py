@@ -6,7 +6,7 @@ Simulates the swimmer's iteration-0 budget (10 + 2 simulations of 11 cycles on t
 the swimmer main job's model on 1x, 4x and 12x its samples at window widths 2, 4 and 16, and runs
 the optimiser's batched prediction (9 candidates) at 120, 1,200 and 12,000 steps per cycle, each
 under :mod:`tracemalloc` after a warm-up call. Prints bytes per sample and per step and candidate,
-and the coefficients of :mod:`analysis.job_memory` beside them; exits 1 if a measurement exceeds
+and the coefficients of :mod:`analysis.pipeline.config.memory` beside them; exits 1 if a measurement exceeds
 its coefficient times ``MARGIN``.
 """
 
@@ -19,17 +19,17 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.box import Box
-from analysis.config import load_config_files, resolve_runs
-from analysis.features import extract_features, write_features
-from analysis.job_memory import (FIT_BYTES_PER_SAMPLE, FIT_BYTES_PER_SAMPLE_AND_WIDTH, MARGIN,
+from analysis.cycle.box import Box
+from analysis.pipeline.config import load_config_files, resolve_runs
+from analysis.features.extract import extract_features, write_features
+from analysis.pipeline.config.memory import (FIT_BYTES_PER_SAMPLE, FIT_BYTES_PER_SAMPLE_AND_WIDTH, MARGIN,
                                  PREDICTION_BYTES_PER_STEP)
-from analysis.model_io import load_model
-from analysis.objective import Objective
-from analysis.optimise import CycleObjective
-from analysis.plan import plan_iteration
-from analysis.steps import fit_iteration
-from analysis.waveforms import DEFAULT_FULL_RANGES
+from analysis.model.io import load_model
+from analysis.optimise.objective import Objective
+from analysis.optimise.slsqp import CycleObjective
+from analysis.cycle.plan import plan_iteration
+from analysis.pipeline.steps.fit import fit_iteration
+from analysis.cycle.waveforms import DEFAULT_FULL_RANGES
 from fea.core.atomic import write_json_atomic
 from fea.plants.swimmer import SwimmerSettings, simulate_swimmer
 

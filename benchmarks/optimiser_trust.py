@@ -4,9 +4,9 @@ Run on an iteration folder of a run (``box.json``, ``features/train*.h5``, ``fea
     python benchmarks/optimiser_trust.py results/main/iter0 [--orders 2 4] [--radii 0.8 1.0 1.2] [--json out.json]
 
 For each actuator input order the model of config/config.yaml (the crawler's) is fitted on
-the training simulations, then :func:`analysis.optimise.optimise_cycle` runs with the config's
+the training simulations, then :func:`analysis.optimise.slsqp.optimise_cycle` runs with the config's
 optimisation settings, once without a trust region and once per radius factor
-(:mod:`analysis.trust`: soft-min box-normalised distance to the training cycles, bandwidth
+(:mod:`analysis.optimise.trust`: soft-min box-normalised distance to the training cycles, bandwidth
 ``--bandwidth``, in units of their median leave-one-out distance). It prints each optimum's
 parameters, predicted dx and F, and its distance to the data; a verification simulation then
 tells which prediction holds.
@@ -22,15 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.box import Box
-from analysis.chained import chained_model_from_config
-from analysis.config import load_config_files, resolve_runs
-from analysis.features import read_features
-from analysis.objective import Objective
-from analysis.optimise import CycleObjective, optimise_cycle
-from analysis.samples import PhaseSamples
-from analysis.steps import sampled_objective
-from analysis.trust import DataDistance
+from analysis.cycle.box import Box
+from analysis.model.chained import chained_model_from_config
+from analysis.pipeline.config import load_config_files, resolve_runs
+from analysis.features.extract import read_features
+from analysis.optimise.objective import Objective
+from analysis.optimise.slsqp import CycleObjective, optimise_cycle
+from analysis.model.data import PhaseSamples
+from analysis.pipeline.steps.optimise import sampled_objective
+from analysis.optimise.trust import DataDistance
 from fea.core.atomic import write_text_atomic
 
 log = logging.getLogger("optimiser_trust")

@@ -2,7 +2,7 @@
 
 Run:  python benchmarks/robustness_fea.py [--cycles-per-run 2] [--runs 100] [--seed 0] [--plant crawler]
 
-Every run draws its cycles uniformly from the full box (``analysis.waveforms``
+Every run draws its cycles uniformly from the full box (``analysis.cycle.waveforms``
 defaults). The first runs are the corners that stress the solver most: both
 ramp fractions at 1/32 with 20 <-> 65 C jumps, and the failing examples of
 the FE second-pass issue. Reports failures (with their messages), steps,
@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from analysis.waveforms import DEFAULT_FULL_RANGES, ETA_MIN, SIX, build_schedule
+from analysis.cycle.waveforms import DEFAULT_FULL_RANGES, ETA_MIN, SIX, build_schedule
 from fea.core.errors import ConvergenceError
 from fea.core.schedule import Schedule
 from fea.plants.hydrogel import HydrogelSettings, simulate_hydrogel

@@ -7,17 +7,17 @@ simulation goes through the package CLIs (``python -m fea simulate`` and
 rules pass) and one shared HDF5 cache, and every method's result is the same
 ``F = dx - lambda t_cycle`` measured by the workflow's periodic verification:
 a schedule of ``warmup_cycles + verify_cycles`` repeats of one cycle written by
-:func:`analysis.steps.write_periodic_schedule`, scored by the verification's
-own function (:func:`analysis.steps._verified`, which
-:func:`analysis.steps.write_verification` calls).
+:func:`analysis.pipeline.steps.verify.write_periodic_schedule`, scored by the verification's
+own function (:func:`analysis.pipeline.steps._verified`, which
+:func:`analysis.pipeline.steps.verify.write_verification` calls).
 
 Methods (``--methods``):
 
 ``loop``
     The project's default loop, step for step as the workflow's rules run it
     (box, samples, simulate, fit, optimise, periodic schedule, verify: the
-    :mod:`analysis.steps` functions the rule scripts call, run by
-    :func:`analysis.gated.run_gated_loop`), with the default config and the
+    :mod:`analysis.pipeline.steps` functions the rule scripts call, run by
+    :func:`analysis.pipeline.gated.run_gated_loop`), with the default config and the
     benchmark seed. It is charged what it simulates: per
     iteration ``(train + test) x (warmup + cycles_per_simulation)`` sampled
     cycles and ``warmup + verify_cycles`` per verification run (the optimum, and
@@ -87,14 +87,18 @@ from typing import Callable  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from analysis.box import Box  # noqa: E402
-from analysis.cli import main as analysis_cli  # noqa: E402
-from analysis.config import full_box, load_config_files, resolve_runs  # noqa: E402
-from analysis.features import extract_features, read_features  # noqa: E402
-from analysis.gated import loop_settings, run_gated_loop  # noqa: E402
-from analysis.objective import Objective  # noqa: E402
-from analysis.steps import _verified, write_periodic_schedule, write_plant_settings  # noqa: E402
-from analysis.waveforms import build_schedule  # noqa: E402
+from analysis.cycle.box import Box  # noqa: E402
+from analysis.cycle.waveforms import build_schedule  # noqa: E402
+from analysis.features.extract import extract_features, read_features  # noqa: E402
+from analysis.optimise.objective import Objective  # noqa: E402
+from analysis.pipeline.cli import main as analysis_cli  # noqa: E402
+from analysis.pipeline.config import full_box, load_config_files, resolve_runs  # noqa: E402
+from analysis.pipeline.gated import loop_settings, run_gated_loop  # noqa: E402
+from analysis.pipeline.steps.simulate import write_plant_settings  # noqa: E402
+from analysis.pipeline.steps.verify import (
+    verified_objective,  # noqa: E402
+    write_periodic_schedule,
+)
 from fea.cache import simulate_cached  # noqa: E402
 from fea.cli import main as fea_cli  # noqa: E402
 from fea.core.atomic import atomic_path, read_json, write_json_atomic, write_text_atomic  # noqa: E402
@@ -135,7 +139,7 @@ class Bench:
     Parameters
     ----------
     run : dict
-        A resolved run config (:func:`analysis.config.resolve_runs`); its ``seed`` is replaced per task.
+        A resolved run config (:func:`analysis.pipeline.config.resolve_runs`); its ``seed`` is replaced per task.
     out : Path
         Output folder of this plant (traces, ``true_optimum.json``, ``results.json``).
     cache : Path
@@ -177,7 +181,7 @@ class Bench:
         return self.out / "plant_settings.yaml"
 
     def key(self) -> str:
-        """SHA-256 of what the results depend on, :func:`analysis.gated.loop_settings` (the plant, its
+        """SHA-256 of what the results depend on, :func:`analysis.pipeline.gated.loop_settings` (the plant, its
         settings, the waveform, sampling, features, model and optimisation sections, without the
         adaptive model's and the gate's keys while they do not act; not the seed, the run's name, the
         cache or other plants' sections): traces and ``F*`` of another setting are not reused, and a
@@ -256,7 +260,7 @@ class PeriodicEvaluator:
     """``F`` of a cycle by the workflow's periodic verification, charged to a budget of cycles.
 
     Each call writes ``evals/eval{i}.json`` (the candidate, ``x`` in the box's units), its periodic
-    schedule (:func:`analysis.steps.write_periodic_schedule`), simulates it through the cache and
+    schedule (:func:`analysis.pipeline.steps.verify.write_periodic_schedule`), simulates it through the cache and
     scores it with the verification's function, and appends an event to :attr:`events`.
 
     Parameters
@@ -291,7 +295,7 @@ class PeriodicEvaluator:
         schedule = self.folder / "schedules" / f"{sim}.json"
         write_periodic_schedule("optimum", str(candidate), b.run["waveform"], b.warmup, b.verify_cycles, schedule)
         _simulate(b, b.settings_path, schedule, self.folder, sim)
-        F = _verified(read_features(self.folder / "features" / f"{sim}.h5"), b.objective)["F_verified"]
+        F = verified_objective(read_features(self.folder / "features" / f"{sim}.h5"), b.objective)["F_verified"]
         self.spent += cost
         self.events.append({"sim": sim, "kind": "verify", "record": f"records/{sim}.h5", "cycles": cost,
                             "cumulative_cycles": self.spent, "F": F, "params": params.tolist()})
@@ -301,7 +305,7 @@ class PeriodicEvaluator:
 def periodic_F(bench: Bench, params: np.ndarray) -> float:
     """The verified ``F`` of ``params`` in memory (no files, no cache): the true-optimum search's objective.
 
-    The same schedule as :func:`analysis.steps.write_periodic_schedule`, the same simulator, features
+    The same schedule as :func:`analysis.pipeline.steps.verify.write_periodic_schedule`, the same simulator, features
     and score; ``tests/benchmarks`` checks that it equals :class:`PeriodicEvaluator`'s value.
     """
     b = bench
@@ -311,7 +315,7 @@ def periodic_F(bench: Bench, params: np.ndarray) -> float:
     f = b.run["features"]
     features = extract_features(record, warmup_cycles=b.warmup, cutoff_harmonics=f["cutoff_harmonics"],
                                 filter_order=f["filter_order"], phase=f["phase"], phaser_order=f["phaser_order"])
-    return _verified(features, b.objective)["F_verified"]
+    return verified_objective(features, b.objective)["F_verified"]
 
 
 def _to_box(bench: Bench, u) -> np.ndarray:
@@ -407,7 +411,7 @@ def run_loop(bench: Bench, seed: int, budget: int, folder: Path) -> list[dict]:
     """Run the default loop with ``seed`` in ``folder`` (the layout of ``results/{run}/``) and return its events.
 
     It runs as many of its configured iterations as the budget pays for in full, through
-    :func:`analysis.gated.run_gated_loop` (the steps the workflow's rule scripts call, in the rules'
+    :func:`analysis.pipeline.gated.run_gated_loop` (the steps the workflow's rule scripts call, in the rules'
     order; with the default ``model.estimator: batch`` every planned simulation and one batch fit per
     iteration).
 

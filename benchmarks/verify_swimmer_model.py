@@ -22,13 +22,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from analysis.box import Box  # noqa: E402
-from analysis.chained import ChainedModel  # noqa: E402
-from analysis.features import extract_features  # noqa: E402
-from analysis.metrics import evaluate_model  # noqa: E402
-from analysis.plan import plan_iteration  # noqa: E402
-from analysis.samples import PhaseSamples  # noqa: E402
-from analysis.waveforms import DEFAULT_FULL_RANGES, build_schedule  # noqa: E402
+from analysis.cycle.box import Box  # noqa: E402
+from analysis.model.chained import ChainedModel  # noqa: E402
+from analysis.features.extract import extract_features  # noqa: E402
+from analysis.model.metrics import evaluate_model  # noqa: E402
+from analysis.cycle.plan import plan_iteration  # noqa: E402
+from analysis.model.data import PhaseSamples  # noqa: E402
+from analysis.cycle.waveforms import DEFAULT_FULL_RANGES, build_schedule  # noqa: E402
 from fea.core.atomic import atomic_path, write_json_atomic  # noqa: E402
 from fea.plants.swimmer import SwimmerSettings, local_connection, simulate_swimmer  # noqa: E402
 

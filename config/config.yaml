@@ -4,7 +4,7 @@
 # waveform. 26 min measured on 2 idle cores (53 simulations; about 3 s of CPU per default cycle; an hour
 # on a host 2.3 times slower; README, "Measured timings").
 # The analytic swimmer runs the same pipeline in a minute: add `--configfile config/swimmer.yaml`.
-# Every key is described, with its default, in workflow/schemas/config.schema.yaml (the plant
+# Every key is described, with its default, in analysis/pipeline/config/config.schema.yaml (the plant
 # sections are generated from each plant's settings: `python -m analysis schema` prints them all);
 # unknown keys are rejected before any job runs.
 

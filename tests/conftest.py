@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from analysis.waveforms import build_schedule
+from analysis.cycle.waveforms import build_schedule
 from fea.plants.swimmer import SwimmerSettings
 
 

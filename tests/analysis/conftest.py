@@ -1,10 +1,10 @@
 import pytest
 
-from analysis.box import Box
-from analysis.features import extract_features
-from analysis.plan import plan_iteration
-from analysis.samples import PhaseSamples
-from analysis.waveforms import DEFAULT_FULL_RANGES
+from analysis.cycle.box import Box
+from analysis.features.extract import extract_features
+from analysis.cycle.plan import plan_iteration
+from analysis.model.data import PhaseSamples
+from analysis.cycle.waveforms import DEFAULT_FULL_RANGES
 from fea.plants.swimmer import SwimmerSettings, simulate_swimmer
 
 
@@ -25,7 +25,7 @@ def swimmer_dataset():
 
 @pytest.fixture(scope="session")
 def fitted_model(swimmer_dataset):
-    from analysis.chained import ChainedModel
-    from analysis.models import ActuatorModel, LimitCycle, LocomotionModel
+    from analysis.model.chained import ChainedModel
+    from analysis.model.local import ActuatorModel, LimitCycle, LocomotionModel
 
     return ChainedModel(LimitCycle(), ActuatorModel(), LocomotionModel()).fit(swimmer_dataset["train_samples"])

@@ -15,7 +15,7 @@ import h5py
 import numpy as np
 import pytest
 
-from analysis.waveforms import build_schedule
+from analysis.cycle.waveforms import build_schedule
 from fea.cache import SimulationCache, cache_key, publish, simulate_cached
 from fea.cli import main as fea_main
 from fea.core.errors import RecordError

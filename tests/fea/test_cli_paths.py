@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from analysis.cli import main as analysis_main
+from analysis.pipeline.cli import main as analysis_main
 from fea.cli import main as fea_main
 
 

@@ -23,9 +23,9 @@ import numpy as np
 from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
-from analysis.config import ConfigError, full_box, initial_box, load_schema, resolve_runs
-from analysis.plan import plan_iteration
-from analysis.waveforms import WaveformError, build_schedule
+from analysis.pipeline.config import ConfigError, full_box, initial_box, load_schema, resolve_runs
+from analysis.cycle.plan import plan_iteration
+from analysis.cycle.waveforms import WaveformError, build_schedule
 from fea.core.errors import ScheduleError, SettingsError
 from fea.core.schedule import Schedule, load_schedule
 from fea.plants.hydrogel import HydrogelSettings

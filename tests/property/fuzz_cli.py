@@ -24,7 +24,7 @@ from pathlib import Path
 import yaml
 from hypothesis import strategies as st
 
-from analysis.cli import main as analysis_main
+from analysis.pipeline.cli import main as analysis_main
 from fea.cli import main as fea_main
 from fea.core.settings import settings_schema
 from fea.plants.registry import PLANTS, Plant

@@ -80,12 +80,12 @@ def test_the_cli_checks_accept_good_input_and_catch_a_traceback_and_a_second_lin
     assert check_samples_file((b"[1, 2]", "train00")) == "rejected"
     assert check_samples_file((b"[" * 100_000 + b"]" * 100_000, "train00")) == "rejected"
     assert check_samples_file((b'{"simulations": []}', "nope")) == "rejected"
-    import analysis.cli
+    import analysis.pipeline.cli
 
-    monkeypatch.setattr(analysis.cli, "build_schedule", lambda *a, **k: 1 / 0)
+    monkeypatch.setattr(analysis.pipeline.cli, "build_schedule", lambda *a, **k: 1 / 0)
     with pytest.raises(ZeroDivisionError):
         check_schedule_cli(["schedule", "--cycle", "30", "55", "5", "0.5"])
-    monkeypatch.setattr(analysis.cli, "_run", lambda args: 1)
+    monkeypatch.setattr(analysis.pipeline.cli, "_run", lambda args: 1)
     with pytest.raises(AssertionError, match="exit 1 for"):
         check_schedule_cli(["schedule", "--cycle", "30", "55", "5", "0.5"])
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from analysis.config import ConfigError, load_config_files, resolve_runs
+from analysis.pipeline.config import ConfigError, load_config_files, resolve_runs
 
 REPO = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.workflow

@@ -1,4 +1,5 @@
-"""One rule file per step of the data flow, each with its section of analysis/steps.py and a README row."""
+"""One rule file per step of the data flow, each with its module of analysis/pipeline/steps/ and a row in
+docs/design.md's table of the steps."""
 
 import re
 from pathlib import Path
@@ -12,11 +13,20 @@ def test_rule_files_are_the_steps():
     assert files == sorted(STEPS + ["common"])
     includes = re.findall(r'^include: "workflow/rules/(\w+)\.smk"', (REPO / "Snakefile").read_text(), re.M)
     assert includes == ["common"] + STEPS  # in data-flow order
-    sections = re.findall(r"^# --- (\w+)\.smk", (REPO / "analysis/steps.py").read_text(), re.M)
-    assert sections == STEPS
-    readme = (REPO / "README.md").read_text()
+    modules = sorted(p.stem for p in (REPO / "analysis/pipeline/steps").glob("*.py") if p.stem != "__init__")
+    assert modules == sorted(STEPS)
+    design = (REPO / "docs/design.md").read_text()
     for step in STEPS:
-        assert f"| {step} | `workflow/rules/{step}.smk` |" in readme
+        assert f"| {step} | `workflow/rules/{step}.smk` | `analysis/pipeline/steps/{step}.py` |" in design
+
+
+def test_every_workflow_script_calls_the_steps_module_of_its_rule():
+    """A script of rule file R imports its step from analysis.pipeline.steps.R (and log_to from the package)."""
+    for rule_file in (REPO / "workflow/rules").glob("*.smk"):
+        for script in re.findall(r'script:\s*"\.\./scripts/(\w+)\.py"', rule_file.read_text()):
+            text = (REPO / "workflow/scripts" / f"{script}.py").read_text()
+            modules = set(re.findall(r"^from analysis\.pipeline\.steps\.(\w+) import", text, re.M))
+            assert modules == {rule_file.stem}, (script, rule_file.stem, modules)
 
 
 def test_each_rule_lives_in_its_steps_file():

@@ -2,8 +2,8 @@
 import logging
 from pathlib import Path
 
-from analysis.objective import Objective
-from analysis.plan import simulation_ids
+from analysis.optimise.objective import Objective
+from analysis.cycle.plan import simulation_ids
 from snakemake_interface_logger_plugins.common import LogEvent
 from snakemake.settings.enums import Quietness
 
@@ -72,7 +72,7 @@ def run_cfg(wildcards):
 
 
 def objective(wildcards):
-    """The run's objective F = dx - lambda t_cycle as a params mapping (analysis.objective.Objective)."""
+    """The run's objective F = dx - lambda t_cycle as a params mapping (analysis.optimise.objective.Objective)."""
     return Objective.from_config(run_cfg(wildcards)).to_mapping()
 
 

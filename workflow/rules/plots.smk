@@ -1,6 +1,6 @@
 # Figures of each run, also shown in `snakemake --report report.html`.
 
-# The same names, in the same order, as analysis.plots.PLOT_NAMES (tests/workflow checks it).
+# The same names, in the same order, as analysis.report.plots.PLOT_NAMES (tests/workflow checks it).
 PLOTS = ["cycles", "tube", "phase_error", "displacement", "box_and_optimum"]
 
 

@@ -1,4 +1,5 @@
-from analysis.steps import log_to, write_iteration_box
+from analysis.pipeline.steps import log_to
+from analysis.pipeline.steps.box import write_iteration_box
 
 log_to(snakemake.log[0])
 write_iteration_box(snakemake.params.waveform, int(snakemake.wildcards.iter), snakemake.output[0],

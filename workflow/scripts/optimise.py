@@ -1,5 +1,6 @@
-from analysis.objective import Objective
-from analysis.steps import log_to, write_optimum
+from analysis.optimise.objective import Objective
+from analysis.pipeline.steps import log_to
+from analysis.pipeline.steps.optimise import write_optimum
 
 log_to(snakemake.log[0])
 write_optimum(snakemake.input.model, snakemake.input.box, list(snakemake.input.train), list(snakemake.input.test),

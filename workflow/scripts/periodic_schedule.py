@@ -1,4 +1,5 @@
-from analysis.steps import log_to, write_periodic_schedule
+from analysis.pipeline.steps import log_to
+from analysis.pipeline.steps.verify import write_periodic_schedule
 
 log_to(snakemake.log[0])
 write_periodic_schedule(snakemake.wildcards.which, snakemake.input[0], snakemake.params.waveform,

@@ -1,4 +1,5 @@
-from analysis.steps import log_to, write_plots
+from analysis.pipeline.steps import log_to
+from analysis.pipeline.steps.plots import write_plots
 
 log_to(snakemake.log[0])
 i = snakemake.input

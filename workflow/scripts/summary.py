@@ -1,5 +1,6 @@
-from analysis.objective import Objective
-from analysis.steps import log_to, write_run_summary
+from analysis.optimise.objective import Objective
+from analysis.pipeline.steps import log_to
+from analysis.pipeline.steps.summary import write_run_summary
 
 log_to(snakemake.log[0])
 i = snakemake.input

@@ -1,7 +1,8 @@
 import sys
 
-from analysis.objective import Objective
-from analysis.steps import log_to, progress_line, write_verification
+from analysis.optimise.objective import Objective
+from analysis.pipeline.steps import log_to
+from analysis.pipeline.steps.verify import progress_line, write_verification
 
 log_to(snakemake.log[0])
 features = list(snakemake.input.features)

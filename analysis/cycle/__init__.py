@@ -1,0 +1,1 @@
+"""The temperature cycle: its parameters, the search box and the sampling plan."""

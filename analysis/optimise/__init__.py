@@ -1,0 +1,1 @@
+"""The objective and its optimisation on the model: SLSQP starts and the trust region."""

@@ -1,0 +1,45 @@
+"""The plots rule's step: the run's figures."""
+
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from analysis.features.extract import (
+    read_features,
+)
+from fea.core.atomic import read_json
+
+__all__ = ['write_plots']
+
+from analysis.pipeline.steps import by_iteration
+
+log = logging.getLogger(__name__)
+
+def write_plots(summary_path: str, metrics: list[str], models: list[str], features: list[str],
+                schedules: dict[str, str], full_ranges: dict, out: dict[str, str]) -> None:
+    """All figures of a run: ``out`` maps the names of :data:`analysis.report.plots.PLOT_NAMES` to PNG paths."""
+    from analysis.model.io import load_model
+    from analysis.report import plots
+    from fea.core.schedule import load_schedule
+
+    missing = set(plots.PLOT_NAMES) - set(out)
+    if missing:
+        raise ValueError(f"write_plots needs an output path for every figure; missing {sorted(missing)}")
+    summary = read_json(summary_path)
+    plots.plot_cycles({label: load_schedule(p) for label, p in schedules.items()}, out["cycles"])
+    feats = by_iteration(features)
+    phase = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    tubes, names, units = [], None, "rad"
+    for k, model_path in sorted(by_iteration(models).items()):
+        f = [read_features(p) for p in feats[k]]
+        names, units = f[0].shape_names, f[0].shape_units
+        r = np.vstack([x.r[(x.cycle >= x.warmup_cycles) & (x.cycle < x.cycle_params.shape[0])] for x in f])
+        tubes.append((k, r, load_model(model_path[0]).limit_cycle_.predict(phase)[0]))
+    plots.plot_tube(tubes, names, out["tube"], shape_units=units)
+    plots.plot_phase_error([(k, read_json(p[0])["per_phase"]) for k, p in sorted(by_iteration(metrics).items())],
+                           out["phase_error"], shape_units=units)
+    plots.plot_displacement(summary, out["displacement"])
+    plots.plot_box_and_optimum(summary, full_ranges, out["box_and_optimum"])

@@ -1,0 +1,1 @@
+"""The run summary, its tables and renderings, and the plots."""

@@ -1,0 +1,158 @@
+"""Rendering of run summaries: Markdown, the HTML page in the report, and the report's first page."""
+
+import json
+import re
+
+import pytest
+from docutils.core import publish_parts
+from summary_example import example_summary
+
+from analysis.report.summary import (checks_table, final_summary, final_table, render_front_page, render_html,
+                              render_markdown, render_sweep, render_sweep_html, run_tables)
+
+
+def _rst_to_html(rst: str) -> str:
+    """docutils' HTML of ``rst`` with the category links Snakemake's report appends; any warning fails."""
+    links = "\n\n.. _Summary: javascript:app.showCategory('Summary')\n.. _Plots: javascript:app.showCategory('Plots')\n"
+    return publish_parts(rst + links, writer="html", settings_overrides={"report_level": 2, "halt_level": 2})["body"]
+
+
+@pytest.fixture
+def summary():
+    return example_summary()
+
+
+def test_final_table_states_the_optimum_and_both_margins(summary):
+    table = final_table(summary)
+    cells = dict(table.rows)
+    assert table.title == "Final optimum of run main"
+    assert cells["cycle parameters"] == "T_low=20, T_high=65, t_cycle=5.96, eta_ramp=0.03125"
+    assert cells["F verified (predicted)"] == "0.4667 (0.4697)"
+    assert cells["margin in F over the best iteration-0 sampled cycle"] == "+0.1390"
+    assert cells["margin in F over the verified iteration-0 box centre"] == "+0.5590"
+
+
+def test_final_table_warns_when_the_prediction_lies_far_outside_the_samples(summary):
+    assert not any(row[0] == "warning" for row in final_table(summary).rows)  # 0.77 within the sampled dx
+    k = str(summary["final"]["iteration"])
+    dx = summary["iterations"][k]["results"]["sampled"]["dx_percent_per_cycle"]
+    summary["final"]["dx_pred_percent"] = dx["max"] + 1.01 * (dx["max"] - dx["min"])
+    cells = dict(final_table(summary).rows)
+    assert re.search(rf"predicted dx \([0-9.]+ %BL per cycle\) lies far outside the dx sampled in iteration {k} "
+                     r"\(\[-0\.1, [0-9.]+\] %BL\): the model extrapolates", cells["warning"]), cells["warning"]
+    summary["final"]["dx_pred_percent"] = dx["max"] + 0.99 * (dx["max"] - dx["min"])
+    assert "warning" not in dict(final_table(summary).rows)
+
+
+def test_final_table_leaves_out_a_missing_centre(summary):
+    del summary["iterations"]["0"]["results"]["centre"]
+    summary["final"] = final_summary(summary["iterations"])
+    assert not any("box centre" in row[0] for row in final_table(summary).rows)
+
+
+def test_the_final_optimum_is_the_best_verified_of_any_iteration(summary):
+    """An iteration whose optimum verifies below an earlier one's does not replace it as the run's answer."""
+    assert summary["final"]["iteration"] == 2 and summary["final"]["last"]["iteration"] == 2
+    assert not any(row[0].startswith("the last iteration") for row in final_table(summary).rows)
+    its = summary["iterations"]
+    its["1"]["results"]["optimum"] = {**its["1"]["results"]["optimum"], "F_verified": 0.48, "F_pred": 0.50,
+                                      "dx_pred_percent": 0.80, "dx_verified_percent": 0.78, "dx_rel_error": 0.0256}
+    its["2"]["results"]["optimum"] = {**its["2"]["results"]["optimum"], "dx_rel_error": 0.167}
+    final = final_summary(its)
+    assert final["iteration"] == 1 and final["F_verified"] == 0.48 and final["dx_rel_error"] == 0.0256
+    assert final["margin_over_best_sampled_F"] == pytest.approx(0.48 - 0.3277)
+    assert final["margin_over_centre_F"] == pytest.approx(0.48 + 0.0923)
+    assert final["last"]["iteration"] == 2 and final["last"]["F_verified"] == 0.4667
+    summary["final"] = final
+    cells = dict(final_table(summary).rows)
+    assert cells["iteration"] == "1"
+    assert cells["the last iteration's optimum (verified below this one)"].startswith(
+        "iteration 2: F verified 0.4667 (predicted 0.4697), dx verified 0.7646 %BL (predicted 0.7681, 16.7 % apart;")
+    rows = {row[0]: row[1:] for row in checks_table(summary).rows}
+    assert rows["final optimum: predicted dx within 15 % of the verified dx"] == ("2.6 % apart (iteration 1)", "pass")
+    its["1"]["results"]["optimum"]["F_verified"] = 0.4667  # a tie goes to the earlier iteration
+    assert final_summary(its)["iteration"] == 1
+
+
+def test_checks_pass_and_fail_on_the_targets(summary):
+    rows = {row[0]: row[1:] for row in checks_table(summary).rows}
+    assert rows["iteration 0: held-out Gamma r_dot and Gamma xi >= 0.5"] == ("0.910 and 0.870", "pass")
+    assert rows["final verified F above the best iteration-0 sampled cycle's"] == ("margin +0.1390", "pass")
+    assert rows["final verified F above the verified iteration-0 box centre's"] == ("margin +0.5590", "pass")
+    assert rows["final optimum: predicted dx within 15 % of the verified dx"] == ("0.5 % apart (iteration 2)", "pass")
+    summary["iterations"]["0"]["results"]["model"]["gamma_xi"] = 0.49
+    summary["final"]["dx_rel_error"] = 0.151
+    summary["final"]["margin_over_best_sampled_F"] = -0.01
+    del summary["final"]["margin_over_centre_F"]
+    rows = {row[0]: row[1:] for row in checks_table(summary).rows}
+    assert rows["iteration 0: held-out Gamma r_dot and Gamma xi >= 0.5"] == ("0.910 and 0.490", "FAIL")
+    assert rows["final verified F above the best iteration-0 sampled cycle's"] == ("margin -0.0100", "FAIL")
+    assert rows["final verified F above the verified iteration-0 box centre's"] == ("no verified centre", "n/a")
+    assert rows["final optimum: predicted dx within 15 % of the verified dx"] == ("15.1 % apart (iteration 2)", "FAIL")
+
+
+def test_every_table_row_fills_its_header(summary):
+    tables = run_tables(summary)
+    assert tables[0].title.startswith("Final optimum")
+    for table in tables:
+        assert table.rows and all(len(row) == len(table.header) for row in table.rows), table.title
+
+
+def test_markdown_starts_with_the_final_optimum(summary):
+    text = render_markdown(summary)
+    headings = re.findall(r"^## (.+)$", text, flags=re.M)
+    assert headings == [t.title for t in run_tables(summary)]
+    assert "| margin in F over the verified iteration-0 box centre | +0.5590 |" in text
+
+
+def test_html_page_holds_every_table_as_html(summary):
+    page = render_html(summary)
+    assert page.startswith("<!DOCTYPE html>") and page.count("<table>") == len(run_tables(summary))
+    assert "<td>margin in F over the best iteration-0 sampled cycle</td><td>+0.1390</td>" in page
+    assert page.index("Final optimum") < page.index("Model and optimum per iteration")
+
+
+def test_html_escapes_cell_text(summary):
+    summary["run"] = "a<b>&c"
+    page = render_html(summary)
+    assert "a&lt;b&gt;&amp;c" in page and "a<b>" not in page
+
+
+def test_front_page_renders_as_an_html_table_before_the_description(summary):
+    rst = render_front_page([summary], "The *workflow* description.")
+    html = _rst_to_html(rst)
+    final = html[:html.index("Workflow")]
+    assert "<table" in final and "T_low=20, T_high=65, t_cycle=5.96, eta_ramp=0.03125" in final
+    assert "+0.5590" in final and "+0.1390" in final
+    assert "<em>workflow</em>" in html[html.index("Workflow"):]
+
+
+def test_front_page_escapes_markup_in_names(summary):
+    summary["run"] = "run_ *x* `y` {{ z }}"
+    rst = render_front_page([summary], "")
+    assert "{{" not in rst  # Snakemake renders the page with Jinja first
+    html = _rst_to_html(rst)
+    assert "run_ *x* `y` {{ z }}" in html
+
+
+def test_sweep_renders_one_row_per_run(summary):
+    other = {**summary, "run": "lambda_high", "lambda_percent_per_h": 0.2}
+    doc, text = render_sweep([summary, other])
+    assert set(doc) == {"main", "lambda_high"}
+    assert "| lambda_high | 0.2 | 0.4667 |" in text
+    assert render_sweep_html([summary, other]).count("<tr>") == 3
+
+
+def test_rendering_does_not_depend_on_the_json_key_order(summary):
+    reread = json.loads(json.dumps(summary, sort_keys=True))
+    assert render_html(reread) == render_html(summary)
+    assert render_front_page([reread], "") == render_front_page([summary], "")
+    assert dict(final_table(summary).rows)["cycle parameters"].startswith("T_low=20, T_high=65, t_cycle")
+
+
+def test_iterations_are_listed_in_numeric_order(summary):
+    one = summary["iterations"]["1"]
+    summary["iterations"] = {str(k): summary["iterations"]["0"] if k == 0 else one for k in range(12)}
+    reread = json.loads(json.dumps(summary, sort_keys=True))
+    for table in run_tables(reread)[2:]:  # after the final optimum and the checks
+        assert [row[0] for row in table.rows] == [str(k) for k in range(12)], table.title
