@@ -318,7 +318,7 @@ def fe_estimate(plant: str, size: BlockGridSize, stretch: bool, output_points: i
 
 
 def limits_schema() -> dict:
-    """JSON Schema of the workflow config's ``limits:`` section (added by :func:`analysis.config.load_schema`)."""
+    """JSON Schema of the workflow config's ``limits:`` section (added by :func:`analysis.pipeline.config.load_schema`)."""
     return {
         "description": (
             "Resource limits of every simulation, checked on an estimate from the settings alone before any job "

@@ -10,7 +10,7 @@ expected range; :func:`settings_to_mapping` gives the canonical mapping (every
 key, defaults filled in) that the cache key is computed from;
 :func:`settings_schema` gives the JSON Schema of the same fields (types,
 bounds, lengths, defaults and docs), from which the workflow's config schema
-builds each plant's section (:func:`analysis.config.load_schema`).
+builds each plant's section (:func:`analysis.pipeline.config.load_schema`).
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ importing it and scipy.
 The registry is the one list of plants: the ``fea simulate --plant`` choices,
 and the workflow config's ``plant`` values and per-plant sections (each
 generated from the plant's settings dataclass by :meth:`Plant.config_section`,
-see :func:`analysis.config.load_schema`).
+see :func:`analysis.pipeline.config.load_schema`).
 """
 
 from __future__ import annotations
