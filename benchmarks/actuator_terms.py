@@ -8,7 +8,7 @@ whole simulations; each variant is fitted on the others and scored on the held-o
 group (one-step Gamma of ``r_dot`` and the chained Gamma of ``xi``). The mean over
 folds chooses a variant; the test simulations (``test*.h5``) then give its
 held-out Gammas and free-run displacement error, as the pipeline's metrics do.
-Numbers of session 7 in docs/model.md, "The actuator model on the crawler".
+Its numbers are in docs/model.md, "The actuator model on the crawler".
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Adaptation to a changed environment on the swimmer (issue 12; the dissertation's figure 2-2).
+"""Adaptation to a changed environment on the swimmer (the dissertation's figure 2-2).
 
 For each seed ``s``: three trials of 40 perturbed cycles each (the loop's
 iteration-0 box, plan seeds ``2000 + 10 s + e``), simulated at the swimmer's

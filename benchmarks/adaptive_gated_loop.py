@@ -1,4 +1,4 @@
-"""Sample efficiency of Gamma-gated sampling in the loop, on the swimmer (issue 12; the dissertation's section 2.6).
+"""Sample efficiency of Gamma-gated sampling in the loop, on the swimmer (the dissertation's section 2.6).
 
 Three arms, each the default config on the swimmer (``config/config.yaml`` +
 ``config/swimmer.yaml``: 4 iterations, 10 training and 2 test simulations of 1 + 10 cycles per iteration, periodic

@@ -1,4 +1,4 @@
-"""Learning curve of the batch and adaptive (RLS) models on the swimmer (issue 12; the dissertation's figure 2-1).
+"""Learning curve of the batch and adaptive (RLS) models on the swimmer (the dissertation's figure 2-1).
 
 For each seed pair ``i``: a training trial and a held-out trial of 40 perturbed
 cycles each (:func:`adaptive_common.trial`, the loop's iteration-0 box, plan

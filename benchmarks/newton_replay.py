@@ -12,7 +12,7 @@ them all again with :func:`fea.fem.newton.solve_step` in order, with one
 persistent factorisation cache as in the integrator, and reports the Newton
 iterations, factorisations, failed solves and the median CPU time over the
 repeats. ``--set`` passes keyword arguments to ``solve_step`` (numbers of
-session 5 in docs/crawler.md, "Speed").
+docs/history.md, 2026-12-14, "Speed").
 """
 
 from __future__ import annotations

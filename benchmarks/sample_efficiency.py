@@ -1,4 +1,4 @@
-"""Sample-efficiency benchmark (issue 13): the model-based loop against black-box optimisers.
+"""Sample-efficiency benchmark: the model-based loop against black-box optimisers.
 
 Every method gets the same budget of simulated cycles and is charged for every
 cycle it simulates (warm-up, training, test and verification cycles). Every

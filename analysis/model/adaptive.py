@@ -73,7 +73,7 @@ import logging
 
 import numpy as np
 
-from analysis.model.forms import FreeForm, _cross
+from analysis.model.forms import FreeForm, outer_product_terms
 from analysis.features.fourier import evaluate_series, fit_series
 from analysis.model.local import ActuatorModel, LimitCycle, LocomotionModel
 from analysis.model.rls import RLSError, check_covariance, check_forgetting, rls_update
@@ -383,7 +383,7 @@ class AdaptiveActuatorModel(_RLSWindows, ActuatorModel):
     def _regressors(self, r, r_dot, u, theta_r, theta_u, theta_rdot) -> np.ndarray:
         dr = r - theta_r
         du = (np.asarray(u) - theta_u)[..., None]
-        return np.concatenate([np.ones(dr.shape[:-1] + (1,)), dr, du, _cross(dr, du)], axis=-1)
+        return np.concatenate([np.ones(dr.shape[:-1] + (1,)), dr, du, outer_product_terms(dr, du)], axis=-1)
 
     def _to_smoothed(self, coef: np.ndarray, theta_r: np.ndarray, theta_u: np.ndarray) -> np.ndarray:
         d = theta_r.shape[1]

@@ -24,19 +24,15 @@ intercept row first.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from analysis.features.fourier import evaluate_series
-
-if TYPE_CHECKING:
-    from analysis.model.local import LocomotionModel
-
-__all__ = ["LocomotionForm", "KinematicForm", "FreeForm", "FORMS", "form_named"]
 
 
-def _cross(dr: np.ndarray, rate: np.ndarray) -> np.ndarray:
+__all__ = ["LocomotionForm", "KinematicForm", "FreeForm", "FORMS", "form_named", "outer_product_terms"]
+
+
+def outer_product_terms(dr: np.ndarray, rate: np.ndarray) -> np.ndarray:
     """``dr outer rate`` flattened: shape (..., d * d), index ``i * d + j`` for ``dr_i rate_j``."""
     return (dr[..., :, None] * rate[..., None, :]).reshape(dr.shape[:-1] + (dr.shape[-1] * rate.shape[-1],))
 
@@ -46,6 +42,10 @@ class LocomotionForm:
 
     name = "form"
     fit_intercept = True
+    #: whether :meth:`regressors` needs the limit cycle's shape and the reference rate at the query phase
+    uses_reference = True
+    #: whether :meth:`connection` needs a shape (the limit cycle's when the caller gives none)
+    connection_needs_shape = True
 
     def design(self, dr: np.ndarray, r_dot: np.ndarray, rdot_ref: np.ndarray) -> np.ndarray:
         """Fitting regressors (n, p) of a window from ``dr`` (n, d), ``r_dot`` (n, d) and the window mean (d,)."""
@@ -55,13 +55,18 @@ class LocomotionForm:
         """Window coefficients (M, 1 + p, 3) in the form smoothed across phase; ``theta_r`` (M, d)."""
         raise NotImplementedError
 
-    def regressors(self, model: "LocomotionModel", phase: np.ndarray, r: np.ndarray, r_dot: np.ndarray) -> np.ndarray:
-        """Regressors (..., p) of a query at ``phase`` (...) for the smoothed coefficients of ``model``."""
+    def regressors(self, r: np.ndarray, r_dot: np.ndarray, theta_r: np.ndarray | None,
+                   rdot_ref: np.ndarray | None) -> np.ndarray:
+        """Regressors (..., p) of a query for the smoothed coefficients.
+
+        ``r`` and ``r_dot`` (..., d) are the query's shape and shape velocity; ``theta_r`` and
+        ``rdot_ref`` (..., d) the limit cycle's shape and the reference rate at its phase (``None``
+        when :attr:`uses_reference` is false).
+        """
         raise NotImplementedError
 
-    def connection(self, model: "LocomotionModel", c: np.ndarray, phase: np.ndarray, r: np.ndarray | None,
-                   d: int) -> np.ndarray:
-        """Local connection ``A`` (..., 3, d) from the smoothed coefficients ``c`` (..., 1 + p, 3)."""
+    def connection(self, c: np.ndarray, r: np.ndarray | None, d: int) -> np.ndarray:
+        """Local connection ``A`` (..., 3, d) from the smoothed coefficients ``c`` (..., 1 + p, 3) at shape ``r``."""
         raise NotImplementedError
 
 
@@ -71,9 +76,10 @@ class KinematicForm(LocomotionForm):
 
     name = "kinematic"
     fit_intercept = False
+    uses_reference = False
 
     def design(self, dr, r_dot, rdot_ref):
-        return np.concatenate([r_dot, _cross(dr, r_dot)], axis=-1)
+        return np.concatenate([r_dot, outer_product_terms(dr, r_dot)], axis=-1)
 
     def to_smoothed(self, coef, theta_r):
         # G' = G - H theta_r, the connection written as affine in r itself
@@ -84,12 +90,10 @@ class KinematicForm(LocomotionForm):
         out[:, 1:1 + d, :] -= np.einsum("mi,mijk->mjk", theta_r, H)
         return out
 
-    def regressors(self, model, phase, r, r_dot):
+    def regressors(self, r, r_dot, theta_r, rdot_ref):
         return self.design(r, r_dot, 0.0)
 
-    def connection(self, model, c, phase, r, d):
-        if r is None:
-            r = model.limit_cycle_.predict(phase)[0]
+    def connection(self, c, r, d):
         H = c[..., 1 + d:, :].reshape(c.shape[:-2] + (d, d, c.shape[-1]))
         G = c[..., 1:1 + d, :] + np.einsum("...i,...ijk->...jk", r, H)
         return -np.swapaxes(G, -1, -2)
@@ -101,20 +105,19 @@ class FreeForm(LocomotionForm):
 
     name = "free"
     fit_intercept = True
+    connection_needs_shape = False
 
     def design(self, dr, r_dot, rdot_ref):
         rate = r_dot - rdot_ref
-        return np.concatenate([dr, rate, _cross(dr, rate)], axis=-1)
+        return np.concatenate([dr, rate, outer_product_terms(dr, rate)], axis=-1)
 
     def to_smoothed(self, coef, theta_r):
         return coef
 
-    def regressors(self, model, phase, r, r_dot):
-        theta_r, _ = model.limit_cycle_.predict(phase)
-        rdot_ref = evaluate_series(model.rdot_ref_series_, phase)
+    def regressors(self, r, r_dot, theta_r, rdot_ref):
         return self.design(r - theta_r, r_dot, rdot_ref)
 
-    def connection(self, model, c, phase, r, d):
+    def connection(self, c, r, d):
         G = c[..., 1 + d:1 + 2 * d, :]  # (..., d, 3)
         return -np.swapaxes(G, -1, -2)
 

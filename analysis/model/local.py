@@ -339,7 +339,11 @@ class LocomotionModel(_WindowedModel):
 
     def velocity(self, phase: np.ndarray, r: np.ndarray, r_dot: np.ndarray) -> np.ndarray:
         """Predicted body velocity (..., 3) at phases (...), shapes and shape velocities (..., d)."""
-        return self._apply(phase, self.form.regressors(self, phase, r, r_dot))
+        theta_r = rdot_ref = None
+        if self.form.uses_reference:
+            theta_r = self.limit_cycle_.predict(phase)[0]
+            rdot_ref = evaluate_series(self.rdot_ref_series_, phase)
+        return self._apply(phase, self.form.regressors(r, r_dot, theta_r, rdot_ref))
 
     def connection(self, phase: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:
         """Estimated local connection ``A`` (..., 3, d), with ``xi = -A r_dot``.
@@ -347,7 +351,9 @@ class LocomotionModel(_WindowedModel):
         At shape ``r`` (..., d), by default the limit cycle ``theta_r(phase)``.
         """
         d = self.limit_cycle_.r_series_.shape[1]
-        return self.form.connection(self, self.coefficients(phase), phase, r, d)
+        if r is None and self.form.connection_needs_shape:
+            r = self.limit_cycle_.predict(phase)[0]
+        return self.form.connection(self.coefficients(phase), r, d)
 
     def predict(self, samples: PhaseSamples, r_dot: np.ndarray | None = None) -> np.ndarray:
         """Body velocity (n, 3) from measured shape and ``r_dot`` (measured unless given)."""

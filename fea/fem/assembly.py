@@ -160,7 +160,7 @@ def discretise(mesh: Mesh, layers, quadrature_order: int = 3,
         volume ratio at each quadrature point, or with its element-wise L2
         projection onto Q1 (the space of the mass balance's test functions),
         so that sub-element volume modes the mass balance cannot see do not
-        feel the mixing energy. Experimental (issue 8): "projected" lets a
+        feel the mixing energy. Experimental: "projected" lets a
         free pNIPAM block survive a 20 -> 65 C ramp in 56 s that stalls the
         pointwise form, changes the nominal bilayer cycle by 0.2 %, but its
         Newton fails on the drained manufactured solution with pNIPAM's own G.

@@ -93,7 +93,7 @@ class CrawlerSettings(GelSolverSettings, CrawlerGeometry):
                                               "1e-3 Pa s over 100 um)")
     # tighter than the gel problems' 1e-2 (on the first-cut design doubling 1e-2 moved the motion per cycle by
     # 6.7 %); on the default, 1e-2 and 2e-2 move it by under 0.5 % but save no CPU: Newton works harder on the
-    # longer steps (docs/crawler.md, "Speed (session 5)")
+    # longer steps (docs/history.md, 2026-12-14, "Speed")
     time_rtol: float = bounded(5e-3, low=1e-6, high=0.1,
                                doc="local error tolerance per step (of the thinnest layer for displacements, "
                                    "of R T / 100 for mu): from 1e-6 (below Newton's increment tolerance, 1e-5 of an element) "

@@ -30,8 +30,8 @@ The mesh (100 um along x, one element through every layer, with the floor
 crawler's 5 contact points per edge) is the coarsest whose halving and
 doubling of the element length, and two elements per layer, move the
 displacement per cycle by under 5 % (-1.5 %, +4.0 %, -2.1 %; 200 um and
-coarser put the heating anchor on the wrong bilayer; docs/crawler.md,
-"Session 9"). It costs half the earlier 62.5 um mesh with two per layer.
+coarser put the heating anchor on the wrong bilayer; docs/history.md,
+2026-12-17). It costs half the earlier 62.5 um mesh with two per layer.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Bad configs stop snakemake before any job, on one line naming the key (issue 14)."""
+"""Bad configs stop snakemake before any job, on one line naming the key."""
 
 import subprocess
 import sys

@@ -1,4 +1,4 @@
-"""Cluster runs (issue 11): the workflow through Snakemake's SLURM executor plugin on a real SLURM.
+"""Cluster runs: the workflow through Snakemake's SLURM executor plugin on a real SLURM.
 
 These tests need a running SLURM (`.ci/slurm-up` starts a single-node one; `.ci/run` calls it
 and then `python -m pytest -q -m slurm`). They are deselected from the plain `python -m pytest -q`

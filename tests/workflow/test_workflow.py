@@ -125,7 +125,7 @@ def test_kill_harness_trial_is_identical(tiny_run_once, tmp_path):
     assert all(r["resume_had_work"] for r in doc["rows"]), doc["rows"]
 
 
-# Issue 9's three bad inputs run through Snakemake itself: each must stop it before any job.
+# Three bad inputs run through Snakemake itself: each must stop it before any job.
 # Other bad configs: tests/workflow/test_config_errors.py.
 SNAKEMAKE_BAD_CONFIGS = [
     ("plant: crawler\ncrawler:\n  linker_thickness_m: 5.0e-4\n",

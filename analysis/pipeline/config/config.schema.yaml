@@ -5,7 +5,7 @@ description: >
   (everything except cache_dir, active_runs and runs) and is validated again.
   Every number has a lower and an upper bound, each with its reason in the
   key's description. An integer key takes integers only: 2.0 is rejected
-  (write 2). Beyond this schema, analysis/pipeline/config/__init__.py checks (before any job):
+  (write 2). Beyond this schema, analysis/pipeline/config/checks.py checks (before any job):
   every number finite (no .nan or .inf); every range [low, high] with low <
   high; T_low's full range below T_high's; model.window_width <= n_windows and
   coefficient_order <= (n_windows - 1) / 2; an output grid with at least
@@ -137,7 +137,7 @@ properties:
           simulations in order and plans no more once the online Gamma (eq. 2.6) of both adaptive
           models, over the iteration's cycles so far, reaches this value, after at least
           gate_min_cycles cycles. Needs model.estimator rls. Runs in analysis/pipeline/gated.py (python -m
-          analysis gated-loop), not in the Snakemake rules (README, "Gamma-gated sampling").
+          analysis gated-loop), not in the Snakemake rules (docs/adaptive.md).
           In (0, 1]: Gamma is a coefficient of determination, at most 1.
         type: [number, "null"]
         exclusiveMinimum: 0
@@ -191,13 +191,13 @@ properties:
         maximum: 10000
         default: 48
       window_width:
-        description: "Full width of each window in window spacings (> 1 overlaps neighbours), in [1, n_windows] (checked in analysis/pipeline/config/__init__.py; the schema's bound is n_windows' largest, 10000): narrower windows leave phases without data, and a window of n_windows spacings is the whole cycle."
+        description: "Full width of each window in window spacings (> 1 overlaps neighbours), in [1, n_windows] (checked in analysis/pipeline/config/checks.py; the schema's bound is n_windows' largest, 10000): narrower windows leave phases without data, and a window of n_windows spacings is the whole cycle."
         type: number
         minimum: 1
         maximum: 10000
         default: 2.0
       coefficient_order:
-        description: "Fourier order of the smoothing of every coefficient across phase, in [0, (n_windows - 1) / 2] (checked in analysis/pipeline/config/__init__.py; the schema's bound is that of n_windows' largest, 4999): 0 is constant coefficients, and above (n_windows - 1) / 2 the windows cannot determine the harmonics."
+        description: "Fourier order of the smoothing of every coefficient across phase, in [0, (n_windows - 1) / 2] (checked in analysis/pipeline/config/checks.py; the schema's bound is that of n_windows' largest, 4999): 0 is constant coefficients, and above (n_windows - 1) / 2 the windows cannot determine the harmonics."
         type: integer
         minimum: 0
         maximum: 4999
@@ -236,7 +236,7 @@ properties:
         maximum: 1000
         default: 5
       pool_iterations:
-        description: "Batch estimator: fit iteration k's model on the training simulations of iterations 0, 1, ..., k together (each shrunk box lies inside the earlier, wider ones, so their simulations add data around the new box instead of leaving the model to extrapolate from the new box alone); false fits on iteration k's training simulations only. The order CV (actuator_input_order a list) then folds over all pooled simulations; the held-out score, the best sampled cycle and the trust region stay on iteration k's own simulations. The crawler's default is true (config/config.yaml): fitted on its shrunk boxes alone its model collapsed (held-out Gamma xi 0.436, 0.362, then -300 in iterations 1-3; docs/crawler.md). The adaptive (rls) estimator carries its model across iterations and rejects it."
+        description: "Batch estimator: fit iteration k's model on the training simulations of iterations 0, 1, ..., k together (each shrunk box lies inside the earlier, wider ones, so their simulations add data around the new box instead of leaving the model to extrapolate from the new box alone); false fits on iteration k's training simulations only. The order CV (actuator_input_order a list) then folds over all pooled simulations; the held-out score, the best sampled cycle and the trust region stay on iteration k's own simulations. The crawler's main job pools (config/config.yaml): fitted on a shrunk box alone, the model extrapolates from that box's few cycles. The adaptive (rls) estimator carries its model across iterations and rejects it."
         type: boolean
         default: false
       order_search_jobs:
@@ -279,7 +279,7 @@ properties:
         maximum: 1
         default: 0.999
       rebase:
-        description: "rls, between iterations (analysis/pipeline/gated.py): move each window's expansion to the nominal gait the model predicts for the new box centre: exact (re-expand the polynomial, predictions unchanged), zeroth (eq. 2.8: only the intercept; on the swimmer it raised the free-run displacement error from 1 % to 42 %, docs/adaptive.md) or none (keep the first nominal gait)."
+        description: "rls, between iterations (analysis/pipeline/gated.py): move each window's expansion to the nominal gait the model predicts for the new box centre: exact (re-expand the polynomial, predictions unchanged), zeroth (eq. 2.8: only the intercept, which leaves the slopes expanded about the old gait; docs/adaptive.md) or none (keep the first nominal gait)."
         type: string
         enum: [exact, zeroth, none]
         default: exact
@@ -302,7 +302,7 @@ properties:
         maximum: 10000
         default: 24
   optimisation:
-    description: The shrinking-box optimisation loop (analysis/optimise/slsqp.py, analysis/loop.py).
+    description: The shrinking-box optimisation loop (analysis/optimise/slsqp.py; the iterations are the workflow's rules).
     type: object
     additionalProperties: false
     default: {}
@@ -381,7 +381,7 @@ properties:
         default: 0.2
 $defs:
   half_cycle_range:
-    description: "[low, high] of a half-cycle in hours, low < high (checked in analysis/pipeline/config/__init__.py), each in [0.025, 100] h (analysis.cycle.waveforms.HALF_CYCLE_RANGE_H): a stirred bath follows a set-point change no faster than about a minute, so a half-cycle under 90 s is not a temperature the body sees; 100 h is far beyond every gel's swelling time."
+    description: "[low, high] of a half-cycle in hours, low < high (checked in analysis/pipeline/config/checks.py), each in [0.025, 100] h (analysis.cycle.waveforms.HALF_CYCLE_RANGE_H): a stirred bath follows a set-point change no faster than about a minute, so a half-cycle under 90 s is not a temperature the body sees; 100 h is far beyond every gel's swelling time."
     type: array
     items: {type: number, minimum: 0.025, maximum: 100}
     minItems: 2

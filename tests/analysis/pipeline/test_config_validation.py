@@ -1,4 +1,4 @@
-"""Semantic config validation (issue 14): every bad input is rejected before any job, naming key, value, range."""
+"""Semantic config validation: every bad input is rejected before any job, naming key, value, range."""
 
 import json
 import logging

@@ -1,4 +1,4 @@
-"""Schedule bounds and number types (issue 14): named errors before anything large is allocated."""
+"""Schedule bounds and number types: named errors before anything large is allocated."""
 
 import time
 import tracemalloc
