@@ -27,10 +27,11 @@ from dataclasses import dataclass
 import numpy as np
 from sklearn.base import BaseEstimator, clone
 
+from analysis.cycle.waveforms import parameterisation_of, to_six
+from analysis.model.adaptive import AdaptiveActuatorModel, AdaptiveLocomotionModel
+from analysis.model.data import PhaseSamples
 from analysis.model.forms import form_named
 from analysis.model.local import ActuatorModel, LimitCycle, LocomotionModel, gamma
-from analysis.model.data import PhaseSamples
-from analysis.cycle.waveforms import parameterisation_of, to_six
 from fea.core import se2
 from fea.core.schedule import Schedule
 
@@ -107,7 +108,6 @@ class ChainedPrediction:
     dx_percent : ndarray, shape (B,)
         Mean forward displacement per cycle over the cycles after the first, % of body length.
     """
-
     time_s: np.ndarray
     phase: np.ndarray
     u: np.ndarray
@@ -139,7 +139,6 @@ class ChainedModel(BaseEstimator):
     Nested hyperparameters follow scikit-learn's ``part__name`` convention, e.g.
     ``set_params(actuator__n_windows=24)``.
     """
-
     def __init__(self, limit_cycle: LimitCycle | None = None, actuator: ActuatorModel | None = None,
                  locomotion: LocomotionModel | None = None, steps_per_cycle: int = 120):
         self.limit_cycle = limit_cycle
@@ -292,8 +291,6 @@ def chained_model_from_config(model: dict, input_order: int | None = None) -> Ch
                "coefficient_order": model["coefficient_order"]}
     estimator = model.get("estimator", "batch")
     if estimator == "rls":
-        from analysis.model.adaptive import AdaptiveActuatorModel, AdaptiveLocomotionModel
-
         rls = {**windows, "lambda_rls": model["lambda_rls"], "lambda_gamma": model["lambda_gamma"],
                "initial_covariance": model["initial_covariance"],
                "samples_per_cycle": model.get("rls_samples_per_cycle")}

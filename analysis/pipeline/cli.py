@@ -14,13 +14,7 @@ import json
 import logging
 from pathlib import Path
 
-from analysis.cycle.waveforms import (
-    WaveformError,
-    build_schedule,
-    cycle_time_h,
-    max_cycles,
-    parameter_names,
-)
+from analysis.cycle.waveforms import WaveformError, build_schedule, cycle_time_h, max_cycles, parameter_names
 from fea.core.atomic import write_json_atomic
 from fea.core.clitools import base_parser, configure_logging
 from fea.core.paths import check_input_file, check_output_file, describe_os_error

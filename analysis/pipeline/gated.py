@@ -34,8 +34,15 @@ import numpy as np
 
 from analysis.cycle.box import Box
 from analysis.cycle.plan import simulation_ids
+from analysis.features.extract import read_features
+from analysis.model.adaptive import rebase_chained
+from analysis.model.chained import chained_model_from_config
+from analysis.model.data import PhaseSamples
+from analysis.model.io import describe, save_model
+from analysis.model.metrics import evaluate_model
 from analysis.optimise.objective import Objective
 from analysis.pipeline.steps.box import write_iteration_box
+from analysis.pipeline.steps.fit import fit_iteration
 from analysis.pipeline.steps.optimise import write_optimum
 from analysis.pipeline.steps.sample import write_samples
 from analysis.pipeline.steps.simulate import simulation_job, write_plant_settings
@@ -97,11 +104,6 @@ def _simulate(run: dict, folder: Path, sim: str, settings: Path, samples: Path |
 
 def _fit_rls(model, train: list[str], it: Path, k: int, run: dict, box: Box) -> tuple[object, dict]:
     """Stream the iteration's training simulations into the adaptive ``model``, gated; returns it and the gate."""
-    from analysis.features.extract import read_features
-    from analysis.model.adaptive import rebase_chained
-    from analysis.model.chained import chained_model_from_config
-    from analysis.model.data import PhaseSamples
-
     s = run["sampling"]
     threshold, min_cycles = s["stop_at_gamma"], s["gate_min_cycles"]
     if model is None:
@@ -136,10 +138,6 @@ def _fit_rls(model, train: list[str], it: Path, k: int, run: dict, box: Box) -> 
 
 
 def _score(model, test: list[str], model_config: dict, out_model: Path, out_metrics: Path, gate: dict) -> None:
-    from analysis.features.extract import read_features
-    from analysis.model.io import describe, save_model
-    from analysis.model.metrics import evaluate_model
-
     metrics = evaluate_model(model, [read_features(p) for p in test], n_bins=model_config["phase_bins"])
     metrics.update({"train_simulations": len(gate["simulated"]), "train_cycles": gate["cycles"],
                     "online_gamma_r_dot": gate["gamma_actuator"][-1], "online_gamma_xi": gate["gamma_locomotion"][-1],
@@ -171,8 +169,6 @@ def run_gated_loop(run: dict, folder: str | Path, iterations: int | None = None)
         warm-ups included), ``cumulative_cycles``, ``F`` (verification runs only, else None) and, for
         verification runs, ``params`` (the verified cycle's parameters in the box's order).
     """
-    from analysis.pipeline.steps.fit import fit_iteration
-
     run = copy.deepcopy(run)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

@@ -16,7 +16,7 @@ rule plots:
             if sim.startswith("train")
         ],
         first=lambda w: f"results/{w.run}/iter0/schedules/{sims(w.run)[0]}.json",
-        optimum=lambda w: f"results/{w.run}/iter{iterations(w.run)[-1]}/schedules/optimum.json",
+        optima=per_iteration("results/{run}/iter{iter}/schedules/optimum.json"),
     output:
         cycles=report("results/{run}/plots/cycles.png", caption="../report/cycles.rst", category="Plots",
                       subcategory="{run}"),

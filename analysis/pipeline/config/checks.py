@@ -7,6 +7,7 @@ from typing import Mapping
 
 from analysis.cycle.box import Box
 from analysis.cycle.waveforms import WaveformError, parameter_names
+from analysis.model.input_terms import check_candidate_orders
 from analysis.model.windows import check_window_params
 from analysis.pipeline.config.memory import model_job_memory_gib
 from analysis.pipeline.config.schema import ConfigError
@@ -194,8 +195,6 @@ def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -
         )
     orders = model["actuator_input_order"]
     if isinstance(orders, list):
-        from analysis.model.input_terms import check_candidate_orders
-
         try:
             check_candidate_orders(orders, "config key 'model.actuator_input_order'")
         except ValueError as exc:

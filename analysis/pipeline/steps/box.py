@@ -1,6 +1,5 @@
 """The box rule's step: iteration k's search box (the initial box, or the previous one shrunk)."""
 
-
 from __future__ import annotations
 
 import logging
@@ -9,29 +8,24 @@ from pathlib import Path
 import numpy as np
 
 from analysis.cycle.box import Box
+from analysis.optimise.slsqp import shrink_box
+from analysis.pipeline.config import full_box, initial_box
 from fea.core.atomic import read_json
 
-__all__ = ['write_iteration_box']
+__all__ = ["write_iteration_box"]
 
 log = logging.getLogger(__name__)
+
 
 def write_iteration_box(waveform: dict, iteration: int, out: str | Path, previous_box: str | None = None,
                         previous_optimum: str | None = None, shrink_factor: float | None = None) -> None:
     """Write ``box.json``: at iteration 0 the configured initial box, later the previous box shrunk around its
     optimum."""
-    from analysis.pipeline.config import (  # jsonschema and the plant registry: only this step
-        full_box,
-        initial_box,
-    )
-
     if iteration == 0:
         box = initial_box(waveform)
     else:
         if previous_box is None or previous_optimum is None or shrink_factor is None:
             raise ValueError(f"iteration {iteration} needs the previous box, optimum and the shrink factor")
-        from analysis.optimise.slsqp import (
-            shrink_box,  # scipy.optimize: only this step needs it
-        )
 
         old = Box.from_json(previous_box)
         x = np.array(read_json(previous_optimum)["x"])

@@ -1,20 +1,23 @@
 """The fit rule's step: the chained model fitted on the training features and scored on the test features."""
 
-
 from __future__ import annotations
 
 import logging
 import time
 from pathlib import Path
 
-from analysis.features.extract import (
-    read_features,
-)
+from analysis.features.extract import read_features
+from analysis.model.chained import chained_model_from_config
+from analysis.model.data import PhaseSamples
+from analysis.model.io import describe, save_model
+from analysis.model.metrics import evaluate_model
+from analysis.model.order_selection import InputOrderSearch
 from fea.core.atomic import write_json_atomic
 
-__all__ = ['fit_iteration']
+__all__ = ["fit_iteration"]
 
 log = logging.getLogger(__name__)
+
 
 def fit_iteration(train: list[str], test: list[str], model_config: dict, out_model: str | Path,
                   out_metrics: str | Path, workers: int | None = None) -> dict:
@@ -28,13 +31,6 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
     ``metrics.json`` lists them under ``train_sims`` as ``<iteration folder>/<simulation>``. ``workers``
     processes fit the search's folds (default ``model_config["order_search_jobs"]``, or 1 without it).
     """
-    # imported here, not at the top: scikit-learn takes about 1 s to import, and the
-    # CLI's schedule and features commands need none of it
-    from analysis.model.chained import chained_model_from_config
-    from analysis.model.data import PhaseSamples
-    from analysis.model.io import describe, save_model
-    from analysis.model.metrics import evaluate_model
-
     train_f = [read_features(p) for p in train]
     test_f = [read_features(p) for p in test]
     train_sims = [f"{Path(p).parent.parent.name}/{Path(p).stem}" for p in train]
@@ -44,8 +40,6 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
     orders = model_config.get("actuator_input_order", 1)
     selection = None
     if isinstance(orders, (list, tuple)):
-        from analysis.model.order_selection import InputOrderSearch
-
         search = InputOrderSearch(chained_model_from_config(model_config, input_order=orders[0]), orders,
                                   model_config.get("input_order_folds", 5),
                                   n_jobs=workers or model_config.get("order_search_jobs", 1)).fit(train_f)

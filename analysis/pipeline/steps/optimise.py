@@ -1,6 +1,5 @@
 """The optimise rule's step: the cycle optimised on the fitted model inside the box."""
 
-
 from __future__ import annotations
 
 import logging
@@ -10,16 +9,17 @@ from pathlib import Path
 import numpy as np
 
 from analysis.cycle.box import Box
-from analysis.features.extract import (
-    Features,
-    read_features,
-)
+from analysis.features.extract import Features, read_features
+from analysis.model.io import load_model
 from analysis.optimise.objective import Objective
+from analysis.optimise.slsqp import CycleObjective, optimise_cycle
+from analysis.optimise.trust import DataDistance
 from fea.core.atomic import write_json_atomic
 
-__all__ = ['sampled_objective', 'write_optimum']
+__all__ = ["sampled_objective", "write_optimum"]
 
 log = logging.getLogger(__name__)
+
 
 def sampled_objective(features: list[Features], objective: Objective) -> dict:
     """Measured ``F`` of every sampled cycle after the warm-up, and the best one."""
@@ -47,10 +47,6 @@ def write_optimum(model_path: str, box_path: str, train: list[str], test: list[s
     sampled cycles. With a trust region ``optimum.json`` records it under ``trust_region``. ``workers``
     processes run the SLSQP starts (default ``optimisation["parallel_starts"]``, or 1 without it).
     """
-    # scikit-learn and scipy.optimize: imported by the steps that need them, not by the CLI's commands
-    from analysis.model.io import load_model
-    from analysis.optimise.slsqp import CycleObjective, optimise_cycle
-
     start = time.perf_counter()
     model = load_model(model_path)
     box = Box.from_json(box_path)
@@ -59,8 +55,6 @@ def write_optimum(model_path: str, box_path: str, train: list[str], test: list[s
     cycle_objective = CycleObjective(model, objective, optimisation["prediction_cycles"], initial_temperature_C)
     trust, trust_doc = None, None
     if optimisation.get("trust_radius") is not None:
-        from analysis.optimise.trust import DataDistance
-
         points = np.vstack([(f.cycle_params[f.warmup_cycles:] - box.low) / box.width for f in train_f])
         distance = DataDistance(points, optimisation.get("trust_bandwidth", 0.2))
         radius = distance.radius(optimisation["trust_radius"])

@@ -1,34 +1,37 @@
 """The plots rule's step: the run's figures."""
 
-
 from __future__ import annotations
 
 import logging
 
 import numpy as np
 
-from analysis.features.extract import (
-    read_features,
-)
-from fea.core.atomic import read_json
-
-__all__ = ['write_plots']
-
+from analysis.features.extract import read_features
+from analysis.model.io import load_model
 from analysis.pipeline.steps import by_iteration
+from analysis.report import plots
+from fea.core.atomic import read_json
+from fea.core.schedule import load_schedule
+
+__all__ = ["write_plots"]
 
 log = logging.getLogger(__name__)
 
-def write_plots(summary_path: str, metrics: list[str], models: list[str], features: list[str],
-                schedules: dict[str, str], full_ranges: dict, out: dict[str, str]) -> None:
-    """All figures of a run: ``out`` maps the names of :data:`analysis.report.plots.PLOT_NAMES` to PNG paths."""
-    from analysis.model.io import load_model
-    from analysis.report import plots
-    from fea.core.schedule import load_schedule
 
+def write_plots(summary_path: str, metrics: list[str], models: list[str], features: list[str], first: str,
+                optima: list[str], full_ranges: dict, out: dict[str, str]) -> None:
+    """All figures of a run: ``out`` maps the names of :data:`analysis.report.plots.PLOT_NAMES` to PNG paths.
+
+    ``first`` is an iteration-0 training schedule, ``optima`` every iteration's periodic optimum schedule;
+    the cycles figure shows the run's final optimum, ``summary["final"]``'s iteration.
+    """
     missing = set(plots.PLOT_NAMES) - set(out)
     if missing:
         raise ValueError(f"write_plots needs an output path for every figure; missing {sorted(missing)}")
     summary = read_json(summary_path)
+    final = summary["final"]["iteration"]
+    schedules = {"iteration-0 training simulation (perturbed cycles)": first,
+                 f"final optimum, iteration {final} (periodic)": by_iteration(optima)[final][0]}
     plots.plot_cycles({label: load_schedule(p) for label, p in schedules.items()}, out["cycles"])
     feats = by_iteration(features)
     phase = np.linspace(0, 2 * np.pi, 200, endpoint=False)

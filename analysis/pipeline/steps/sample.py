@@ -1,6 +1,5 @@
 """The sample rule's step: the iteration's planned simulations and their seeded cycles."""
 
-
 from __future__ import annotations
 
 import logging
@@ -9,9 +8,10 @@ from pathlib import Path
 from analysis.cycle.box import Box
 from analysis.cycle.plan import plan_iteration, write_plan
 
-__all__ = ['write_samples']
+__all__ = ["write_samples"]
 
 log = logging.getLogger(__name__)
+
 
 def write_samples(box_path: str | Path, out: str | Path, *, seed: int, sampling: dict, waveform: dict,
                   iteration: int, run: str) -> None:

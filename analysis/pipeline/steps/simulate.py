@@ -1,6 +1,5 @@
 """The simulate rules' steps: plant settings, a simulation's schedule, the simulation job and its features."""
 
-
 from __future__ import annotations
 
 import logging
@@ -9,16 +8,14 @@ from pathlib import Path
 import yaml
 
 from analysis.cycle.plan import schedule_from_samples
-from analysis.features.extract import (
-    extract_features,
-    write_features,
-)
+from analysis.features.extract import extract_features, write_features
 from fea.core.atomic import read_json, write_json_atomic, write_text_atomic
 from fea.core.record import read_record
 
-__all__ = ['write_plant_settings', 'write_sim_schedule', 'write_record_features', 'simulation_job']
+__all__ = ["write_plant_settings", "write_sim_schedule", "write_record_features", "simulation_job"]
 
 log = logging.getLogger(__name__)
+
 
 def write_plant_settings(settings: dict, out: str | Path) -> None:
     """Write a run's plant settings as the YAML file the simulator CLI reads."""

@@ -1,31 +1,22 @@
 """The summary rules' steps: the run summary, the sweep summary and the report's first page."""
 
-
 from __future__ import annotations
 
 import logging
 from pathlib import Path
 
-from analysis.features.extract import (
-    read_features,
-)
+from analysis.features.extract import read_features
 from analysis.optimise.objective import Objective
-from analysis.report.summary import (
-    final_summary,
-    iteration_summary,
-    render_front_page,
-    render_html,
-    render_markdown,
-    render_sweep,
-    render_sweep_html,
-)
+from analysis.report.summary import (final_summary, iteration_summary, render_front_page, render_html,
+                                     render_markdown, render_sweep, render_sweep_html)
 from fea.core.atomic import read_json, write_json_atomic, write_text_atomic
 
-__all__ = ['write_run_summary', 'write_sweep_summary', 'write_report_front']
+__all__ = ["write_run_summary", "write_sweep_summary", "write_report_front"]
 
 from analysis.pipeline.steps import by_iteration
 
 log = logging.getLogger(__name__)
+
 
 def write_run_summary(run: dict, objective: Objective, features: list[str], notes: list[str], metrics: list[str],
                       boxes: list[str], optima: list[str], verifications: list[str], out_json: str | Path,

@@ -1,6 +1,5 @@
 """The verify rules' steps: the optimum's (and the centre's) periodic schedule and its verified F."""
 
-
 from __future__ import annotations
 
 import logging
@@ -10,16 +9,14 @@ import numpy as np
 
 from analysis.cycle.box import Box
 from analysis.cycle.waveforms import build_schedule
-from analysis.features.extract import (
-    Features,
-    read_features,
-)
+from analysis.features.extract import Features, read_features
 from analysis.optimise.objective import Objective
 from fea.core.atomic import read_json, write_json_atomic
 
-__all__ = ['write_periodic_schedule', 'verified_objective', 'write_verification', 'progress_line']
+__all__ = ["write_periodic_schedule", "verified_objective", "write_verification", "progress_line"]
 
 log = logging.getLogger(__name__)
+
 
 def write_periodic_schedule(which: str, source: str, waveform: dict, warmup_cycles: int, cycles: int,
                             out: str | Path) -> None:
