@@ -388,7 +388,7 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
         Further terms, each returning element residuals and matrices.
     bulk : FormKernel, optional
         The gel's bulk terms; default the compiled
-        :func:`fea.fem.compiled.gel_kernel_compiled` (the same numbers as
+        :func:`fea.fem.compiled_gel.gel_kernel_compiled` (the same numbers as
         :func:`gel_kernel`, to round-off, 4-5 times faster).
     csr : bool
         Return the tangent as a SciPy CSR matrix; if False, its data array
@@ -397,7 +397,7 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     """
     start = time.perf_counter()
     if bulk is None:
-        from fea.fem.compiled import gel_kernel_compiled as bulk
+        from fea.fem.compiled_gel import gel_kernel_compiled as bulk
     R_e, K_e = bulk(disc, U, U_prev, T_K, dt_s, tangent)
     if body_force is not None and np.asarray(body_force).any():
         b = np.asarray(body_force, dtype=float)

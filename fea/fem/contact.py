@@ -273,11 +273,11 @@ class FloorKernel:
     def accumulate(self, disc, U, U_prev, T_K, dt_s, R_e: np.ndarray, K_e: np.ndarray | None) -> None:
         """Add the floor's terms into element residuals ``R_e`` and matrices ``K_e`` (None: residual only).
 
-        Compiled (:func:`fea.fem.compiled.floor_terms`); :meth:`reference` is
+        Compiled (:func:`fea.fem.compiled_floor.floor_terms`); :meth:`reference` is
         the same in NumPy. :func:`fea.fem.assembly.assemble` calls this in
         place of ``__call__`` (no temporary element arrays).
         """
-        from fea.fem.compiled import floor_terms  # numba: lazily, like the gel kernel
+        from fea.fem.compiled_floor import floor_terms  # numba: lazily, like the gel kernel
 
         c = self.contact
         friction = bool(np.isfinite(dt_s))
@@ -332,7 +332,7 @@ class FloorKernel:
         :func:`rigid_balance_shift` (for Newton's rigid-mode balance, :func:`fea.fem.newton.solve_step`)."""
         if np.isinf(dt_s):
             return U
-        from fea.fem.compiled import balance_shift  # numba: lazily, like the gel kernel
+        from fea.fem.compiled_floor import balance_shift  # numba: lazily, like the gel kernel
 
         if self.anchor is None:
             self._elastic_slip(np.zeros(1), dt_s)  # raises: the anchors must be set
@@ -349,10 +349,10 @@ class FloorKernel:
     def balance_reference(self, U: np.ndarray, U_prev: np.ndarray, dt_s: float,
                           applied_force: np.ndarray) -> np.ndarray:
         """:meth:`balance` through NumPy and :func:`rigid_balance_shift` (the reference the compiled
-        :func:`fea.fem.compiled.balance_shift` is tested against)."""
+        :func:`fea.fem.compiled_floor.balance_shift` is tested against)."""
         if np.isinf(dt_s):
             return U
-        from fea.fem.compiled import floor_points
+        from fea.fem.compiled_floor import floor_points
 
         _, ux, dux, p = floor_points(self._X, np.ascontiguousarray(U, dtype=float),
                                      np.ascontiguousarray(U_prev, dtype=float), self.edges.nodes, self.edges.N,
@@ -448,7 +448,7 @@ def rigid_balance_shift(contact: FloorContact, p: np.ndarray, elastic_slip: np.n
     if not floor_stiffness > 0:
         return 0.0
 
-    from fea.fem.compiled import balance_root  # numba: lazily, like the gel kernel
+    from fea.fem.compiled_floor import balance_root  # numba: lazily, like the gel kernel
 
     gamma = beta * s_e / (mu + beta * s_e)
     p, elastic_slip, weight_m = (np.ascontiguousarray(a, dtype=float) for a in (p, elastic_slip, weight_m))

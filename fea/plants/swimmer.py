@@ -1,6 +1,6 @@
 """The analytic stand-in plant: Purcell's three-link swimmer with sluggish joints.
 
-Geometry and mechanics (DESIGN section 6)
+Geometry and mechanics (docs/design.md, section 6)
 -----------------------------------------
 Three equal links of length ``l = 1/3`` (total length 1), resistive-force
 drag per unit length with longitudinal coefficient 1 and lateral coefficient

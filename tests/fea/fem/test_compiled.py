@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fea.fem.assembly import assemble, discretise, gel_kernel
-from fea.fem.compiled import gel_kernel_compiled
+from fea.fem.compiled_gel import gel_kernel_compiled
 from fea.fem.material import PAAM, PNIPAM
 from fea.fem.mesh import layered_rectangle
 

@@ -73,7 +73,7 @@ def test_the_compiled_floor_terms_equal_the_numpy_reference(rng, bath_drag, poin
         else:
             assert K is None and K_ref is None
     # the balance's points (compiled) against the NumPy ones
-    from fea.fem.compiled import floor_points
+    from fea.fem.compiled_floor import floor_points
 
     y, ux, dux, p = floor_points(kernel._X, U, U_prev, kernel.edges.nodes, kernel.edges.N, contact.stiffness_Pa_per_m,
                                  contact.smoothing_m)
@@ -271,7 +271,7 @@ def test_friction_derivatives_match_finite_differences_in_every_regime():
 
 
 def test_the_compiled_net_friction_is_the_sum_of_the_return_mapping(rng):
-    from fea.fem.compiled import net_friction
+    from fea.fem.compiled_floor import net_friction
 
     contact, dt = FloorContact(), 100.0
     beta = 1.0 / (contact.drag_velocity_m_s * dt)
