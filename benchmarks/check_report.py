@@ -11,13 +11,13 @@ What it checks:
 1. The first page (the report as it opens) is rendered by chromium and its DOM (``--dump-dom``,
    after the page's scripts ran) holds the final-optimum table of the run: a ``<table>`` whose text
    contains the run's optimal cycle parameters, its verified F and both margins, formatted as in
-   ``summary.json`` (:func:`analysis.report.summary.final_table`). A screenshot of that page is written.
+   ``summary.json`` (:func:`analysis.report.render.final_table`). A screenshot of that page is written.
 2. The Summary entry of the run is ``text/html``, so the report shows it inside itself instead of
    offering a download: a copy of the report that opens that entry the way a click on it does
    (``app.setView``) renders it in an ``<iframe>`` whose source is the entry (checked in the DOM,
    screenshot ``<stem>_summary_in_report.png``).
 3. That page, rendered by chromium on its own (the iframe's DOM is not part of the report's),
-   holds every table of :func:`analysis.report.summary.run_tables` as a ``<table>`` whose text contains
+   holds every table of :func:`analysis.report.render.run_tables` as a ``<table>`` whose text contains
    every cell (screenshot ``<stem>_summary.png``).
 
 It prints one line per check and exits 0 when all pass, 1 when one fails, and 2 when chromium or
@@ -38,7 +38,7 @@ from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote_to_bytes
 
-from analysis.report.summary import Table, final_table, run_tables
+from analysis.report.render import Table, final_table, run_tables
 from fea.core.atomic import atomic_path, write_text_atomic
 
 CHROMIUM_CANDIDATES = ("chromium", "chromium-browser", "/usr/bin/chromium")

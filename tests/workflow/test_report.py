@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from analysis.report.summary import final_table, run_tables
+from analysis.report.render import final_table, run_tables
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default",

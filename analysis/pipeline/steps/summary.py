@@ -7,8 +7,14 @@ from pathlib import Path
 
 from analysis.features.extract import read_features
 from analysis.optimise.objective import Objective
-from analysis.report.summary import (final_summary, iteration_summary, render_front_page, render_html,
-                                     render_markdown, render_sweep, render_sweep_html)
+from analysis.report.render import (
+    render_front_page,
+    render_html,
+    render_markdown,
+    render_sweep,
+    render_sweep_html,
+)
+from analysis.report.summary import final_summary, iteration_summary
 from fea.core.atomic import read_json, write_json_atomic, write_text_atomic
 
 __all__ = ["write_run_summary", "write_sweep_summary", "write_report_front"]

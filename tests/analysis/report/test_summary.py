@@ -7,8 +7,17 @@ import pytest
 from docutils.core import publish_parts
 from summary_example import example_summary
 
-from analysis.report.summary import (checks_table, final_summary, final_table, render_front_page, render_html,
-                              render_markdown, render_sweep, render_sweep_html, run_tables)
+from analysis.report.render import (
+    checks_table,
+    final_table,
+    render_front_page,
+    render_html,
+    render_markdown,
+    render_sweep,
+    render_sweep_html,
+    run_tables,
+)
+from analysis.report.summary import final_summary
 
 
 def _rst_to_html(rst: str) -> str:
