@@ -34,9 +34,10 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from analysis.cycle.waveforms import cycle_bounds, input_phase
+from analysis.features.options import check_feature_options
 from analysis.features.phaser import estimate_phase
 from analysis.features.smoothing import cutoff_for_cycles, lowpass, smooth_derivative
-from analysis.cycle.waveforms import cycle_bounds, input_phase
 from fea.core import se2
 from fea.core.atomic import atomic_path
 from fea.core.record import Record
@@ -124,6 +125,8 @@ def extract_features(record: Record, sim_id: str = "", warmup_cycles: int = 0,
         with the input phase, so that phase windows keep their meaning.
         Cycle labels always come from the input timing.
     """
+    check_feature_options(cutoff_harmonics=cutoff_harmonics, filter_order=filter_order, phase=phase,
+                          phaser_order=phaser_order)
     t = record.time_s
     if len(t) < 3:
         raise ValueError(f"record {record.key[:12]} has {len(t)} samples; at least 3 are needed")

@@ -14,7 +14,14 @@ import json
 import logging
 from pathlib import Path
 
-from analysis.cycle.waveforms import WaveformError, build_schedule, cycle_time_h, max_cycles, parameter_names
+from analysis.cycle.waveforms import (
+    WaveformError,
+    build_schedule,
+    cycle_time_h,
+    max_cycles,
+    parameter_names,
+)
+from analysis.features.options import check_feature_options
 from fea.core.atomic import write_json_atomic
 from fea.core.clitools import base_parser, configure_logging
 from fea.core.paths import check_input_file, check_output_file, describe_os_error
@@ -83,6 +90,11 @@ def _run(args: argparse.Namespace) -> int:
     for option in inputs:
         if getattr(args, option, None) is not None:
             check_input_file(getattr(args, option), f"--{option}")
+    if args.command in ("features", "simulation-job"):  # before the record is read or simulated
+        check_feature_options(cutoff_harmonics=args.cutoff_harmonics, filter_order=args.filter_order,
+                              phase=args.phase, phaser_order=args.phaser_order)
+        if args.warmup_cycles < 0:
+            raise ValueError(f"--warmup-cycles = {args.warmup_cycles}; expected an integer >= 0")
     if args.command == "schedule" and args.samples is not None:
         if not args.sim:
             raise ValueError("--samples needs --sim, the simulation id to extract")
