@@ -73,72 +73,18 @@ import logging
 
 import numpy as np
 
-from analysis.model.forms import FreeForm, outer_product_terms
 from analysis.features.fourier import evaluate_series, fit_series
+from analysis.model.data import PhaseSamples, nominal_rate_series, resample_cycles
+from analysis.model.forms import FreeForm, outer_product_terms
 from analysis.model.local import ActuatorModel, LimitCycle, LocomotionModel
-from analysis.model.rls import RLSError, check_covariance, check_forgetting, rls_update
-from analysis.model.data import PhaseSamples
+from analysis.model.rls import check_covariance, check_forgetting, check_samples_per_cycle, rls_update
 from analysis.model.windows import check_windows, window_centres, window_members
 
-__all__ = ["AdaptiveActuatorModel", "AdaptiveLocomotionModel", "check_samples_per_cycle", "nominal_rate_series",
-           "predicted_nominal", "rebase_chained", "resample_cycles"]
+__all__ = ["AdaptiveActuatorModel", "AdaptiveLocomotionModel"]
 
 log = logging.getLogger(__name__)
 
 FREE = FreeForm()
-
-
-def nominal_rate_series(samples: PhaseSamples, order: int) -> np.ndarray:
-    """Phase average of the shape rate, ``theta_rdot(phi)``, as a Fourier series (2 order + 1, d)."""
-    return fit_series(samples.phase, samples.r_dot, order)
-
-
-MAX_SAMPLES_PER_CYCLE = 100_000
-
-
-def check_samples_per_cycle(value, n_windows: int) -> int | None:
-    """``value`` if it is None or an integer in ``[n_windows, 100000]``, else an :class:`RLSError` naming it."""
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or \
-            not n_windows <= value <= MAX_SAMPLES_PER_CYCLE:
-        raise RLSError(f"samples_per_cycle must be null or an integer in [n_windows = {n_windows}, "
-                       f"{MAX_SAMPLES_PER_CYCLE}], got {value!r}")
-    return int(value)
-
-
-def resample_cycles(samples: PhaseSamples, n: int) -> PhaseSamples:
-    """Each cycle (group) of ``samples`` resampled at the phases ``2 pi (j + 1/2) / n``, in stream order.
-
-    Every field (shape, shape rate, input, body velocity) is interpolated linearly in phase between the
-    cycle's own samples; a grid phase before the cycle's first sample or after its last takes that
-    sample's values (at most one output step of the record). Grid phases farther than the cycle's
-    largest sample spacing from its samples are left out, so a partial cycle gives only the grid points
-    it covers. A cycle of fewer than two samples is passed on unchanged. The result depends on each
-    cycle's samples only, so streaming cycle by cycle or all at once gives the same stream.
-    """
-    if samples.n == 0:
-        return samples
-    _, first = np.unique(samples.group, return_index=True)
-    grid = 2 * np.pi * (np.arange(n) + 0.5) / n
-    parts = []
-    for g in samples.group[np.sort(first)]:
-        idx = np.flatnonzero(samples.group == g)
-        idx = idx[np.argsort(samples.phase[idx], kind="stable")]
-        ph = samples.phase[idx]
-        if len(idx) < 2:
-            parts.append((ph, samples.r[idx], samples.r_dot[idx], samples.u[idx], samples.xi[idx],
-                          samples.group[idx]))
-            continue
-        h = float(np.max(np.diff(ph)))
-        at = grid[(grid >= ph[0] - h) & (grid <= ph[-1] + h)]
-
-        def interp(a: np.ndarray) -> np.ndarray:
-            return np.column_stack([np.interp(at, ph, a[idx, j]) for j in range(a.shape[1])])
-
-        parts.append((at, interp(samples.r), interp(samples.r_dot), np.interp(at, ph, samples.u[idx]),
-                      interp(samples.xi), np.full(len(at), g, dtype=np.int64)))
-    return PhaseSamples(*(np.concatenate(f) for f in zip(*parts)), samples.body_length_m)
 
 
 def _rms(a: np.ndarray) -> np.ndarray:
@@ -448,38 +394,3 @@ class AdaptiveLocomotionModel(_RLSWindows, LocomotionModel):
             rdot_series: np.ndarray | None = None) -> "AdaptiveLocomotionModel":
         """See :meth:`_RLSWindows.fit`."""
         return _RLSWindows.fit(self, samples, y, limit_cycle, rdot_series)
-
-
-def predicted_nominal(model, params: np.ndarray, parameterisation: str, initial_temperature_C: float,
-                      cycles: int = 4) -> tuple[LimitCycle, np.ndarray]:
-    """The nominal gait of a new cycle as the fitted chained ``model`` predicts it (no simulation).
-
-    The model runs ``cycles`` repeats of ``params`` (p,) from ``initial_temperature_C``; the last cycle's
-    predicted shape, input and shape rate on the phase-locked grid give a :class:`LimitCycle` (the
-    model's limit-cycle order) and :func:`nominal_rate_series`.
-
-    Returns
-    -------
-    limit_cycle : LimitCycle
-    rdot_series : ndarray, shape (2K + 1, d)
-    """
-    pred = model.simulate(np.tile(np.asarray(params, dtype=float), (cycles, 1)), parameterisation,
-                          initial_temperature_C)
-    n = model.steps_per_cycle
-    last = slice(len(pred.phase[0]) - 1 - n, len(pred.phase[0]) - 1)
-    s = PhaseSamples(pred.phase[0, last], pred.r[0, last], pred.r_dot[0, last], pred.u[0, last], pred.xi[0, last],
-                     np.zeros(n, dtype=np.int64), model.body_length_m_)
-    order = model.limit_cycle_.order
-    return LimitCycle(order).fit(s), nominal_rate_series(s, order)
-
-
-def rebase_chained(model, params: np.ndarray, parameterisation: str, initial_temperature_C: float,
-                   order: str = "zeroth") -> None:
-    """Rebase both adaptive parts of a chained ``model`` onto the predicted nominal gait of ``params``.
-
-    ``order`` as for :meth:`_RLSWindows.rebase` (``"zeroth"``: eq. 2.8).
-    """
-    limit_cycle, rdot_series = predicted_nominal(model, params, parameterisation, initial_temperature_C)
-    model.actuator_.rebase(limit_cycle, rdot_series, order)
-    model.locomotion_.rebase(limit_cycle, rdot_series, order)
-    model.limit_cycle_ = limit_cycle

@@ -29,13 +29,13 @@ from sklearn.base import BaseEstimator, clone
 
 from analysis.cycle.waveforms import parameterisation_of, to_six
 from analysis.model.adaptive import AdaptiveActuatorModel, AdaptiveLocomotionModel
-from analysis.model.data import PhaseSamples
+from analysis.model.data import PhaseSamples, nominal_rate_series
 from analysis.model.forms import form_named
 from analysis.model.local import ActuatorModel, LimitCycle, LocomotionModel, gamma
 from fea.core import se2
 from fea.core.schedule import Schedule
 
-__all__ = ["ChainedModel", "ChainedPrediction", "chained_model_from_config", "input_rate", "phase_grid"]
+__all__ = ["predicted_nominal", "rebase_chained", "ChainedModel", "ChainedPrediction", "chained_model_from_config", "input_rate", "phase_grid"]
 
 _HOUR = 3600.0
 
@@ -180,7 +180,7 @@ class ChainedModel(BaseEstimator):
     def partial_fit(self, samples: PhaseSamples, y=None) -> "ChainedModel":
         """Continue the stream of adaptive parts (:mod:`analysis.model.adaptive`); fit if unfitted.
 
-        The limit cycle stays (move it with :func:`analysis.model.adaptive.rebase_chained`).
+        The limit cycle stays (move it with :func:`rebase_chained`).
 
         Raises
         ------
@@ -308,3 +308,38 @@ def chained_model_from_config(model: dict, input_order: int | None = None) -> Ch
         raise ValueError(f"model.estimator must be 'batch' or 'rls', got {estimator!r}")
     return ChainedModel(limit_cycle=LimitCycle(model["limit_cycle_order"]), actuator=actuator, locomotion=locomotion,
                         steps_per_cycle=model["steps_per_cycle"])
+
+
+def predicted_nominal(model, params: np.ndarray, parameterisation: str, initial_temperature_C: float,
+                      cycles: int = 4) -> tuple[LimitCycle, np.ndarray]:
+    """The nominal gait of a new cycle as the fitted chained ``model`` predicts it (no simulation).
+
+    The model runs ``cycles`` repeats of ``params`` (p,) from ``initial_temperature_C``; the last cycle's
+    predicted shape, input and shape rate on the phase-locked grid give a :class:`LimitCycle` (the
+    model's limit-cycle order) and :func:`nominal_rate_series`.
+
+    Returns
+    -------
+    limit_cycle : LimitCycle
+    rdot_series : ndarray, shape (2K + 1, d)
+    """
+    pred = model.simulate(np.tile(np.asarray(params, dtype=float), (cycles, 1)), parameterisation,
+                          initial_temperature_C)
+    n = model.steps_per_cycle
+    last = slice(len(pred.phase[0]) - 1 - n, len(pred.phase[0]) - 1)
+    s = PhaseSamples(pred.phase[0, last], pred.r[0, last], pred.r_dot[0, last], pred.u[0, last], pred.xi[0, last],
+                     np.zeros(n, dtype=np.int64), model.body_length_m_)
+    order = model.limit_cycle_.order
+    return LimitCycle(order).fit(s), nominal_rate_series(s, order)
+
+
+def rebase_chained(model, params: np.ndarray, parameterisation: str, initial_temperature_C: float,
+                   order: str = "zeroth") -> None:
+    """Rebase both adaptive parts of a chained ``model`` onto the predicted nominal gait of ``params``.
+
+    ``order`` as for :meth:`_RLSWindows.rebase` (``"zeroth"``: eq. 2.8).
+    """
+    limit_cycle, rdot_series = predicted_nominal(model, params, parameterisation, initial_temperature_C)
+    model.actuator_.rebase(limit_cycle, rdot_series, order)
+    model.locomotion_.rebase(limit_cycle, rdot_series, order)
+    model.limit_cycle_ = limit_cycle

@@ -7,8 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from analysis.features.extract import Features
+from analysis.features.fourier import fit_series
 
-__all__ = ["PhaseSamples", "XI_NAMES"]
+__all__ = ["PhaseSamples", "XI_NAMES", "nominal_rate_series", "resample_cycles"]
 
 XI_NAMES = ("x", "y", "theta")
 
@@ -119,3 +120,42 @@ class PhaseSamples:
             parts.append((f.phase[keep], f.r[keep], f.r_dot[keep], f.u[keep], f.xi[keep], group, f.u_dot[keep]))
         *fields, u_dot = (np.concatenate(p) for p in zip(*parts))
         return cls(*fields, body_length_m=lengths[0], u_dot=u_dot)
+
+
+def nominal_rate_series(samples: PhaseSamples, order: int) -> np.ndarray:
+    """Phase average of the shape rate, ``theta_rdot(phi)``, as a Fourier series (2 order + 1, d)."""
+    return fit_series(samples.phase, samples.r_dot, order)
+
+
+def resample_cycles(samples: PhaseSamples, n: int) -> PhaseSamples:
+    """Each cycle (group) of ``samples`` resampled at the phases ``2 pi (j + 1/2) / n``, in stream order.
+
+    Every field (shape, shape rate, input, body velocity) is interpolated linearly in phase between the
+    cycle's own samples; a grid phase before the cycle's first sample or after its last takes that
+    sample's values (at most one output step of the record). Grid phases farther than the cycle's
+    largest sample spacing from its samples are left out, so a partial cycle gives only the grid points
+    it covers. A cycle of fewer than two samples is passed on unchanged. The result depends on each
+    cycle's samples only, so streaming cycle by cycle or all at once gives the same stream.
+    """
+    if samples.n == 0:
+        return samples
+    _, first = np.unique(samples.group, return_index=True)
+    grid = 2 * np.pi * (np.arange(n) + 0.5) / n
+    parts = []
+    for g in samples.group[np.sort(first)]:
+        idx = np.flatnonzero(samples.group == g)
+        idx = idx[np.argsort(samples.phase[idx], kind="stable")]
+        ph = samples.phase[idx]
+        if len(idx) < 2:
+            parts.append((ph, samples.r[idx], samples.r_dot[idx], samples.u[idx], samples.xi[idx],
+                          samples.group[idx]))
+            continue
+        h = float(np.max(np.diff(ph)))
+        at = grid[(grid >= ph[0] - h) & (grid <= ph[-1] + h)]
+
+        def interp(a: np.ndarray) -> np.ndarray:
+            return np.column_stack([np.interp(at, ph, a[idx, j]) for j in range(a.shape[1])])
+
+        parts.append((at, interp(samples.r), interp(samples.r_dot), np.interp(at, ph, samples.u[idx]),
+                      interp(samples.xi), np.full(len(at), g, dtype=np.int64)))
+    return PhaseSamples(*(np.concatenate(f) for f in zip(*parts)), samples.body_length_m)

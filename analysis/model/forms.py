@@ -27,8 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-
-
 __all__ = ["LocomotionForm", "KinematicForm", "FreeForm", "FORMS", "form_named", "outer_product_terms"]
 
 

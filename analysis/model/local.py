@@ -42,12 +42,17 @@ from __future__ import annotations
 import numpy as np
 from sklearn.base import BaseEstimator
 
-from analysis.model.forms import KinematicForm, LocomotionForm
 from analysis.features.fourier import evaluate_series, fit_series
+from analysis.model.data import PhaseSamples
+from analysis.model.forms import KinematicForm, LocomotionForm
 from analysis.model.input_terms import MAX_INPUT_ORDER, input_exponents, monomials
 from analysis.model.ridge import grouped_cv_errors, ridge_path
-from analysis.model.data import PhaseSamples
-from analysis.model.windows import DEFAULT_ALPHAS, check_window_params, window_centres, window_members
+from analysis.model.windows import (
+    DEFAULT_ALPHAS,
+    check_window_params,
+    window_centres,
+    window_members,
+)
 
 __all__ = ["LimitCycle", "ActuatorModel", "LocomotionModel", "gamma", "DEFAULT_ALPHAS"]
 

@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from analysis.model.chained import ChainedModel
-from analysis.features.extract import Features
-from analysis.model.local import gamma
-from analysis.model.data import PhaseSamples
 from analysis.cycle.waveforms import parameterisation_of
+from analysis.features.extract import Features
+from analysis.model.chained import ChainedModel
+from analysis.model.data import PhaseSamples
+from analysis.model.local import gamma
 
 __all__ = ["one_step_gammas", "free_run_errors", "per_phase_errors", "evaluate_model"]
 

@@ -27,11 +27,11 @@ from dataclasses import dataclass
 import numpy as np
 from sklearn.base import BaseEstimator, clone
 
-from analysis.model.chained import ChainedModel
 from analysis.features.extract import Features
+from analysis.model.chained import ChainedModel
+from analysis.model.data import PhaseSamples
 from analysis.model.input_terms import check_candidate_orders
 from analysis.model.metrics import one_step_gammas
-from analysis.model.data import PhaseSamples
 
 __all__ = ["InputOrderSearch", "OrderScore", "TIE_TOLERANCE", "check_candidate_orders", "choose_order",
            "simulation_folds"]

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["RLSError", "check_forgetting", "check_covariance", "rls_update"]
+__all__ = ["MAX_SAMPLES_PER_CYCLE", "check_samples_per_cycle", "RLSError", "check_forgetting", "check_covariance", "rls_update"]
 
 
 class RLSError(ValueError):
@@ -89,3 +89,17 @@ def check_covariance(value: float) -> float:
             or value <= 0:
         raise RLSError(f"initial_covariance must be a finite number > 0, got {value!r}")
     return float(value)
+
+
+MAX_SAMPLES_PER_CYCLE = 100_000
+
+
+def check_samples_per_cycle(value, n_windows: int) -> int | None:
+    """``value`` if it is None or an integer in ``[n_windows, 100000]``, else an :class:`RLSError` naming it."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or \
+            not n_windows <= value <= MAX_SAMPLES_PER_CYCLE:
+        raise RLSError(f"samples_per_cycle must be null or an integer in [n_windows = {n_windows}, "
+                       f"{MAX_SAMPLES_PER_CYCLE}], got {value!r}")
+    return int(value)

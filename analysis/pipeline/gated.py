@@ -35,8 +35,7 @@ import numpy as np
 from analysis.cycle.box import Box
 from analysis.cycle.plan import simulation_ids
 from analysis.features.extract import read_features
-from analysis.model.adaptive import rebase_chained
-from analysis.model.chained import chained_model_from_config
+from analysis.model.chained import chained_model_from_config, rebase_chained
 from analysis.model.data import PhaseSamples
 from analysis.model.io import describe, save_model
 from analysis.model.metrics import evaluate_model

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from sklearn.base import clone
 
-from analysis.model.adaptive import AdaptiveActuatorModel, AdaptiveLocomotionModel, nominal_rate_series, resample_cycles
-from analysis.model.chained import ChainedModel
-from analysis.model.local import LimitCycle, LocomotionModel
 from analysis.features.fourier import evaluate_series
-from analysis.model.data import PhaseSamples
+from analysis.model.adaptive import AdaptiveActuatorModel, AdaptiveLocomotionModel
+from analysis.model.chained import ChainedModel
+from analysis.model.data import PhaseSamples, nominal_rate_series, resample_cycles
+from analysis.model.local import LimitCycle
 from analysis.model.windows import window_centres, window_members
 
 
@@ -177,9 +177,9 @@ def test_bad_hyperparameters_are_named(swimmer_dataset, key, value, match):
 
 def test_the_fit_step_fits_and_saves_the_rls_model(swimmer_dataset, tmp_path):
     """model.estimator: rls through the workflow's fit step (analysis.pipeline.steps.fit.fit_iteration)."""
-    from analysis.pipeline.config import resolve_runs
     from analysis.features.extract import write_features
     from analysis.model.io import load_model
+    from analysis.pipeline.config import resolve_runs
     from analysis.pipeline.steps.fit import fit_iteration
 
     paths = {}

@@ -12,8 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
-from analysis.model.adaptive import rebase_chained
-from analysis.model.chained import chained_model_from_config
+from analysis.model.chained import chained_model_from_config, rebase_chained
 from analysis.pipeline.config import load_config_files, resolve_runs
 from analysis.pipeline.gated import loop_settings, run_gated_loop
 
