@@ -42,59 +42,14 @@ from typing import Callable
 import numpy as np
 
 from fea.fem import material as gel
-from fea.fem.elements import gauss_2d, geometry, q1_shape, q2_shape
+from fea.fem.elements import DofMap, gauss_2d, geometry, inverse_2x2, q1_shape, q2_shape
 from fea.fem.mesh import Mesh
-from fea.fem.tensors import inverse_2x2
 
 __all__ = ["KINEMATICS", "MIXING", "DofMap", "Discretisation", "discretise", "assemble", "gel_kernel", "body_force_kernel",
            "solvent_source_kernel", "FormKernel", "inverse_2x2", "deformation_gradient"]
 
 KINEMATICS = ("generalised_plane_strain", "plane_strain")
 MIXING = ("pointwise", "projected")
-
-
-@dataclass(frozen=True)
-class DofMap:
-    """Where each unknown sits in the global vector ``U``.
-
-    Attributes
-    ----------
-    n_nodes, n_vertices : int
-    stretch : int or None
-        Index of the out-of-plane stretch unknown (generalised plane strain), else None.
-    """
-
-    n_nodes: int
-    n_vertices: int
-    stretch: int | None
-
-    @property
-    def n_dof(self) -> int:
-        return 2 * self.n_nodes + self.n_vertices + (self.stretch is not None)
-
-    @property
-    def u(self) -> slice:
-        return slice(0, 2 * self.n_nodes)
-
-    @property
-    def mu(self) -> slice:
-        return slice(2 * self.n_nodes, 2 * self.n_nodes + self.n_vertices)
-
-    def mu_dof(self, vertex) -> np.ndarray:
-        """Global index of the potential at vertex index ``vertex``."""
-        return 2 * self.n_nodes + np.asarray(vertex)
-
-    def kind(self) -> np.ndarray:
-        """0 for displacements, 1 for potentials, 2 for the stretch; shape (n_dof,)."""
-        out = np.zeros(self.n_dof, dtype=int)
-        out[self.mu] = 1
-        if self.stretch is not None:
-            out[self.stretch] = 2
-        return out
-
-    def stretch_z(self, U: np.ndarray) -> float:
-        """Out-of-plane stretch of state ``U``."""
-        return 1.0 if self.stretch is None else 1.0 + float(U[self.stretch])
 
 
 @dataclass(frozen=True)

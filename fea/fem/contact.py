@@ -118,9 +118,7 @@ class FloorKernel:
         the same in NumPy. :func:`fea.fem.assembly.assemble` calls this in
         place of ``__call__`` (no temporary element arrays).
         """
-        from fea.fem.compiled_floor import (
-            floor_terms,  # numba: lazily, like the gel kernel
-        )
+        from fea.fem.compiled_floor import floor_terms  # numba: lazily, like the gel kernel
 
         c = self.contact
         friction = bool(np.isfinite(dt_s))
@@ -175,9 +173,7 @@ class FloorKernel:
         :func:`rigid_balance_shift` (for Newton's rigid-mode balance, :func:`fea.fem.newton.solve_step`)."""
         if np.isinf(dt_s):
             return U
-        from fea.fem.compiled_floor import (
-            balance_shift,  # numba: lazily, like the gel kernel
-        )
+        from fea.fem.compiled_floor import balance_shift  # numba: lazily, like the gel kernel
 
         if self.anchor is None:
             self._elastic_slip(np.zeros(1), dt_s)  # raises: the anchors must be set
@@ -293,9 +289,7 @@ def rigid_balance_shift(contact: FloorContact, p: np.ndarray, elastic_slip: np.n
     if not floor_stiffness > 0:
         return 0.0
 
-    from fea.fem.compiled_floor import (
-        balance_root,  # numba: lazily, like the gel kernel
-    )
+    from fea.fem.compiled_floor import balance_root  # numba: lazily, like the gel kernel
 
     gamma = beta * s_e / (mu + beta * s_e)
     p, elastic_slip, weight_m = (np.ascontiguousarray(a, dtype=float) for a in (p, elastic_slip, weight_m))

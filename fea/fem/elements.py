@@ -1,20 +1,42 @@
-"""Reference-element shape functions and Gauss quadrature for Q2/Q1 quadrilaterals.
+"""Q2/Q1 quadrilaterals: reference shape functions, Gauss quadrature, batched 2x2 tensor helpers, the dof map.
 
 Node order as in :mod:`fea.fem.mesh`. All arrays are evaluated once at the
-quadrature points and reused by the assembly.
+quadrature points and reused by the assembly. :class:`DofMap` places every
+unknown (two displacements per node, a potential per vertex, the out-of-plane
+stretch) in the global vector.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from fea.fem.tensors import det_2x2, inverse_2x2
-
-__all__ = ["gauss_2d", "q2_shape", "q1_shape", "geometry"]
+__all__ = ["gauss_2d", "q2_shape", "q1_shape", "geometry", "det_2x2", "inverse_2x2", "inverse_transpose_2x2", "DofMap"]
 
 _Q2_1D_NODES = np.array([-1.0, 1.0, 0.0])  # 1-D index of the element's nodes: 0 (-1), 1 (+1), 2 (0)
 _Q2_INDEX = np.array([(0, 0), (1, 0), (1, 1), (0, 1), (2, 0), (1, 2), (2, 1), (0, 2), (2, 2)])
 _Q1_INDEX = np.array([(0, 0), (1, 0), (1, 1), (0, 1)])
+
+
+def det_2x2(F: np.ndarray) -> np.ndarray:
+    """Determinants of stacked 2x2 matrices, shape (...,) from (..., 2, 2)."""
+    return F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]
+
+
+def inverse_2x2(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inverse (..., 2, 2) and determinant (...) of stacked 2x2 matrices."""
+    J = det_2x2(F)
+    inv = np.empty_like(F)
+    inv[..., 0, 0], inv[..., 1, 1] = F[..., 1, 1], F[..., 0, 0]
+    inv[..., 0, 1], inv[..., 1, 0] = -F[..., 0, 1], -F[..., 1, 0]
+    return inv / J[..., None, None], J
+
+
+def inverse_transpose_2x2(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Determinant (...) and inverse transpose ``F^-T`` (..., 2, 2) of stacked 2x2 matrices."""
+    inv, J = inverse_2x2(F)
+    return J, np.swapaxes(inv, -1, -2)
 
 
 def gauss_2d(order: int = 3) -> tuple[np.ndarray, np.ndarray]:
@@ -86,3 +108,47 @@ def geometry(coords: np.ndarray, dN_geom: np.ndarray, dN_ref: np.ndarray,
     inv, _ = inverse_2x2(jac)
     dN = np.einsum("qnb,eqba->eqna", dN_ref, inv)
     return dN, det * weights
+
+
+@dataclass(frozen=True)
+class DofMap:
+    """Where each unknown sits in the global vector ``U``.
+
+    Attributes
+    ----------
+    n_nodes, n_vertices : int
+    stretch : int or None
+        Index of the out-of-plane stretch unknown (generalised plane strain), else None.
+    """
+
+    n_nodes: int
+    n_vertices: int
+    stretch: int | None
+
+    @property
+    def n_dof(self) -> int:
+        return 2 * self.n_nodes + self.n_vertices + (self.stretch is not None)
+
+    @property
+    def u(self) -> slice:
+        return slice(0, 2 * self.n_nodes)
+
+    @property
+    def mu(self) -> slice:
+        return slice(2 * self.n_nodes, 2 * self.n_nodes + self.n_vertices)
+
+    def mu_dof(self, vertex) -> np.ndarray:
+        """Global index of the potential at vertex index ``vertex``."""
+        return 2 * self.n_nodes + np.asarray(vertex)
+
+    def kind(self) -> np.ndarray:
+        """0 for displacements, 1 for potentials, 2 for the stretch; shape (n_dof,)."""
+        out = np.zeros(self.n_dof, dtype=int)
+        out[self.mu] = 1
+        if self.stretch is not None:
+            out[self.stretch] = 2
+        return out
+
+    def stretch_z(self, U: np.ndarray) -> float:
+        """Out-of-plane stretch of state ``U``."""
+        return 1.0 if self.stretch is None else 1.0 + float(U[self.stretch])

@@ -59,7 +59,7 @@ from functools import cached_property
 
 import numpy as np
 
-from fea.fem.tensors import inverse_transpose_2x2
+from fea.fem.elements import inverse_transpose_2x2
 
 __all__ = ["R_GAS", "OMEGA", "T_CURE_K", "PAAM_DIFFUSIVITY_M2_S", "GelLayer", "PNIPAM", "PAAM", "mixing_pressure", "free_energy",
            "first_piola", "gel_state", "solvent_content", "stress_tangent", "stress_mu_tangent", "content_tangent",

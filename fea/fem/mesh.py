@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Mesh", "layered_rectangle", "block_mesh", "boundary_edges", "boundary_loop_of", "polygon_area"]
+__all__ = ["distorted_square", "Mesh", "layered_rectangle", "block_mesh", "boundary_edges", "boundary_loop_of", "polygon_area"]
 
 
 @dataclass(frozen=True)
@@ -250,3 +250,25 @@ def polygon_area(points: np.ndarray) -> float:
     """Signed shoelace area (m^2) of a closed polygon given by its vertices (n, 2), positive counter-clockwise."""
     x, y = points[:, 0], points[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def distorted_square(L: float, n: int, amplitude: float = 0.08) -> Mesh:
+    """An ``n x n`` Q2 mesh of ``[0, L]^2`` with vertices moved by a smooth map that fixes the boundary.
+
+    ``X -> X + a L (sin(pi x) sin(2 pi y), -sin(2 pi x) sin(pi y))`` (``x = X / L``) on the
+    vertices; mid-side nodes at the midpoints of the (straight) edges and centre
+    nodes at the average of their element's vertices, so every element is a
+    bilinear map. The same map at every refinement: element shapes and sizes vary
+    by about +-25 % across the mesh.
+    """
+    base = layered_rectangle(L, [L], nx=n, ny_per_layer=n)
+    x, y = base.nodes[:, 0] / L, base.nodes[:, 1] / L
+    moved = base.nodes + amplitude * L * np.column_stack([np.sin(np.pi * x) * np.sin(2 * np.pi * y),
+                                                          -np.sin(2 * np.pi * x) * np.sin(np.pi * y)])
+    nodes = base.nodes.copy()
+    el = base.elements
+    nodes[el[:, :4]] = moved[el[:, :4]]
+    for side, (a, b) in zip(range(4, 8), [(0, 1), (1, 2), (2, 3), (3, 0)]):
+        nodes[el[:, side]] = 0.5 * (moved[el[:, a]] + moved[el[:, b]])
+    nodes[el[:, 8]] = moved[el[:, :4]].mean(axis=1)
+    return Mesh(nodes, el, base.vertex_of_node, base.layer, base.segment, base.boundaries)

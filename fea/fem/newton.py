@@ -18,7 +18,7 @@ the increment scales (``L_ref`` and ``R T``), which makes it well conditioned
 (raw condition number 1e18, scaled 1e7).
 
 Factorisation reuse. The sparse LU of the scaled tangent
-(:class:`fea.fem.sparse_lu.PatternLU`: a COLAMD column order and the pivots of
+(:class:`fea.fem.pattern_lu.PatternLU`: a COLAMD column order and the pivots of
 its last full factorisation kept for the pattern, so that a new tangent is
 only refactorised numerically) is kept in a :class:`NewtonCache` across
 iterations and steps and reused
@@ -60,7 +60,7 @@ from fea.fem import material as gel
 from fea.fem.assembly import Discretisation, assemble
 
 if TYPE_CHECKING:
-    from fea.fem.sparse_lu import PatternLU
+    from fea.fem.pattern_lu import PatternLU
 
 #: Threshold partial pivoting: keep the diagonal pivot if it is at least this fraction of the column's
 #: largest entry. On the scaled tangent 0.01 (instead of 1, strict partial pivoting) cuts the fill by a
@@ -110,7 +110,7 @@ class NewtonCache:
     (built once per set of prescribed dofs) and the last LU factorisation with
     the step length it was computed for. ``factorisations`` counts the LUs.
     ``ordering`` is the LU's fill-reducing column order (as SuperLU names
-    them, :func:`fea.fem.sparse_lu.fill_reducing_order`): COLAMD by default.
+    them, :func:`fea.fem.pattern_lu.fill_reducing_order`): COLAMD by default.
     ``pattern_lu`` keeps the pivots of the block's last full factorisation.
     """
 
@@ -139,7 +139,7 @@ class NewtonCache:
             self._fixed_key = key
             self._layout = None
             self.lu = None
-            from fea.fem.sparse_lu import PatternLU  # lazy: importing the plants (for the config schema) needs no numba
+            from fea.fem.pattern_lu import PatternLU  # lazy: importing the plants (for the config schema) needs no numba
 
             self.pattern_lu = PatternLU(self.ordering, PIVOT_THRESHOLD)
         return self._block

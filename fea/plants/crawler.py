@@ -43,8 +43,16 @@ from fea.fem.contact import LOBATTO, FloorContact, floor_kernel
 from fea.fem.material import R_GAS, T_CURE_K, collective_diffusivity
 from fea.fem.mesh import boundary_loop_of
 from fea.fem.stepping import C_TO_K, StepControl
-from fea.plants.crawler_geometry import ACTIVE, PASSIVE, SEGMENTS, CrawlerGeometry, crawler_mesh, crawler_mesh_size
-from fea.plants.hydrogel import GelSolverSettings, initial_state, integrate_reporting_spinodal
+from fea.plants.crawler_geometry import (
+    ACTIVE,
+    PASSIVE,
+    SEGMENTS,
+    CrawlerGeometry,
+    crawler_mesh,
+    crawler_mesh_size,
+)
+from fea.plants.gel_settings import GelSolverSettings
+from fea.plants.hydrogel import initial_state, integrate_reporting_spinodal
 
 __all__ = ["CrawlerSettings", "simulate_crawler", "crawler_resources", "GRAVITY_M_S2"]
 

@@ -61,7 +61,7 @@ import numpy as np
 from fea.fem.assembly import discretise
 from fea.fem.elements import gauss_2d, geometry, q1_shape, q2_shape
 from fea.fem.material import GelLayer
-from fea.fem.mesh import Mesh, layered_rectangle
+from fea.fem.mesh import Mesh, distorted_square
 from fea.fem.newton import solve_step
 from fea.verify.reference import OMEGA, R, RefGel, first_piola_2d
 
@@ -201,28 +201,6 @@ def sources(ms: Manufactured, X: np.ndarray, t: float, T_K: float, gel: RefGel,
     if ms.time_dependent:
         source = source + _rate(lambda tt: (_volume_ratio(ms, X, tt) - gel.phi0) / OMEGA, t, k)
     return body, source
-
-
-def distorted_square(L: float, n: int, amplitude: float = 0.08) -> Mesh:
-    """An ``n x n`` Q2 mesh of ``[0, L]^2`` with vertices moved by a smooth map that fixes the boundary.
-
-    ``X -> X + a L (sin(pi x) sin(2 pi y), -sin(2 pi x) sin(pi y))`` (``x = X / L``) on the
-    vertices; mid-side nodes at the midpoints of the (straight) edges and centre
-    nodes at the average of their element's vertices, so every element is a
-    bilinear map. The same map at every refinement: element shapes and sizes vary
-    by about +-25 % across the mesh.
-    """
-    base = layered_rectangle(L, [L], nx=n, ny_per_layer=n)
-    x, y = base.nodes[:, 0] / L, base.nodes[:, 1] / L
-    moved = base.nodes + amplitude * L * np.column_stack([np.sin(np.pi * x) * np.sin(2 * np.pi * y),
-                                                          -np.sin(2 * np.pi * x) * np.sin(np.pi * y)])
-    nodes = base.nodes.copy()
-    el = base.elements
-    nodes[el[:, :4]] = moved[el[:, :4]]
-    for side, (a, b) in zip(range(4, 8), [(0, 1), (1, 2), (2, 3), (3, 0)]):
-        nodes[el[:, side]] = 0.5 * (moved[el[:, a]] + moved[el[:, b]])
-    nodes[el[:, 8]] = moved[el[:, :4]].mean(axis=1)
-    return Mesh(nodes, el, base.vertex_of_node, base.layer, base.segment, base.boundaries)
 
 
 def _quadrature_points(disc) -> np.ndarray:

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from fea.fem.assembly import discretise
+from fea.fem.mesh import distorted_square
 from fea.verify import mms
 from fea.verify.bending import supports_kinematics
 
@@ -18,7 +19,7 @@ def _assert_orders(study):
 
 
 def test_distorted_mesh_is_valid_and_not_affine():
-    mesh = mms.distorted_square(1e-4, 8)
+    mesh = distorted_square(1e-4, 8)
     area = discretise(mesh, [mms.MMS_LAYER]).dV.sum(1)
     assert area.sum() == pytest.approx(1e-8, rel=1e-12)  # the boundary is not moved
     assert area.max() / area.min() > 1.3

@@ -3,6 +3,7 @@ makes the README's HTML report: the schema ships as package data, and the report
 """
 
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -17,10 +18,14 @@ pytestmark = [pytest.mark.workflow, pytest.mark.xdist_group("install")]
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     """A fresh venv with gelcrawl installed from the repository, not editable: its python."""
-    venv = tmp_path_factory.mktemp("venv") / "v"
+    root = tmp_path_factory.mktemp("install")
+    source = root / "src"  # a copy: pip builds in the source folder, which must stay clean
+    shutil.copytree(REPO, source, ignore=shutil.ignore_patterns(".git", ".venv", "build", "*.egg-info", "__pycache__",
+                                                                 "results", "logs", "cache", ".test-cache", ".snakemake"))
+    venv = root / "v"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     python = venv / "bin" / "python"
-    out = subprocess.run([str(python), "-m", "pip", "install", "--quiet", str(REPO)], capture_output=True, text=True)
+    out = subprocess.run([str(python), "-m", "pip", "install", "--quiet", str(source)], capture_output=True, text=True)
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-3000:]
     return python
 
@@ -31,7 +36,7 @@ def test_a_non_editable_install_runs_the_swimmer_job_and_makes_the_report(instal
     env["PATH"] = f"{installed.parent}{os.pathsep}{env['PATH']}"
     where = subprocess.run([str(installed), "-c", "import analysis.pipeline.config.schema as s; print(s.__file__)"],
                            cwd=workdir, env=env, capture_output=True, text=True, check=True).stdout.strip()
-    assert "site-packages" in where and str(REPO) not in where, where  # the installed copy, not the source tree
+    assert "site-packages" in where and str(REPO) not in where, where  # the installed copy, not a source tree
     snakemake = [str(installed), "-m", "snakemake", "--workflow-profile", "workflow/profiles/default",
                  "--configfile", "config/test.yaml"]
     run = subprocess.run(snakemake, cwd=workdir, env=env, capture_output=True, text=True)

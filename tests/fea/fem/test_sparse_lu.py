@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from fea.fem.sparse_lu import PatternLU, SingularMatrixError, lu_factor, lu_refactor, lu_solve
+from fea.fem.pattern_lu import PatternLU
+from fea.fem.sparse_lu import SingularMatrixError, lu_factor, lu_refactor, lu_solve
 
 
 def _random_matrix(n: int, density: float, seed: int, weak_diagonal: bool = True) -> sp.csc_matrix:
