@@ -27,7 +27,8 @@ import scipy.sparse.linalg as spla
 
 from fea.fem.assembly import assemble, gel_kernel
 from fea.fem.newton import PIVOT_THRESHOLD
-from fea.fem.sparse_lu import fill_reducing_order, lu_factor, lu_refactor, lu_solve
+from fea.fem.pattern_lu import fill_reducing_order
+from fea.fem.sparse_lu import lu_factor, lu_refactor, lu_solve
 from fea.plants.hydrogel import HydrogelSettings, build_problem
 from fea.fem.newton import residual_scales as _scales
 
