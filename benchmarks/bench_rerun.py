@@ -33,8 +33,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from workdir import copy_workflow
-
+from analysis.pipeline.workdir import copy_workflow
 from fea.core.atomic import write_json_atomic, write_text_atomic
 
 REPO = Path(__file__).resolve().parents[1]

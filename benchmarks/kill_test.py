@@ -43,8 +43,8 @@ import time
 from pathlib import Path
 
 import yaml
-from workdir import copy_workflow
 
+from analysis.pipeline.workdir import copy_workflow
 from fea.core.atomic import write_json_atomic
 
 REPO = Path(__file__).resolve().parents[1]

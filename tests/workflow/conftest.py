@@ -1,6 +1,5 @@
 """Workflow copies for the workflow tests, and one finished tiny run (config/test.yaml) they can start from."""
 
-import importlib.util
 import shutil
 import subprocess
 import sys
@@ -9,19 +8,18 @@ from pathlib import Path
 
 import pytest
 
+from analysis.pipeline.workdir import copy_workflow as _copy_workflow
+
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
 
-_spec = importlib.util.spec_from_file_location("workdir", REPO / "benchmarks" / "workdir.py")
-_workdir = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(_workdir)
 
 
 def copy_workflow(workdir: Path) -> Path:
-    """``benchmarks/workdir.copy_workflow`` into ``workdir`` (created if missing); returns ``workdir``."""
+    """:func:`analysis.pipeline.workdir.copy_workflow` into ``workdir`` (created if missing); returns ``workdir``."""
     workdir.mkdir(parents=True, exist_ok=True)
-    _workdir.copy_workflow(workdir)
+    _copy_workflow(workdir)
     return workdir
 
 

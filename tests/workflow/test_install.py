@@ -6,11 +6,10 @@ import os
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-from conftest import REPO, copy_workflow
+from analysis.pipeline.workdir import REPO, copy_workflow
 
 pytestmark = [pytest.mark.workflow, pytest.mark.xdist_group("install")]
 
@@ -31,7 +30,9 @@ def installed(tmp_path_factory):
 
 
 def test_a_non_editable_install_runs_the_swimmer_job_and_makes_the_report(installed, tmp_path):
-    workdir = copy_workflow(tmp_path / "run")
+    workdir = tmp_path / "run"
+    workdir.mkdir()
+    copy_workflow(workdir)
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     env["PATH"] = f"{installed.parent}{os.pathsep}{env['PATH']}"
     where = subprocess.run([str(installed), "-c", "import analysis.pipeline.config.schema as s; print(s.__file__)"],

@@ -4,7 +4,6 @@ The structural checks read the report file; the browser check renders it in head
 ``benchmarks/check_report.py`` and skips when chromium is not installed.
 """
 
-import importlib.util
 import json
 import os
 import re
@@ -14,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from analysis.report import browser as check_report
 from analysis.report.render import final_table, run_tables
 
 REPO = Path(__file__).resolve().parents[2]
@@ -22,14 +22,6 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/
 pytestmark = [pytest.mark.workflow, pytest.mark.xdist_group("tiny_run")]  # the session's tiny run
 
 
-def _check_report():
-    spec = importlib.util.spec_from_file_location("check_report", REPO / "benchmarks/check_report.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-check_report = _check_report()
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +52,7 @@ def test_summary_entry_is_an_html_page_and_figures_have_captions(reported):
     _, summary, report_html = reported
     key, entry = check_report.summary_entry(report_html, "main")
     assert entry["mime_type"] == "text/html"
-    entries = check_report._results_entries(report_html)
+    entries = check_report.results_entries(report_html)
     assert not [k for k in entries if k.endswith(".md")], "markdown entries download instead of rendering"
     plots = sorted(Path(k).name for k in entries if k.endswith(".png"))
     assert plots == sorted(f"{name}.png" for name in ("cycles", "tube", "phase_error", "displacement",
