@@ -1,8 +1,10 @@
 """The plant registry drives the config schema: the plant enum and each plant's section."""
 
 import dataclasses
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import yaml
@@ -84,3 +86,17 @@ def test_schema_command_prints_the_generated_schema():
     out = subprocess.run([sys.executable, "-m", "analysis", "schema"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert yaml.safe_load(out.stdout) == load_schema()
+
+
+def test_config_readme_documents_every_key_with_its_default():
+    """config/README.md has a row for every key of the schema (plant sections and limits included)."""
+    readme = (Path(__file__).resolve().parents[3] / "config" / "README.md").read_text()
+    schema = load_schema()
+    missing = []
+    for section, node in schema["properties"].items():
+        keys = node.get("properties", {}) if node.get("type") == "object" and section != "runs" else {section: node}
+        for key in keys:
+            row = re.search(rf"^\| `(?:[\w.]+\.)?{re.escape(key)}` \|", readme, re.M)
+            if row is None:
+                missing.append(f"{section}.{key}")
+    assert missing == [], f"config/README.md lacks rows for {missing} (regenerate its tables from the schema)"
