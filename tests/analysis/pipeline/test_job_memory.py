@@ -1,5 +1,6 @@
 """The model jobs' memory estimates: they bound a measured fit and prediction, and refuse an oversized config."""
 
+import copy
 import tracemalloc
 
 import numpy as np
@@ -54,8 +55,8 @@ def test_the_fit_estimate_bounds_a_measured_fit(swimmer_dataset, tmp_path):
 def test_the_prediction_estimate_bounds_a_measured_optimiser_call(fitted_model):
     """Nine candidates (symmetric: the point and a central difference per parameter) of 4 x 1200 steps."""
     run = _run({"model": {"steps_per_cycle": 1200}})
-    fitted_model.set_params(steps_per_cycle=1200)
-    objective = CycleObjective(fitted_model, Objective(0.05, "symmetric"), prediction_cycles=4,
+    model = copy.deepcopy(fitted_model).set_params(steps_per_cycle=1200)  # the fixture is shared: leave it as it is
+    objective = CycleObjective(model, Objective(0.05, "symmetric"), prediction_cycles=4,
                                initial_temperature_C=50.0)
     candidates = np.tile([30.5, 55.0, 5.0, 0.5], (9, 1))
     measured = _peak(lambda: objective(candidates))
