@@ -254,6 +254,10 @@ def test_a_cache_the_process_may_not_write_serves_hits_through_the_cli(short_sch
     prefix = _unprivileged()
     if prefix is None:
         pytest.skip("running as root without setpriv or a 'nobody' user: no unprivileged process to test with")
+    probe = subprocess.run(prefix + [sys.executable, "-c", "import fea.cli"], capture_output=True, text=True,
+                           cwd=tempfile.gettempdir())
+    if probe.returncode != 0:  # e.g. a checkout or interpreter in an owner-only folder such as mktemp -d's
+        pytest.skip(f"the unprivileged user cannot run this checkout's python: {probe.stderr.strip()[-200:]}")
     work = Path(tempfile.mkdtemp(prefix="gelcrawl-ro-"))  # outside pytest's owner-only folders, for 'nobody'
     try:
         os.chmod(work, 0o755)
