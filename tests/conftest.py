@@ -1,8 +1,31 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from analysis.cycle.waveforms import build_schedule
 from fea.plants.swimmer import SwimmerSettings
+
+REPO = Path(__file__).resolve().parents[1]
+SWIMMER_CONFIG = (REPO / "config" / "config.yaml", REPO / "config" / "swimmer.yaml")
+"""The config files of the swimmer job, ``snakemake --configfile config/swimmer.yaml``, in merge order."""
+
+
+def resolve_swimmer_run(overrides: dict | None = None, run: str = "main") -> dict:
+    """The resolved config of the swimmer job's run ``run``, with ``overrides`` deep-merged on top.
+
+    The schema's defaults are the crawler's main job; this layers config/config.yaml, config/swimmer.yaml
+    and then ``overrides`` (a config mapping, merged like one more ``--configfile``), and resolves the runs.
+    """
+    from analysis.pipeline.config import deep_merge, load_config_files, resolve_runs
+
+    return resolve_runs(deep_merge(load_config_files(SWIMMER_CONFIG), overrides or {}))[run]
+
+
+@pytest.fixture
+def swimmer_run():
+    """``swimmer_run(overrides=None, run="main") -> dict``: the swimmer job's resolved run (:func:`resolve_swimmer_run`)."""
+    return resolve_swimmer_run
 
 
 @pytest.fixture

@@ -28,11 +28,13 @@ additionalProperties: false
 properties:
   plant:
     description: >
-      Simulator used for every simulation of a run (swimmer = analytic three-link stand-in,
-      hydrogel = the finite-element gel plant). Its values are the plants of
-      fea/plants/registry.py (the enum is added at load time).
+      Simulator used for every simulation of a run: crawler (the finite-element hydrogel crawler,
+      fea/plants/crawler.py), swimmer (the analytic three-link stand-in, fea/plants/swimmer.py;
+      config/swimmer.yaml selects it with its model) or hydrogel (one finite-element gel test
+      problem, fea/plants/hydrogel.py). Its values are the plants of fea/plants/registry.py (the
+      enum is added at load time).
     type: string
-    default: swimmer
+    default: crawler
   seed:
     description: "Run seed; the samples of iteration k are drawn from (seed, k, role, simulation index). In [0, 2^53 - 1]: numpy's SeedSequence takes non-negative integers, and 2^53 - 1 is the largest every JSON reader keeps exactly (the resolved config and the samples are JSON)."
     type: integer
@@ -66,7 +68,7 @@ properties:
         description: "six (T_low, t_cool, eta_cool, T_high, t_heat, eta_heat) or symmetric (T_low, T_high, t_cycle, eta_ramp)."
         type: string
         enum: [six, symmetric]
-        default: symmetric
+        default: six
       initial_temperature_C:
         description: Bath temperature at time 0, degC (the as-cured state is at T_cure = 50 C); inside the liquid bath, 0-100 C.
         type: number
@@ -191,17 +193,17 @@ properties:
         maximum: 10000
         default: 48
       window_width:
-        description: "Full width of each window in window spacings (> 1 overlaps neighbours), in [1, n_windows] (checked in analysis/pipeline/config/checks.py; the schema's bound is n_windows' largest, 10000): narrower windows leave phases without data, and a window of n_windows spacings is the whole cycle."
+        description: "Full width of each window in window spacings (> 1 overlaps neighbours), in [1, n_windows] (checked in analysis/pipeline/config/checks.py; the schema's bound is n_windows' largest, 10000): narrower windows leave phases without data, and a window of n_windows spacings is the whole cycle. The default 4 suits the crawler's fast deswelling; config/swimmer.yaml sets 2."
         type: number
         minimum: 1
         maximum: 10000
-        default: 2.0
+        default: 4.0
       coefficient_order:
-        description: "Fourier order of the smoothing of every coefficient across phase, in [0, (n_windows - 1) / 2] (checked in analysis/pipeline/config/checks.py; the schema's bound is that of n_windows' largest, 4999): 0 is constant coefficients, and above (n_windows - 1) / 2 the windows cannot determine the harmonics."
+        description: "Fourier order of the smoothing of every coefficient across phase, in [0, (n_windows - 1) / 2] (checked in analysis/pipeline/config/checks.py; the schema's bound is that of n_windows' largest, 4999): 0 is constant coefficients, and above (n_windows - 1) / 2 the windows cannot determine the harmonics. The default 23 is the largest for 48 windows; config/swimmer.yaml sets 16."
         type: integer
         minimum: 0
         maximum: 4999
-        default: 16
+        default: 23
       limit_cycle_order:
         description: "Fourier order of the phase-averaged shape and input, in [1, 1000]: at least the fundamental; the output grid must give 2 K + 1 samples per cycle (checked)."
         type: integer
@@ -221,14 +223,14 @@ properties:
         maximum: 1000
         default: 10
       actuator_input_order:
-        description: "Total order of the actuator model's input terms (analysis/model/input_terms.py): 1 is the dissertation's first-order model (eq. 4.6); higher orders replace its E_u du by a polynomial in the input (and, with actuator_input_rate, the input rate times powers of the input); the shape term stays E_r dr. An integer fixes the order; a list of at least 2 distinct orders (e.g. [2, 3, 4]) is a set of candidates, chosen per iteration by input_order_folds-fold cross-validation over whole training simulations: the order with the highest min(mean CV Gamma r_dot, mean CV chained Gamma xi) wins, ties to the lower order (analysis/model/order_selection.py); metrics.json records the CV table and the choice under input_order_selection. Batch estimator only. The default (the crawler's) is [2, 3, 4] (config/config.yaml, docs/model.md 'The actuator model on the crawler'); the swimmer uses 1 (config/swimmer.yaml). Each order in [1, 4]: above 4 the polynomial's terms outnumber what a window's samples determine (analysis/model/input_terms.py)."
+        description: "Total order of the actuator model's input terms (analysis/model/input_terms.py): 1 is the dissertation's first-order model (eq. 4.6); higher orders replace its E_u du by a polynomial in the input (and, with actuator_input_rate, the input rate times powers of the input); the shape term stays E_r dr. An integer fixes the order; a list of at least 2 distinct orders (e.g. [2, 3, 4]) is a set of candidates, chosen per iteration by input_order_folds-fold cross-validation over whole training simulations: the order with the highest min(mean CV Gamma r_dot, mean CV chained Gamma xi) wins, ties to the lower order (analysis/model/order_selection.py); metrics.json records the CV table and the choice under input_order_selection. Batch estimator only. The default [2, 3, 4] is the crawler's (docs/model.md, 'The actuator model on the crawler'); config/swimmer.yaml sets 1. Each order in [1, 4]: above 4 the polynomial's terms outnumber what a window's samples determine (analysis/model/input_terms.py)."
         type: [integer, array]
         minimum: 1
         maximum: 4
         items: {type: integer, minimum: 1, maximum: 4}
         minItems: 2
         uniqueItems: true
-        default: 1
+        default: [2, 3, 4]
       input_order_folds:
         description: "Folds of whole training simulations for the cross-validated choice of actuator_input_order (used only when it is a list), in [2, sampling.train_simulations] (checked; the schema's bound is train_simulations' largest, 1000); the simulations are split in order (numpy array_split), so the choice is deterministic."
         type: integer
@@ -236,9 +238,9 @@ properties:
         maximum: 1000
         default: 5
       pool_iterations:
-        description: "Batch estimator: fit iteration k's model on the training simulations of iterations 0, 1, ..., k together (each shrunk box lies inside the earlier, wider ones, so their simulations add data around the new box instead of leaving the model to extrapolate from the new box alone); false fits on iteration k's training simulations only. The order CV (actuator_input_order a list) then folds over all pooled simulations; the held-out score, the best sampled cycle and the trust region stay on iteration k's own simulations. The crawler's main job pools (config/config.yaml): fitted on a shrunk box alone, the model extrapolates from that box's few cycles. The adaptive (rls) estimator carries its model across iterations and rejects it."
+        description: "Batch estimator: fit iteration k's model on the training simulations of iterations 0, 1, ..., k together (each shrunk box lies inside the earlier, wider ones, so their simulations add data around the new box instead of leaving the model to extrapolate from the new box alone); false fits on iteration k's training simulations only. The order CV (actuator_input_order a list) then folds over all pooled simulations; the held-out score, the best sampled cycle and the trust region stay on iteration k's own simulations. The default pools: fitted on a shrunk box alone, the crawler's model extrapolates from that box's few cycles; config/swimmer.yaml sets false. The adaptive (rls) estimator carries its model across iterations and rejects true."
         type: boolean
-        default: false
+        default: true
       order_search_jobs:
         description: "Processes that fit the folds of the order search (actuator_input_order a list) side by side. A fold fitted in a worker process can differ from one fitted here in the last bits (see optimisation.parallel_starts), which could tip a near tie between orders; so the default 1 fits the folds one after the other. The fit rule asks Snakemake for this many threads (lowered to --cores). In [1, 1000]: 1000 processes are beyond any single host."
         type: integer
@@ -246,9 +248,9 @@ properties:
         maximum: 1000
         default: 1
       actuator_input_rate:
-        description: "Whether the input rate u_dot (K/s) is an input variable of the actuator model besides u: a fast actuator (the crawler's deswelling takes minutes, its heating ramps hours) follows the ramp, so its shape rate is set by u_dot. Batch estimator only."
+        description: "Whether the input rate u_dot (K/s) is an input variable of the actuator model besides u: a fast actuator (the crawler's deswelling takes minutes, its heating ramps hours) follows the ramp, so its shape rate is set by u_dot. The default true is the crawler's; config/swimmer.yaml sets false. Batch estimator only."
         type: boolean
-        default: false
+        default: true
       locomotion_form:
         description: "kinematic (C and B derived from the connection, as in the dissertation) or free (all terms fitted)."
         type: string
@@ -350,7 +352,7 @@ properties:
         maximum: 1000
         default: 3
       parallel_starts:
-        description: "Processes that run the SLSQP starts of an optimisation side by side. The starts are independent, but a start run in a worker process agrees with the same start run here only to round-off (1e-13 in F on the swimmer: the arrays and BLAS calls of the worker differ), and the later iterations amplify that (the swimmer's final F 0.46568 with 2 against 0.46322 with 1). So the default 1 runs the starts one after the other, and results do not depend on the cores; the optimise rule asks Snakemake for this many threads (lowered to --cores). In [1, 1000]: 1000 processes are beyond any single host."
+        description: "Processes that run the SLSQP starts of an optimisation side by side. The starts are independent, but a start run in a worker process agrees with the same start run here only to round-off (the worker's arrays and BLAS calls differ), and each later iteration's box, centred on an earlier optimum, carries such a difference on and can amplify it. So the default 1 runs the starts one after the other, and results do not depend on the cores; the optimise rule asks Snakemake for this many threads (lowered to --cores). In [1, 1000]: 1000 processes are beyond any single host."
         type: integer
         minimum: 1
         maximum: 1000
@@ -368,11 +370,11 @@ properties:
         maximum: 1.0e-2
         default: 1.0e-9
       trust_radius:
-        description: "Trust region of the optimiser (analysis/optimise/trust.py), off when null: every candidate must lie within this radius of the sampled training cycles, measured as the smooth soft-minimum box-normalised distance d_h (Gaussian kernel of bandwidth trust_bandwidth) and given as a multiple of the median of that distance over the training cycles themselves (each to the others); 1.0 admits cycles as close to the data as the typical training cycle. SLSQP maximises F minus an exterior penalty (analysis.optimise.slsqp.TRUST_PENALTY times the squared excess distance) and an end point just outside is pulled back onto the boundary; optimum.json records it under trust_region. config/config.yaml (the crawler) uses 1.0; config/swimmer.yaml null. In (0, 100]: a radius of 0 admits no cycle at all, and at 100 times the median spacing the region holds the whole box."
+        description: "Trust region of the optimiser (analysis/optimise/trust.py), off when null: every candidate must lie within this radius of the sampled training cycles, measured as the smooth soft-minimum box-normalised distance d_h (Gaussian kernel of bandwidth trust_bandwidth) and given as a multiple of the median of that distance over the training cycles themselves (each to the others); 1.0 admits cycles as close to the data as the typical training cycle. SLSQP maximises F minus an exterior penalty (analysis.optimise.slsqp.TRUST_PENALTY times the squared excess distance) and an end point just outside is pulled back onto the boundary; optimum.json records it under trust_region. The default 1.0 keeps the crawler's optimum near its data; config/swimmer.yaml sets null. In (0, 100]: a radius of 0 admits no cycle at all, and at 100 times the median spacing the region holds the whole box."
         type: [number, "null"]
         exclusiveMinimum: 0
         maximum: 100
-        default: null
+        default: 1.0
       trust_bandwidth:
         description: "Bandwidth h of the trust region's soft-minimum distance, in box-normalised units (trust_radius only): the nearest distance as h -> 0, an average over more training cycles as h grows; 0.2 weighs about the 5 nearest of 100 cycles in six dimensions. In [1e-3, 10]: at 1e-3 of the box the soft minimum is the nearest distance already (and h^2 underflows below 1e-154); at 10, four diagonals of a six-dimensional box, it weighs every training cycle alike."
         type: number

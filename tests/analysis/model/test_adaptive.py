@@ -175,11 +175,10 @@ def test_bad_hyperparameters_are_named(swimmer_dataset, key, value, match):
         AdaptiveLocomotionModel(**{key: value}).fit(swimmer_dataset["test_samples"])
 
 
-def test_the_fit_step_fits_and_saves_the_rls_model(swimmer_dataset, tmp_path):
+def test_the_fit_step_fits_and_saves_the_rls_model(swimmer_dataset, tmp_path, swimmer_run):
     """model.estimator: rls through the workflow's fit step (analysis.pipeline.steps.fit.fit_iteration)."""
     from analysis.features.extract import write_features
     from analysis.model.io import load_model
-    from analysis.pipeline.config import resolve_runs
     from analysis.pipeline.steps.fit import fit_iteration
 
     paths = {}
@@ -189,8 +188,8 @@ def test_the_fit_step_fits_and_saves_the_rls_model(swimmer_dataset, tmp_path):
             path = tmp_path / f"{f.sim_id}.h5"
             write_features(path, f)
             paths[role].append(str(path))
-    model_config = resolve_runs({"model": {"estimator": "rls", "lambda_rls": 0.98,
-                                           "rls_samples_per_cycle": 120}})["main"]["model"]  # a quick fit
+    model_config = swimmer_run({"model": {"estimator": "rls", "lambda_rls": 0.98,
+                                          "rls_samples_per_cycle": 120}})["model"]  # a quick fit
     metrics = fit_iteration(paths["train"], paths["test"], model_config, tmp_path / "model.h5",
                             tmp_path / "metrics.json")
     model = load_model(tmp_path / "model.h5")

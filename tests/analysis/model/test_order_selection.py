@@ -51,7 +51,10 @@ def quadratic_actuator_features():
     return [f for f in feats if f.sim_id.startswith("train")], [f for f in feats if f.sim_id.startswith("test")]
 
 
-MODEL = {**resolve_runs({})["main"]["model"], "n_windows": 24, "coefficient_order": 8, "cv_folds": 5}
+@pytest.fixture
+def model_config(swimmer_run):
+    """The swimmer job's model section, smaller: 24 windows, coefficient order 8, 5 folds."""
+    return {**swimmer_run()["model"], "n_windows": 24, "coefficient_order": 8, "cv_folds": 5}
 
 
 def test_folds_are_whole_simulations_in_order():
@@ -79,9 +82,9 @@ def test_criterion_on_the_crawler_main_job_tables():
         choose_order([])
 
 
-def test_cv_picks_the_order_of_a_quadratic_actuator(quadratic_actuator_features):
+def test_cv_picks_the_order_of_a_quadratic_actuator(quadratic_actuator_features, model_config):
     train, _ = quadratic_actuator_features
-    template = chained_model_from_config(MODEL, input_order=1)
+    template = chained_model_from_config(model_config, input_order=1)
     search = InputOrderSearch(template, orders=(1, 2), folds=3).fit(train)
     assert search is not None and search.order_ == 2
     by_order = {s.order: s for s in search.scores_}
@@ -100,13 +103,13 @@ def test_cv_picks_the_order_of_a_quadratic_actuator(quadratic_actuator_features)
         InputOrderSearch(template, orders=(1, 2), folds=3, n_jobs=0).fit(train)
 
 
-def test_fit_step_records_the_cv_table_and_fits_the_choice(quadratic_actuator_features, tmp_path):
+def test_fit_step_records_the_cv_table_and_fits_the_choice(quadratic_actuator_features, tmp_path, model_config):
     train, test = quadratic_actuator_features
     paths = {}
     for f in train + test:
         paths[f.sim_id] = tmp_path / f"{f.sim_id}.h5"
         write_features(paths[f.sim_id], f)
-    config = {**MODEL, "actuator_input_order": [2, 1], "input_order_folds": 3}
+    config = {**model_config, "actuator_input_order": [2, 1], "input_order_folds": 3}
     metrics = fit_iteration([str(paths[f.sim_id]) for f in train], [str(paths[f.sim_id]) for f in test], config,
                             tmp_path / "model.h5", tmp_path / "metrics.json")
     table = json.loads((tmp_path / "metrics.json").read_text())["input_order_selection"]
@@ -119,9 +122,9 @@ def test_fit_step_records_the_cv_table_and_fits_the_choice(quadratic_actuator_fe
     assert metrics["gamma_r_dot"] > 0.95  # held out: the quadratic actuator is explained
 
 
-def test_a_list_needs_the_search():
+def test_a_list_needs_the_search(model_config):
     with pytest.raises(ValueError, match=r"model.actuator_input_order = \[2, 3\] lists candidate orders"):
-        chained_model_from_config({**MODEL, "actuator_input_order": [2, 3]})
+        chained_model_from_config({**model_config, "actuator_input_order": [2, 3]})
 
 
 @pytest.mark.parametrize("override, message", [
@@ -140,14 +143,14 @@ def test_a_list_needs_the_search():
      "config keys 'model.actuator_input_order' = [1, 2] and 'model.actuator_input_rate' = False need "
      "model.estimator: batch"),
 ])
-def test_bad_candidate_orders_are_named(override, message):
+def test_bad_candidate_orders_are_named(override, message, swimmer_run):
     with pytest.raises(ConfigError) as err:
-        resolve_runs(override)
+        swimmer_run(override)
     assert message in str(err.value)
 
 
-def test_default_keeps_a_fixed_order():
+def test_the_default_searches_orders_and_the_swimmer_keeps_a_fixed_one(swimmer_run):
     model = resolve_runs({})["main"]["model"]
-    assert model["actuator_input_order"] == 1 and model["input_order_folds"] == 5
-    assert resolve_runs({"model": {"actuator_input_order": [2, 3, 4]}})["main"]["model"]["actuator_input_order"] \
-        == [2, 3, 4]
+    assert model["actuator_input_order"] == [2, 3, 4] and model["input_order_folds"] == 5
+    assert swimmer_run()["model"]["actuator_input_order"] == 1
+    assert resolve_runs({"model": {"actuator_input_order": 3}})["main"]["model"]["actuator_input_order"] == 3

@@ -104,14 +104,14 @@ def test_an_end_point_outside_is_pulled_back_inside():
         distance((res.starts[0].x - FULL.low) / FULL.width) <= 0.2
 
 
-def test_write_optimum_records_the_trust_region(swimmer_dataset, fitted_model, tmp_path):
+def test_write_optimum_records_the_trust_region(swimmer_dataset, fitted_model, tmp_path, swimmer_run):
     train = []
     for f in swimmer_dataset["train"][:4]:
         train.append(str(tmp_path / f"{f.sim_id}.h5"))
         write_features(train[-1], f)
     save_model(fitted_model, tmp_path / "model.h5")
     swimmer_dataset["box"].to_json(tmp_path / "box.json")
-    opt = {**resolve_runs({})["main"]["optimisation"], "random_starts": 1}
+    opt = {**swimmer_run()["optimisation"], "random_starts": 1}
     args = (str(tmp_path / "model.h5"), str(tmp_path / "box.json"), train, [], None, Objective(0.05, "symmetric"),
             50.0, 1, 0)
     free = write_optimum(*args[:4], opt, *args[5:], tmp_path / "free.json")
@@ -140,6 +140,7 @@ def test_bad_trust_keys_are_named(override, message):
     assert message in str(err.value)
 
 
-def test_trust_region_is_off_by_default():
+def test_the_trust_region_is_on_by_default_and_off_for_the_swimmer(swimmer_run):
     opt = resolve_runs({})["main"]["optimisation"]
-    assert opt["trust_radius"] is None and opt["trust_bandwidth"] == 0.2
+    assert opt["trust_radius"] == 1.0 and opt["trust_bandwidth"] == 0.2
+    assert swimmer_run()["optimisation"]["trust_radius"] is None

@@ -6,18 +6,34 @@ from analysis.pipeline.config import ConfigError, deep_merge, initial_box, resol
 def test_defaults_fill_every_key():
     runs = resolve_runs({})
     run = runs["main"]
+    assert run["plant"] == "crawler"
     assert run["sampling"] == {"train_simulations": 10, "test_simulations": 2, "cycles_per_simulation": 10,
                                "warmup_cycles": 1, "stop_at_gamma": None, "gate_min_cycles": 5}
     assert run["swimmer"]["joint_rate_per_h"] == [4.0, 1.0]
+    assert run["crawler"]["element_length_m"] == 1e-4 and run["limits"]["max_dofs"] == 25000
     assert run["cache_dir"] == "cache" and run["run"] == "main"
     box = initial_box(run["waveform"])
-    assert box.names == ("T_low", "T_high", "t_cycle", "eta_ramp")
+    assert box.names == ("T_low", "t_cool", "eta_cool", "T_high", "t_heat", "eta_heat")
+    assert (box.low.tolist(), box.high.tolist()) == ([20.0, 2.0, 0.03125, 45.0, 0.5, 0.03125],
+                                                     [41.0, 8.0, 1.0, 65.0, 3.0, 1.0])
+
+
+def test_the_swimmer_job_is_an_overlay(swimmer_run):
+    run = swimmer_run()
+    assert run["plant"] == "swimmer" and run["waveform"]["parameterisation"] == "symmetric"
+    assert initial_box(run["waveform"]).names == ("T_low", "T_high", "t_cycle", "eta_ramp")
+    assert {k: run["model"][k] for k in ("window_width", "coefficient_order", "actuator_input_order",
+                                         "actuator_input_rate", "pool_iterations")} == {
+        "window_width": 2.0, "coefficient_order": 16, "actuator_input_order": 1, "actuator_input_rate": False,
+        "pool_iterations": False}
+    assert run["optimisation"]["trust_radius"] is None
+    assert swimmer_run({"seed": 3})["seed"] == 3
 
 
 def test_runs_deep_merge_their_overrides():
-    runs = resolve_runs({"seed": 3, "runs": {"a": {}, "b": {"sampling": {"train_simulations": 4}}}})
+    runs = resolve_runs({"seed": 3, "runs": {"a": {}, "b": {"sampling": {"train_simulations": 6}}}})
     assert runs["a"]["sampling"]["train_simulations"] == 10
-    assert runs["b"]["sampling"]["train_simulations"] == 4
+    assert runs["b"]["sampling"]["train_simulations"] == 6
     assert runs["b"]["sampling"]["test_simulations"] == 2 and runs["b"]["seed"] == 3
     assert list(resolve_runs({"runs": {"a": {}, "b": None}, "active_runs": ["b"]})) == ["b"]
 
@@ -31,7 +47,8 @@ def test_runs_deep_merge_their_overrides():
         ({"sampling": {"cycles_per_simulation": 2.5}}, "config key 'sampling.cycles_per_simulation': 2.5 is not of type"),
         ({"waveform": {"initial_box": {"T_low": [10, 30]}}},
          r"initial_box for T_low is \[10.0, 30.0\], outside the full range \[20.0, 41.0\]"),
-        ({"waveform": {"initial_box": {"t_cool": [2, 3]}}}, r"sets \['t_cool'\], which the symmetric"),
+        ({"waveform": {"parameterisation": "symmetric", "initial_box": {"t_cool": [2, 3]}}},
+         r"sets \['t_cool'\], which the symmetric"),
         ({"waveform": {"full_ranges": {"eta_ramp": [0.01, 1]}}},
          r"'waveform.full_ranges.eta_ramp.0': 0.01 is less than the minimum of 0.03125; expected a finite number in "
          r"\[0.03125, 1\]"),

@@ -50,9 +50,9 @@ from analysis.pipeline.config import ConfigError, load_config_files, resolve_run
         ({"swimmer": {"substeps": 64, "output_dt_s": 10}}, ["'swimmer.substeps' = 64", "pose steps"]),
     ],
 )
-def test_semantic_errors_name_key_value_and_range(config, pieces):
+def test_semantic_errors_name_key_value_and_range(config, pieces, swimmer_run):
     with pytest.raises(ConfigError) as info:
-        resolve_runs(config)
+        swimmer_run(config)
     message = str(info.value)
     assert "\n" not in message
     for piece in pieces:
@@ -161,29 +161,32 @@ def test_check_config_prints_strict_json(tmp_path, capsys):
      "runs.main: config key 'model.rls_samples_per_cycle' = 24 would leave phase windows without an update in a "
      "cycle; expected null or an integer in [model.n_windows = 48, 100000]"),
 ])
-def test_adaptive_model_keys_out_of_range_are_named(override, message):
+def test_adaptive_model_keys_out_of_range_are_named(override, message, swimmer_run):
     with pytest.raises(ConfigError) as err:
-        resolve_runs(override)
+        swimmer_run(override)
     assert message in str(err.value)
 
 
-def test_adaptive_model_keys_have_defaults_and_build_the_rls_models():
+def test_adaptive_model_keys_have_defaults_and_build_the_rls_models(swimmer_run):
     from analysis.model.adaptive import AdaptiveActuatorModel, AdaptiveLocomotionModel
     from analysis.model.chained import chained_model_from_config
 
     run = resolve_runs({})["main"]
     assert run["model"]["estimator"] == "batch" and run["sampling"]["stop_at_gamma"] is None
-    run = resolve_runs({"model": {"estimator": "rls", "lambda_rls": 0.7}})["main"]
+    with pytest.raises(ConfigError, match=r"'model.actuator_input_order' = \[2, 3, 4\] and 'model.actuator_input_rate' "
+                                          r"= True need model.estimator: batch"):
+        resolve_runs({"model": {"estimator": "rls"}})  # the main job's actuator terms are the batch model's
+    run = swimmer_run({"model": {"estimator": "rls", "lambda_rls": 0.7}})
     model = chained_model_from_config(run["model"])
     assert isinstance(model.actuator, AdaptiveActuatorModel) and isinstance(model.locomotion, AdaptiveLocomotionModel)
     assert model.locomotion.lambda_rls == 0.7 and model.actuator.initial_covariance == 100.0
 
 
-def test_rls_samples_per_cycle_reaches_both_adaptive_models():
+def test_rls_samples_per_cycle_reaches_both_adaptive_models(swimmer_run):
     from analysis.model.chained import chained_model_from_config
 
-    run = resolve_runs({"model": {"estimator": "rls", "rls_samples_per_cycle": 96}})["main"]
+    run = swimmer_run({"model": {"estimator": "rls", "rls_samples_per_cycle": 96}})
     model = chained_model_from_config(run["model"])
     assert model.actuator.samples_per_cycle == model.locomotion.samples_per_cycle == 96
-    run = resolve_runs({"model": {"estimator": "rls", "rls_samples_per_cycle": None}})["main"]
+    run = swimmer_run({"model": {"estimator": "rls", "rls_samples_per_cycle": None}})
     assert chained_model_from_config(run["model"]).locomotion.samples_per_cycle is None
