@@ -37,7 +37,7 @@ include: "workflow/rules/plots.smk"
 
 # The report's first page: each run's final optimum (results/report.rst, made by
 # rule report_front) once the main job has run, else the workflow description.
-REPORT_FRONT = "results/report.rst"
+REPORT_FRONT = report_front()
 
 
 report: os.path.abspath(REPORT_FRONT) if os.path.exists(REPORT_FRONT) else "workflow/report/workflow.rst"
@@ -45,11 +45,9 @@ report: os.path.abspath(REPORT_FRONT) if os.path.exists(REPORT_FRONT) else "work
 
 rule all:
     input:
-        expand("results/{run}/summary.json", run=RUNS),
-        expand("results/{run}/summary.md", run=RUNS),
-        expand("results/{run}/summary.html", run=RUNS),
-        expand("results/{run}/plots/{plot}.png", run=RUNS, plot=PLOTS),
-        "results/sweep_summary.json",
-        "results/sweep_summary.html",
+        [layout(run).summary(ext) for run in RUNS for ext in ("json", "md", "html")],
+        [layout(run).plot(plot) for run in RUNS for plot in PLOTS],
+        sweep_summary("json"),
+        sweep_summary("html"),
         REPORT_FRONT,
     default_target: True

@@ -78,6 +78,13 @@ def _learned(est) -> dict:
             and isinstance(v, (np.ndarray, float, int, np.floating, np.integer))}
 
 
+def _scalar(value: Any) -> Any:
+    """A stored learned attribute as fit leaves it: a Python int or float for a scalar, else the array."""
+    if np.ndim(value) != 0:
+        return value
+    return int(value) if np.issubdtype(np.asarray(value).dtype, np.integer) else float(value)
+
+
 def save_model(model: ChainedModel, path: str | Path) -> None:
     """Write a fitted model atomically."""
     if not hasattr(model, "limit_cycle_"):
@@ -114,8 +121,7 @@ def load_model(path: str | Path) -> ChainedModel:
         parts = dict(zip(_PARTS, model._parts()))
         for name, est in parts.items():
             # the learned state, as fit leaves it (the names come from _learned: all end in "_")
-            est.__dict__.update({key: float(ds[()]) if np.ndim(ds[()]) == 0 and key != "n_features_in_" else ds[()]
-                                 for key, ds in f[name].items()})
+            est.__dict__.update({key: _scalar(ds[()]) for key, ds in f[name].items()})
         parts["actuator"].limit_cycle_ = parts["locomotion"].limit_cycle_ = parts["limit_cycle"]
         model.limit_cycle_, model.actuator_, model.locomotion_ = parts["limit_cycle"], parts["actuator"], \
             parts["locomotion"]

@@ -1,4 +1,4 @@
-"""Command line: ``python -m analysis {schedule,features,simulation-job,check-config,schema,gated-loop}``.
+"""Command line: ``python -m analysis {schedule,features,simulation-job,check-config,schema}``.
 
 Every simulation job of the workflow runs ``simulation-job`` (the schedule,
 ``python -m fea simulate`` and the features in one process), so this module
@@ -65,11 +65,6 @@ def _parser() -> argparse.ArgumentParser:
     chk = sub.add_parser("check-config", help="validate config files and print the resolved runs")
     chk.add_argument("configfiles", type=Path, nargs="+", help="merged left to right, like snakemake")
     sub.add_parser("schema", help="print the config schema, with the plant sections generated from the plants")
-    loop = sub.add_parser("gated-loop", help="run a run's whole loop in one process, with Gamma-gated sampling when "
-                                             "sampling.stop_at_gamma is set (analysis/pipeline/gated.py)")
-    loop.add_argument("configfiles", type=Path, nargs="+", help="merged left to right, like snakemake")
-    loop.add_argument("--run", default="main", help="the run (a key of runs:) to execute")
-    loop.add_argument("--out", type=Path, required=True, help="output folder (the layout of results/{run}/)")
     return parser
 
 
@@ -84,7 +79,7 @@ def _feature_options(parser: argparse.ArgumentParser) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    if getattr(args, "out", None) is not None and args.command != "gated-loop":  # its --out is a folder
+    if getattr(args, "out", None) is not None:
         check_output_file(args.out, "--out")
     inputs = ("samples",) if args.command == "simulation-job" else ("samples", "record")  # its --record is written
     for option in inputs:
@@ -150,18 +145,6 @@ def _run(args: argparse.Namespace) -> int:
 
         runs = resolve_runs(load_config_files(args.configfiles))
         print(json.dumps(runs, indent=2, sort_keys=True, allow_nan=False))
-    elif args.command == "gated-loop":
-        from analysis.pipeline.config import load_config_files, resolve_runs
-        from analysis.pipeline.gated import GateError, run_gated_loop
-        runs = resolve_runs(load_config_files(args.configfiles))
-        if args.run not in runs:
-            raise ValueError(f"--run {args.run!r} is not an active run of the config; active runs are {sorted(runs)}")
-        try:
-            events = run_gated_loop(runs[args.run], args.out)
-        except GateError as exc:  # a simulation failed: exit 1, as python -m fea simulate does
-            log.error("%s", exc)
-            return 1
-        log.info("run %s: %d simulations, %d cycles", args.run, len(events), events[-1]["cumulative_cycles"])
     elif args.command == "schema":
         import yaml
 

@@ -3,7 +3,7 @@
 Usage, in a folder where the main job has run::
 
     snakemake --workflow-profile workflow/profiles/default --report report.html
-    python benchmarks/check_report.py --report report.html --summary results/main/summary.json \\
+    python -m analysis.report.browser --report report.html --summary results/main/summary.json \\
         --screenshot report.png
 
 What it checks:

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-ORDER = ["cycle", "features", "model", "optimise", "report", "pipeline"]
+ORDER = ["cycle", "features", "model", "optimise", "report", "pipeline", "study"]
 
 
 def _module_name(path: Path) -> str:

@@ -1,8 +1,8 @@
 """Hypothesis strategies and checks for fuzzing the inputs: configs, schedules and plant settings.
 
-Shared by ``tests/property/test_fuzz_inputs.py`` (profile ``ci``: few
-examples) and ``benchmarks/fuzz_inputs.py`` (profile ``benchmark``: 1,000+
-examples per strategy).
+Used by ``tests/property/test_fuzz_inputs.py``: with profile ``ci`` (few examples) in the test suite,
+with profile ``benchmark`` (1,000+ examples per strategy) when ``python -m benchmarks.tools.fuzz_inputs``
+runs those tests.
 
 Every generated input must either be accepted and then run (a cheap dry run:
 the schedules of an iteration plan, their output grids and a short swimmer
@@ -16,6 +16,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import os
 import tempfile
 from pathlib import Path
 
@@ -38,7 +39,10 @@ __all__ = ["EXPECTED", "CONFIG_LEAVES", "value_for", "schema_config_inputs", "co
 
 settings.register_profile("ci", max_examples=100, deadline=None, derandomize=True, database=None,
                           suppress_health_check=[HealthCheck.too_slow])
-settings.register_profile("benchmark", max_examples=1000, deadline=None, database=None,
+# ``python -m benchmarks.tools.fuzz_inputs --examples N`` runs these tests with this profile and sets
+# GELCRAWL_FUZZ_EXAMPLES to N
+settings.register_profile("benchmark", max_examples=int(os.environ.get("GELCRAWL_FUZZ_EXAMPLES", "1000")),
+                          deadline=None, database=None,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 EXPECTED = (ConfigError, SettingsError, ScheduleError, WaveformError)

@@ -2,12 +2,12 @@
 or rejected with a named ConfigError/SettingsError/ScheduleError/WaveformError (a command line: exit 2 with
 one error line); never any other exception, and never more than 1 GiB of traced memory per example.
 
-The default profile ``ci`` runs 100 derandomised examples per test; ``benchmarks/fuzz_inputs.py`` runs the
-same checks with 1,000+ examples each.
+The default profile ``ci`` runs 100 derandomised examples per test; ``python -m benchmarks.tools.fuzz_inputs``
+runs these tests with profile ``benchmark``, 1,000+ examples each.
 """
 
 import pytest
-from hypothesis import given
+from hypothesis import event, given
 
 from fuzz_cases import (CASES, check_config, check_hydrogel_settings, check_schedule, check_schedule_file,
                         check_swimmer_settings, names_a_key)
@@ -21,7 +21,7 @@ def _fuzz(name):
 
     @given(strategy())
     def test(value):
-        check(value)
+        event(check(value))  # "accepted" or "rejected": counted by --hypothesis-show-statistics
 
     return test
 
@@ -56,7 +56,7 @@ def test_known_bad_inputs_are_rejected_by_the_checks():
     """Hand-picked bad inputs go through the same checks and come out rejected."""
     assert check_config({"optimisation": {"lambda_percent_per_h": float("nan")}}) == "rejected"
     assert check_config({"waveform": {"full_ranges": {"T_low": [30, 30]}}}) == "rejected"
-    assert check_config({"swimmer": {"output_dt_s": 7200}}) == "rejected"
+    assert check_config({"plant": "swimmer", "swimmer": {"output_dt_s": 7200}}) == "rejected"
     assert check_config({}) == "accepted"
     assert check_schedule(({"time_s": [0, 3600], "temperature_C": ["30", 40]}, 60.0)) == "rejected"
     assert check_schedule(({"time_s": [0, 1e11], "temperature_C": [30, 40]}, 60.0)) == "rejected"

@@ -12,14 +12,14 @@ REPO = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.workflow
 
 
-# Through Snakemake: a schema error (the Snakefile's resolve_runs) and common.smk's own check.
+# Through Snakemake: schema errors and semantic checks (the Snakefile's resolve_runs).
 @pytest.mark.parametrize(
     "text, message",
     [
         ("optimisation:\n  lambda_percent_per_h: .nan\n",
          "config error: config key 'optimisation.lambda_percent_per_h' = nan is not finite"),
-        ("model:\n  estimator: rls\nsampling:\n  stop_at_gamma: 0.5\n",
-         "config error: sampling.stop_at_gamma is set in run(s) ['main']"),
+        ("sampling:\n  stop_at_gamma: 0.5\n",
+         "config error: runs.main: config key 'sampling.stop_at_gamma' = 0.5 gates sampling on the online Gamma"),
         # JSON Schema's integer takes 2.0; the Snakefile's resolve_runs does not (and snakemake's own
         # validate() is not called, so nothing else would check it)
         ("sampling:\n  train_simulations: 2.0\n",

@@ -1,7 +1,7 @@
 """The Snakemake HTML report of the tiny run: it opens on the final optimum, and its summary is an HTML page.
 
 The structural checks read the report file; the browser check renders it in headless chromium with
-``benchmarks/check_report.py`` and skips when chromium is not installed.
+``python -m analysis.report.browser`` and skips when chromium is not installed.
 """
 
 import json
@@ -69,7 +69,7 @@ def test_report_renders_in_headless_chromium(reported):
         pytest.skip("chromium is not installed (apt-get install -y chromium); the report is checked "
                     "structurally by the other tests of this module")
     workdir, _, _ = reported
-    out = subprocess.run([sys.executable, str(REPO / "benchmarks/check_report.py"), "--report", "report.html",
+    out = subprocess.run([sys.executable, "-m", "analysis.report.browser", "--report", "report.html",
                           "--summary", "results/main/summary.json", "--screenshot", "shot.png"],
                          cwd=workdir, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stdout + out.stderr

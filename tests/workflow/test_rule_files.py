@@ -35,6 +35,8 @@ def test_each_rule_lives_in_its_steps_file():
     assert rules["verify"] == ["periodic_schedule", "verify"]
     assert rules["simulate"] == ["plant_settings", "simulate", "simulate_check"]
     assert rules["common"] == []
+    assert rules["fit"] == ["fit"] and re.findall(r"^checkpoint (\w+):", (REPO / "workflow/rules/fit.smk").read_text(),
+                                                   re.M) == ["fit_adaptive"]
 
 
 def test_lint_reports_only_the_conda_lint(tmp_path):
@@ -48,5 +50,6 @@ def test_lint_reports_only_the_conda_lint(tmp_path):
         (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
     out = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=tmp_path, capture_output=True, text=True)
     titles = re.findall(r"^    \* (.+?):$", out.stdout + out.stderr, re.M)
-    n_rules = sum(len(re.findall(r"^rule \w+:", p.read_text(), re.M)) for p in (REPO / "workflow/rules").glob("*.smk"))
+    n_rules = sum(len(re.findall(r"^(?:rule|checkpoint) \w+:", p.read_text(), re.M))
+                  for p in (REPO / "workflow/rules").glob("*.smk"))
     assert titles == ["Specify a conda environment or container for each rule."] * n_rules, titles

@@ -106,16 +106,16 @@ def test_tiny_run_loops_resumes_and_reuses_the_cache(tiny_run):
 
 @pytest.mark.xdist_group("tiny_run")
 def test_kill_harness_trial_is_identical(tiny_run_once, tmp_path):
-    """benchmarks/kill_test.py: a random SIGKILL of the tiny main job, resumed as the README says.
+    """python -m benchmarks.tools.kill_test: a random SIGKILL of the tiny main job, resumed as the README says.
 
     One trial here, against the session's clean tiny run; the harness's own default is 20 (README, "Resume").
     """
     reference, _, reference_s = tiny_run_once
-    out = subprocess.run([sys.executable, str(REPO / "benchmarks/kill_test.py"), "--trials", "1",
+    out = subprocess.run([sys.executable, "-m", "benchmarks.tools.kill_test", "--trials", "1",
                           "--configfile", "config/test.yaml", "--workdir", str(tmp_path / "w"),
                           "--reference", str(reference), "--clean-run-s", str(reference_s),
                           "--max-fraction", "0.7", "--json", str(tmp_path / "kill.json")],
-                         capture_output=True, text=True, timeout=900)
+                         cwd=REPO, capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stdout + out.stderr
     assert out.stdout.strip().splitlines()[-1] == "trials 1, identical 1, corrupt 0, failed 0", out.stdout
     doc = json.loads((tmp_path / "kill.json").read_text())

@@ -7,11 +7,11 @@ rule box:
     input:
         unpack(previous_iteration),
     output:
-        "results/{run}/iter{iter}/box.json",
+        L.box(),
     params:
         waveform=lambda w: run_cfg(w)["waveform"],
         shrink_factor=lambda w: run_cfg(w)["optimisation"]["shrink_factor"],
     log:
-        "logs/{run}/iter{iter}/box.log",
+        L.log("box"),
     script:
         "../scripts/box.py"

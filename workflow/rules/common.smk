@@ -1,9 +1,12 @@
 # Shared wildcards and input functions, and the console's lines for a failed job.
 import logging
+import re
 from pathlib import Path
 
 from analysis.optimise.objective import Objective
-from analysis.cycle.plan import simulation_ids
+from analysis.pipeline.layout import (RunLayout, feature_options, is_adaptive, limit_options, report_front,
+                                      sampled_sims, sweep_summary, test_sims, trained_sims, training_sims,
+                                      verification_sims)
 from snakemake_interface_logger_plugins.common import LogEvent
 from snakemake.settings.enums import Quietness
 
@@ -49,14 +52,13 @@ def report_failed_jobs(workflow):
 report_failed_jobs(workflow)
 
 
-# Gamma-gated sampling decides the number of training simulations while the iteration runs, which
-# these rules (a fixed set of simulations per iteration) cannot express; such runs go through
-# `python -m analysis gated-loop` (README, "Gamma-gated sampling"). Stop here, before any job.
-_GATED = sorted(name for name, cfg in RUNS.items() if cfg["sampling"]["stop_at_gamma"] is not None)
-if _GATED:
-    sys.exit(f"config error: sampling.stop_at_gamma is set in run(s) {_GATED}; the Snakemake rules sample a fixed "
-             f"plan. Run a gated run with: python -m analysis gated-loop config/config.yaml <your configfiles> "
-             f"--run <name> --out results/<name> (or set sampling.stop_at_gamma: null)")
+# Every path comes from the run layout (analysis/pipeline/layout.py); L gives the patterns.
+L = RunLayout()
+
+# Runs with model.estimator: rls carry one adaptive model across iterations, and their training
+# simulations are streamed (and, with sampling.stop_at_gamma, gated) by the checkpoint fit_adaptive.
+ADAPTIVE = sorted(name for name, cfg in RUNS.items() if is_adaptive(cfg))
+BATCH = sorted(name for name in RUNS if name not in ADAPTIVE)
 
 
 wildcard_constraints:
@@ -81,86 +83,90 @@ def iterations(run):
     return list(range(RUNS[run]["optimisation"]["iterations"]))
 
 
+def one_of(names):
+    """A wildcard constraint matching exactly the given run names (none: a pattern that matches nothing)."""
+    return "|".join(re.escape(n) for n in names) or "(?!)"
+
+
+def layout(run):
+    return RunLayout.of(run)
+
+
 def previous_iteration(wildcards):
     """Inputs of iteration k's box: iteration k - 1's box and optimum (none for k = 0)."""
     k = int(wildcards.iter)
     if k == 0:
         return {}
-    prev = f"results/{wildcards.run}/iter{k - 1}"
-    return {"box": f"{prev}/box.json", "optimum": f"{prev}/optimum.json"}
+    return {"box": L.box(k - 1).format(run=wildcards.run), "optimum": L.optimum(k - 1).format(run=wildcards.run)}
 
 
-def verification_sims(run, k):
-    """Verification simulations of iteration k: its optimum, and at k = 0 also the box centre."""
-    return ["optimum", "centre"] if k == 0 else ["optimum"]
+def trained(run, k):
+    """The training simulations iteration k simulated: the plan, or (adaptive runs) those in its gate.json,
+    known once its checkpoint fit_adaptive has run."""
+    if run in ADAPTIVE:
+        checkpoints.fit_adaptive.get(run=run, iter=str(k))
+    return trained_sims(RUNS[run], layout(run), k)
 
 
-def sims(run):
-    s = RUNS[run]["sampling"]
-    return simulation_ids(s["train_simulations"], s["test_simulations"])
+def simulated(run, k, verification=False):
+    """Simulations of iteration k: the training ones it simulated, the test ones (and its verification runs)."""
+    return (trained(run, k) + test_sims(RUNS[run]["sampling"])
+            + (verification_sims(k) if verification else []))
 
 
-def iteration_files(pattern, verification=False):
-    """Input function: ``pattern`` filled for every iteration and simulation of the run."""
+def iteration_files(method, verification=False):
+    """Input function: ``L.<method>(k, sim)`` for every iteration and simulation of the run."""
 
     def files(wildcards):
-        return [
-            pattern.format(run=wildcards.run, iter=k, sim=sim)
-            for k in iterations(wildcards.run)
-            for sim in sims(wildcards.run) + (verification_sims(wildcards.run, k) if verification else [])
-        ]
+        lay = layout(wildcards.run)
+        return [getattr(lay, method)(k, sim) for k in iterations(wildcards.run)
+                for sim in simulated(wildcards.run, k, verification)]
 
     return files
 
 
-def per_iteration(pattern):
-    """Input function: ``pattern`` (with {run} and {iter}) for every iteration of the run."""
+def per_iteration(method):
+    """Input function: ``L.<method>(k)`` for every iteration of the run."""
 
     def files(wildcards):
-        return [pattern.format(run=wildcards.run, iter=k) for k in iterations(wildcards.run)]
+        return [getattr(layout(wildcards.run), method)(k) for k in iterations(wildcards.run)]
 
     return files
 
 
-def sim_files(wildcards, role, pattern):
-    """``pattern`` for the simulations of one role (train or test) of an iteration."""
-    return [
-        pattern.format(run=wildcards.run, iter=wildcards.iter, sim=sim)
-        for sim in sims(wildcards.run)
-        if sim.startswith(role)
-    ]
+def test_features(wildcards):
+    """The iteration's test features."""
+    lay = layout(wildcards.run)
+    return [lay.features(wildcards.iter, sim) for sim in test_sims(run_cfg(wildcards)["sampling"])]
 
 
-def training_files(pattern):
-    """Input function: ``pattern`` for the simulations the iteration's model is fitted on: its own training
-    simulations, or with ``model.pool_iterations`` those of iterations 0, 1, ..., k in that order."""
+def trained_features(wildcards):
+    """The features of the training simulations iteration k simulated."""
+    lay, k = layout(wildcards.run), int(wildcards.iter)
+    return [lay.features(k, sim) for sim in trained(wildcards.run, k)]
 
-    def files(wildcards):
-        k = int(wildcards.iter)
-        pooled = run_cfg(wildcards)["model"]["pool_iterations"]
-        return [
-            pattern.format(run=wildcards.run, iter=j, sim=sim)
-            for j in (range(k + 1) if pooled else [k])
-            for sim in sims(wildcards.run)
-            if sim.startswith("train")
-        ]
 
-    return files
+def training_files(wildcards):
+    """Training features the batch fit of iteration k takes: its own, or with ``model.pool_iterations`` those
+    of iterations 0, 1, ..., k in that order."""
+    k, lay = int(wildcards.iter), layout(wildcards.run)
+    pooled = run_cfg(wildcards)["model"]["pool_iterations"]
+    return [lay.features(j, sim) for j in (range(k + 1) if pooled else [k])
+            for sim in training_sims(run_cfg(wildcards)["sampling"])]
 
 
 # Shell commands of the simulate rules (simulate.smk).
 
 
 def _features_cmd(wildcards):
-    f = run_cfg(wildcards)["features"]
-    return (f"--warmup-cycles {run_cfg(wildcards)['sampling']['warmup_cycles']}"
-            f" --cutoff-harmonics {f['cutoff_harmonics']} --filter-order {f['filter_order']}"
-            f" --phase {f['phase']} --phaser-order {f['phaser_order']}")
+    o = feature_options(run_cfg(wildcards))
+    return (f"--warmup-cycles {o['warmup_cycles']} --cutoff-harmonics {o['cutoff_harmonics']}"
+            f" --filter-order {o['filter_order']} --phase {o['phase']} --phaser-order {o['phaser_order']}")
 
 
 def _limits_cmd(wildcards):
     """The run's resource limits (its ``limits:`` section) as ``python -m fea simulate`` options."""
-    limits = run_cfg(wildcards)["limits"]
+    limits = limit_options(run_cfg(wildcards))
     return f"--max-dofs {limits['max_dofs']} --max-memory-gib {limits['max_memory_gib']!r}"
 
 

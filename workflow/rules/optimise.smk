@@ -3,19 +3,19 @@
 
 rule optimise:
     input:
-        model="results/{run}/iter{iter}/model.h5",
-        box="results/{run}/iter{iter}/box.json",
-        train=lambda w: sim_files(w, "train", "results/{run}/iter{iter}/features/{sim}.h5"),
-        test=lambda w: sim_files(w, "test", "results/{run}/iter{iter}/features/{sim}.h5"),
+        model=L.model(),
+        box=L.box(),
+        train=trained_features,
+        test=test_features,
     output:
-        "results/{run}/iter{iter}/optimum.json",
+        L.optimum(),
     params:
         optimisation=lambda w: run_cfg(w)["optimisation"],
         objective=objective,
         initial_temperature_C=lambda w: run_cfg(w)["waveform"]["initial_temperature_C"],
         seed=lambda w: run_cfg(w)["seed"],
     log:
-        "logs/{run}/iter{iter}/optimise.log",
+        L.log("optimise"),
     threads: lambda w: run_cfg(w)["optimisation"]["parallel_starts"]
     script:
         "../scripts/optimise.py"

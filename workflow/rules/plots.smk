@@ -6,31 +6,26 @@ PLOTS = ["cycles", "tube", "phase_error", "displacement", "box_and_optimum"]
 
 rule plots:
     input:
-        summary="results/{run}/summary.json",
-        metrics=per_iteration("results/{run}/iter{iter}/metrics.json"),
-        models=per_iteration("results/{run}/iter{iter}/model.h5"),
-        features=lambda w: [
-            f"results/{w.run}/iter{k}/features/{sim}.h5"
-            for k in iterations(w.run)
-            for sim in sims(w.run)
-            if sim.startswith("train")
-        ],
-        first=lambda w: f"results/{w.run}/iter0/schedules/{sims(w.run)[0]}.json",
-        optima=per_iteration("results/{run}/iter{iter}/schedules/optimum.json"),
+        summary=L.summary("json"),
+        metrics=per_iteration("metrics"),
+        models=per_iteration("model"),
+        features=lambda w: [layout(w.run).features(k, sim) for k in iterations(w.run) for sim in trained(w.run, k)],
+        first=lambda w: layout(w.run).schedule(0, sampled_sims(run_cfg(w)["sampling"])[0]),
+        optima=lambda w: [layout(w.run).schedule(k, "optimum") for k in iterations(w.run)],
     output:
-        cycles=report("results/{run}/plots/cycles.png", caption="../report/cycles.rst", category="Plots",
+        cycles=report(L.plot("cycles"), caption="../report/cycles.rst", category="Plots",
                       subcategory="{run}"),
-        tube=report("results/{run}/plots/tube.png", caption="../report/tube.rst", category="Plots",
+        tube=report(L.plot("tube"), caption="../report/tube.rst", category="Plots",
                     subcategory="{run}"),
-        phase_error=report("results/{run}/plots/phase_error.png", caption="../report/phase_error.rst",
+        phase_error=report(L.plot("phase_error"), caption="../report/phase_error.rst",
                            category="Plots", subcategory="{run}"),
-        displacement=report("results/{run}/plots/displacement.png", caption="../report/displacement.rst",
+        displacement=report(L.plot("displacement"), caption="../report/displacement.rst",
                             category="Plots", subcategory="{run}"),
-        box_and_optimum=report("results/{run}/plots/box_and_optimum.png", caption="../report/box_and_optimum.rst",
+        box_and_optimum=report(L.plot("box_and_optimum"), caption="../report/box_and_optimum.rst",
                                category="Plots", subcategory="{run}"),
     params:
         full_ranges=lambda w: run_cfg(w)["waveform"]["full_ranges"],
     log:
-        "logs/{run}/plots.log",
+        L.log("plots", None),
     script:
         "../scripts/plots.py"

@@ -4,14 +4,14 @@
 rule sample:
     localrule: True  # cheap: on a cluster, run it in the main Snakemake process
     input:
-        box="results/{run}/iter{iter}/box.json",
+        box=L.box(),
     output:
-        "results/{run}/iter{iter}/samples.json",
+        L.samples(),
     params:
         seed=lambda w: run_cfg(w)["seed"],
         sampling=lambda w: run_cfg(w)["sampling"],
         waveform=lambda w: run_cfg(w)["waveform"],
     log:
-        "logs/{run}/iter{iter}/sample.log",
+        L.log("sample"),
     script:
         "../scripts/sample.py"

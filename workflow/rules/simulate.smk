@@ -8,25 +8,25 @@
 rule plant_settings:
     localrule: True  # cheap: on a cluster, run it in the main Snakemake process
     output:
-        "results/{run}/plant_settings.yaml",
+        L.plant_settings,
     params:
         plant=lambda w: run_cfg(w)["plant"],
         settings=lambda w: run_cfg(w)[run_cfg(w)["plant"]],
     log:
-        "logs/{run}/plant_settings.log",
+        L.log("plant_settings", None),
     script:
         "../scripts/plant_settings.py"
 
 
 rule simulate:
     input:
-        samples="results/{run}/iter{iter}/samples.json",
-        settings="results/{run}/plant_settings.yaml",
+        samples=L.samples(),
+        settings=L.plant_settings,
     output:
-        schedule="results/{run}/iter{iter}/schedules/{sim}.json",
-        record="results/{run}/iter{iter}/records/{sim}.h5",
-        note="results/{run}/iter{iter}/records/{sim}.json",
-        features="results/{run}/iter{iter}/features/{sim}.h5",
+        schedule=L.schedule(),
+        record=L.record(),
+        note=L.note(),
+        features=L.features(),
     wildcard_constraints:
         sim="(train|test)[0-9]+",
     params:
@@ -36,7 +36,7 @@ rule simulate:
         features=_features_cmd,
         limits=_limits_cmd,
     log:
-        "logs/{run}/iter{iter}/simulate_{sim}.log",
+        L.log("simulate_{sim}"),
     threads: 1
     resources:
         mem_mb=500,
@@ -46,12 +46,12 @@ rule simulate:
 
 rule simulate_check:
     input:
-        schedule="results/{run}/iter{iter}/schedules/{sim}.json",
-        settings="results/{run}/plant_settings.yaml",
+        schedule=L.schedule(),
+        settings=L.plant_settings,
     output:
-        record="results/{run}/iter{iter}/records/{sim}.h5",
-        note="results/{run}/iter{iter}/records/{sim}.json",
-        features="results/{run}/iter{iter}/features/{sim}.h5",
+        record=L.record(),
+        note=L.note(),
+        features=L.features(),
     wildcard_constraints:
         sim="optimum|centre",
     params:
@@ -61,7 +61,7 @@ rule simulate_check:
         features=_features_cmd,
         limits=_limits_cmd,
     log:
-        "logs/{run}/iter{iter}/simulate_{sim}.log",
+        L.log("simulate_{sim}"),
     threads: 1
     resources:
         mem_mb=500,

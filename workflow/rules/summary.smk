@@ -5,33 +5,33 @@
 
 rule summary:
     input:
-        features=iteration_files("results/{run}/iter{iter}/features/{sim}.h5"),
-        notes=iteration_files("results/{run}/iter{iter}/records/{sim}.json", verification=True),
-        metrics=per_iteration("results/{run}/iter{iter}/metrics.json"),
-        boxes=per_iteration("results/{run}/iter{iter}/box.json"),
-        optima=per_iteration("results/{run}/iter{iter}/optimum.json"),
-        verifications=per_iteration("results/{run}/iter{iter}/verify.json"),
+        features=iteration_files("features"),
+        notes=iteration_files("note", verification=True),
+        metrics=per_iteration("metrics"),
+        boxes=per_iteration("box"),
+        optima=per_iteration("optimum"),
+        verifications=per_iteration("verify"),
     output:
-        json="results/{run}/summary.json",
-        md="results/{run}/summary.md",
-        html=report("results/{run}/summary.html", caption="../report/summary.rst", category="Summary",
+        json=L.summary("json"),
+        md=L.summary("md"),
+        html=report(L.summary("html"), caption="../report/summary.rst", category="Summary",
                     subcategory="{run}"),
     params:
         run=lambda w: {k: run_cfg(w)[k] for k in ("run", "plant", "seed")},
         objective=objective,
     log:
-        "logs/{run}/summary.log",
+        L.log("summary", None),
     script:
         "../scripts/summary.py"
 
 
 rule sweep_summary:
     input:
-        expand("results/{run}/summary.json", run=RUNS),
+        [layout(run).summary("json") for run in RUNS],
     output:
-        json="results/sweep_summary.json",
-        md="results/sweep_summary.md",
-        html=report("results/sweep_summary.html", caption="../report/sweep.rst", category="Summary"),
+        json=sweep_summary("json"),
+        md=sweep_summary("md"),
+        html=report(sweep_summary("html"), caption="../report/sweep.rst", category="Summary"),
     log:
         "logs/sweep_summary.log",
     script:
@@ -40,10 +40,10 @@ rule sweep_summary:
 
 rule report_front:
     input:
-        summaries=expand("results/{run}/summary.json", run=RUNS),
+        summaries=[layout(run).summary("json") for run in RUNS],
         description="workflow/report/workflow.rst",
     output:
-        "results/report.rst",
+        report_front(),
     log:
         "logs/report_front.log",
     script:

@@ -5,15 +5,15 @@
 rule periodic_schedule:
     localrule: True  # cheap: on a cluster, run it in the main Snakemake process
     input:
-        lambda w: f"results/{w.run}/iter{w.iter}/{'optimum' if w.which == 'optimum' else 'box'}.json",
+        lambda w: (layout(w.run).optimum if w.which == "optimum" else layout(w.run).box)(w.iter),
     output:
-        "results/{run}/iter{iter}/schedules/{which}.json",
+        L.schedule(sim="{which}"),
     params:
         waveform=lambda w: run_cfg(w)["waveform"],
         warmup=lambda w: run_cfg(w)["sampling"]["warmup_cycles"],
         cycles=lambda w: run_cfg(w)["optimisation"]["verify_cycles"],
     log:
-        "logs/{run}/iter{iter}/schedule_{which}.log",
+        L.log("schedule_{which}"),
     script:
         "../scripts/periodic_schedule.py"
 
@@ -21,26 +21,20 @@ rule periodic_schedule:
 rule verify:
     localrule: True  # cheap: on a cluster, run it in the main Snakemake process
     input:
-        optimum="results/{run}/iter{iter}/optimum.json",
-        features=lambda w: [
-            f"results/{w.run}/iter{w.iter}/features/{sim}.h5"
-            for sim in verification_sims(w.run, int(w.iter))
-        ],
+        optimum=L.optimum(),
+        features=lambda w: [layout(w.run).features(w.iter, sim) for sim in verification_sims(w.iter)],
         # for the progress line: every simulation note and the earlier verifications so far
-        notes=lambda w: [
-            f"results/{w.run}/iter{k}/records/{sim}.json"
-            for k in range(int(w.iter) + 1)
-            for sim in sims(w.run) + verification_sims(w.run, k)
-        ],
-        earlier=lambda w: [f"results/{w.run}/iter{k}/verify.json" for k in range(int(w.iter))],
+        notes=lambda w: [layout(w.run).note(k, sim) for k in range(int(w.iter) + 1)
+                         for sim in simulated(w.run, k, verification=True)],
+        earlier=lambda w: [layout(w.run).verify(k) for k in range(int(w.iter))],
     output:
-        "results/{run}/iter{iter}/verify.json",
+        L.verify(),
     params:
         objective=objective,
         iterations=lambda w: len(iterations(w.run)),
-        total_simulations=lambda w: sum(len(sims(w.run)) + len(verification_sims(w.run, k))
+        total_simulations=lambda w: sum(len(sampled_sims(run_cfg(w)["sampling"])) + len(verification_sims(k))
                                         for k in iterations(w.run)),
     log:
-        "logs/{run}/iter{iter}/verify.log",
+        L.log("verify"),
     script:
         "../scripts/verify.py"

@@ -9,10 +9,11 @@ import yaml
 
 from analysis.cycle.plan import schedule_from_samples
 from analysis.features.extract import extract_features, write_features
+from analysis.pipeline.layout import RunLayout, feature_options, limit_options
 from fea.core.atomic import read_json, write_json_atomic, write_text_atomic
 from fea.core.record import read_record
 
-__all__ = ["write_plant_settings", "write_sim_schedule", "write_record_features", "simulation_job"]
+__all__ = ["write_plant_settings", "write_sim_schedule", "write_record_features", "simulation_job", "simulate_in_layout"]
 
 log = logging.getLogger(__name__)
 
@@ -68,3 +69,23 @@ def simulation_job(schedule: str | Path, *, plant: str, settings: str | Path, ca
     result = write_record_features(record, features, sim_id, warmup_cycles, **options)
     log.info("%s: displacement per cycle (%% body length): %s", record, " ".join(f"{v:.4f}" for v in result.dx_percent))
     return 0
+
+
+def simulate_in_layout(run: dict, layout: RunLayout, k: int, sim: str) -> int:
+    """Run :func:`simulation_job` for simulation ``sim`` of iteration ``k`` with the run's options and paths.
+
+    A sampled simulation (``train*``, ``test*``) writes its schedule from the iteration's ``samples.json``;
+    a verification run (``optimum``, ``centre``) reads the schedule already written.
+
+    Returns
+    -------
+    int
+        0, or the simulator's exit code.
+    """
+    sampled = sim not in ("optimum", "centre")
+    for path in (layout.schedule(k, sim), layout.record(k, sim), layout.features(k, sim)):
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+    return simulation_job(layout.schedule(k, sim), plant=run["plant"], settings=layout.plant_settings,
+                          cache=run["cache_dir"], record=layout.record(k, sim), note=layout.note(k, sim),
+                          features=layout.features(k, sim), sim_id=sim,
+                          samples=layout.samples(k) if sampled else None, **limit_options(run), **feature_options(run))

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 import yaml
 
-from analysis.pipeline.config import load_config_files, resolve_runs
-from analysis.pipeline.gated import run_gated_loop
 from analysis.model.io import load_model
+from analysis.pipeline.config import load_config_files, resolve_runs
 from analysis.pipeline.steps.fit import fit_iteration
+from analysis.pipeline.workdir import copy_workflow
 
 REPO = Path(__file__).resolve().parents[3]
 
@@ -23,19 +23,26 @@ TINY = {
 
 @pytest.fixture(scope="module")
 def pooled_run(tmp_path_factory):
+    """The tiny pooled swimmer loop, run by the workflow up to iteration 1's fit."""
+    import subprocess
+    import sys
+
     tmp = tmp_path_factory.mktemp("pooled")
-    doc = {**TINY, "cache_dir": str(tmp / "cache")}
-    (tmp / "pool.yaml").write_text(yaml.safe_dump(doc))
-    run = resolve_runs(load_config_files([REPO / "config" / "config.yaml", REPO / "config" / "swimmer.yaml",
+    copy_workflow(tmp)
+    (tmp / "pool.yaml").write_text(yaml.safe_dump(TINY))
+    out = subprocess.run([sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default",
+                          "results/main/iter1/metrics.json", "--cores", "1", "--configfile", "config/swimmer.yaml",
+                          "pool.yaml"], cwd=tmp, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-3000:]
+    run = resolve_runs(load_config_files([tmp / "config" / "config.yaml", tmp / "config" / "swimmer.yaml",
                                           tmp / "pool.yaml"]))["main"]
-    run_gated_loop(run, tmp / "out")
     return tmp, run
 
 
 def test_iteration_one_is_fitted_on_both_iterations_training_simulations(pooled_run):
     tmp, _ = pooled_run
-    m0 = json.loads((tmp / "out" / "iter0" / "metrics.json").read_text())
-    m1 = json.loads((tmp / "out" / "iter1" / "metrics.json").read_text())
+    m0 = json.loads((tmp / "results/main/iter0" / "metrics.json").read_text())
+    m1 = json.loads((tmp / "results/main/iter1" / "metrics.json").read_text())
     assert m0["train_sims"] == ["iter0/train00", "iter0/train01"]
     assert m1["train_sims"] == ["iter0/train00", "iter0/train01", "iter1/train00", "iter1/train01"]
     assert m1["train_simulations"] == 4 and m1["train_cycles"] == 2 * m0["train_cycles"] == 12  # 3 cycles after the warm-up each
@@ -44,7 +51,7 @@ def test_iteration_one_is_fitted_on_both_iterations_training_simulations(pooled_
 def test_the_pooled_model_is_not_the_one_of_the_iteration_alone(pooled_run):
     """The pooled fit differs from a fit on iteration 1 alone, and equals a refit on the pooled list."""
     tmp, run = pooled_run
-    out = tmp / "out"
+    out = tmp / "results/main"
     feats = lambda k: [str(out / f"iter{k}" / "features" / f"train0{j}.h5") for j in range(2)]  # noqa: E731
     test = [str(out / "iter1" / "features" / "test00.h5")]
     fit_iteration(feats(1), test, run["model"], tmp / "alone.h5", tmp / "alone.json")
@@ -57,13 +64,10 @@ def test_the_pooled_model_is_not_the_one_of_the_iteration_alone(pooled_run):
 
 
 def test_the_workflow_fit_rule_takes_every_earlier_iterations_training_features(tmp_path):
-    import shutil
     import subprocess
     import sys
 
-    for name in ("Snakefile", "workflow", "config"):
-        src = REPO / name
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
+    copy_workflow(tmp_path)
     (tmp_path / "pool.yaml").write_text("model:\n  pool_iterations: true\n")
     out = subprocess.run([sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default",
                           "--configfile", "config/test.yaml", "pool.yaml", "-n", "--quiet", "host"], cwd=tmp_path,

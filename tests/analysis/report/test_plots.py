@@ -116,4 +116,4 @@ def test_the_workflow_draws_the_same_figures():
     listed = re.search(r"^PLOTS = \[(.*)\]$", text, flags=re.M).group(1)
     assert tuple(re.findall(r'"(\w+)"', listed)) == plots.PLOT_NAMES
     for name in plots.PLOT_NAMES:
-        assert f'results/{{run}}/plots/{name}.png' in text and (REPO / f"workflow/report/{name}.rst").exists()
+        assert f'{name}=report(L.plot("{name}")' in text and (REPO / f"workflow/report/{name}.rst").exists()

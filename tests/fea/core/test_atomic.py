@@ -87,7 +87,7 @@ def non_atomic_writes(source: str, filename: str = "<string>") -> list[str]:
 def test_every_project_write_is_atomic():
     files = [p for d in SCANNED for p in sorted((REPO / d).rglob("*.py")) if p != HELPER]
     assert len(files) > 40  # the scan sees the packages
-    assert {"bench_rerun.py", "kill_test.py", "check_report.py"} <= {p.name for p in files}  # and the benchmarks
+    assert {"bench_rerun.py", "kill_test.py", "sample_efficiency.py"} <= {p.name for p in files}  # and the benchmarks
     offending = [hit for p in files for hit in non_atomic_writes(p.read_text(), str(p.relative_to(REPO)))]
     assert offending == [], "\n".join(offending)
 

@@ -1,0 +1,100 @@
+"""A cycle's ``F`` by the workflow's periodic verification, charged to a budget of simulated cycles."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from analysis.cycle.waveforms import build_schedule
+from analysis.features.extract import extract_features, read_features
+from analysis.pipeline.layout import feature_options, limit_options
+from analysis.pipeline.steps.simulate import simulation_job
+from analysis.pipeline.steps.verify import verified_objective, write_periodic_schedule
+from analysis.study.bench import Bench, BudgetExhausted
+from fea.cache import simulate_cached
+from fea.core.atomic import write_json_atomic
+from fea.core.record import read_record
+
+__all__ = ["PeriodicEvaluator", "periodic_F", "record_cycles", "to_box"]
+
+
+def record_cycles(path: str | Path) -> int:
+    """Cycles simulated in the record at ``path`` (the length of its ``cycle_start_s``)."""
+    return int(read_record(path).cycle_start_s.shape[0])
+
+
+def to_box(bench: Bench, u) -> np.ndarray:
+    """Unit-cube coordinates ``u`` (clipped to [0, 1]) as cycle parameters in the full box, shape ``(p,)``."""
+    box = bench.box
+    return box.low + np.clip(np.asarray(u, dtype=float), 0.0, 1.0) * box.width
+
+
+class PeriodicEvaluator:
+    """``F`` of a cycle by the workflow's periodic verification, charged to a budget of cycles.
+
+    Each call writes ``evals/eval{i}.json`` (the candidate, ``x`` in the box's units), its periodic
+    schedule (:func:`analysis.pipeline.steps.verify.write_periodic_schedule`), runs the workflow's
+    simulation job on it (through the shared cache, with the run's feature options and limits), scores
+    it with the verification's function and appends an event to :attr:`events`.
+
+    Parameters
+    ----------
+    bench : Bench
+    folder : Path
+        The task's folder.
+    budget : int
+        Cycles this method may simulate.
+    """
+
+    def __init__(self, bench: Bench, folder: Path, budget: int):
+        self.bench, self.folder, self.budget = bench, Path(folder), int(budget)
+        self.events: list[dict] = []
+        self.spent = 0
+
+    @property
+    def affordable(self) -> int:
+        """How many more evaluations the remaining budget pays for."""
+        return (self.budget - self.spent) // self.bench.eval_cycles
+
+    def __call__(self, params: np.ndarray) -> float:
+        b = self.bench
+        cost = b.eval_cycles
+        if self.spent + cost > self.budget:
+            raise BudgetExhausted(f"evaluation {len(self.events)} needs {cost} cycles; {self.budget - self.spent} "
+                                  f"of {self.budget} are left")
+        params = np.clip(np.asarray(params, dtype=float), b.box.low, b.box.high)
+        sim = f"eval{len(self.events):04d}"
+        candidate = self.folder / "evals" / f"{sim}.json"
+        write_json_atomic(candidate, {"x": params.tolist(), "params": dict(zip(b.box.names, params.tolist()))})
+        paths = {name: self.folder / name / f"{sim}{ext}" for name, ext in
+                 (("schedules", ".json"), ("records", ".h5"), ("features", ".h5"))}
+        for p in paths.values():
+            p.parent.mkdir(parents=True, exist_ok=True)
+        write_periodic_schedule("optimum", str(candidate), b.run["waveform"], b.warmup, b.verify_cycles,
+                                paths["schedules"])
+        code = simulation_job(paths["schedules"], plant=b.plant, settings=b.settings_path, cache=b.cache,
+                              record=paths["records"], note=self.folder / "records" / f"{sim}.json",
+                              features=paths["features"], sim_id=sim, **limit_options(b.run),
+                              **feature_options(b.run))
+        if code != 0:
+            raise RuntimeError(f"the simulation job of {candidate} failed with exit code {code}")
+        F = verified_objective(read_features(paths["features"]), b.objective)["F_verified"]
+        self.spent += cost
+        self.events.append({"sim": sim, "kind": "verify", "record": f"records/{sim}.h5", "cycles": cost,
+                            "cumulative_cycles": self.spent, "F": F, "params": params.tolist()})
+        return F
+
+
+def periodic_F(bench: Bench, params: np.ndarray) -> float:
+    """The verified ``F`` of ``params`` in memory (no files, no cache): the true-optimum search's objective.
+
+    The same schedule as :func:`analysis.pipeline.steps.verify.write_periodic_schedule`, the same simulator,
+    features and score as :class:`PeriodicEvaluator` (a test checks that both give the same value).
+    """
+    b = bench
+    schedule = build_schedule(np.tile(np.asarray(params, dtype=float), (b.eval_cycles, 1)),
+                              b.run["waveform"]["parameterisation"], b.run["waveform"]["initial_temperature_C"])
+    record, _ = simulate_cached(b.plant, b.run[b.plant], schedule, None)
+    features = extract_features(record, **feature_options(b.run))
+    return verified_objective(features, b.objective)["F_verified"]

@@ -1,0 +1,1 @@
+"""Numerical studies quoted in docs/: ``python -m benchmarks.studies.<name>`` from the repository root."""

@@ -1,0 +1,1 @@
+"""Harnesses and checks (report, kill and resume, fuzzing): ``python -m benchmarks.tools.<name>`` from the root."""
