@@ -1,7 +1,7 @@
 # The analytic swimmer on the default budget (config/config.yaml), about a minute and a half on 2 cores:
 #   snakemake --workflow-profile workflow/profiles/default --configfile config/swimmer.yaml
 # The three-link viscous swimmer with sluggish joints (fea/plants/swimmer.py) has a known ground truth
-# (python benchmarks/verify_swimmer_model.py), and the dissertation's first-order model fits it:
+# (python -m benchmarks.studies.verify_swimmer_model), and the dissertation's first-order model fits it:
 # the symmetric four-parameter waveform, first-order actuator terms, no trust region.
 plant: swimmer
 waveform:
