@@ -26,7 +26,7 @@ one ``python -m fea simulate`` process. The model is linear in four terms:
 
 The coefficients are fitted to peak resident memory measured on the crawler
 and the hydrogel bilayer, then raised so that the model lies above every
-measurement (``python benchmarks/memory_model.py``; docs/fea.md, "Memory").
+measurement (``python -m benchmarks.perf.memory_model``; docs/fea.md, "Memory").
 
 :class:`ResourceLimits` holds the two limits (the workflow's ``limits:``
 config section, ``python -m fea simulate --max-dofs/--max-memory-gib``); they
@@ -151,7 +151,7 @@ MEMORY_MODEL = {
     "gib_per_contour_point": 5.2e-8,
 }
 """Coefficients of :func:`fe_peak_memory_gib`, GiB: the least-squares fit to 17 measured peaks
-(``python benchmarks/memory_model.py``: base 0.192, 7.58e-5 per element, 5.74e-8 per DOF and line across,
+(``python -m benchmarks.perf.memory_model``: base 0.192, 7.58e-5 per element, 5.74e-8 per DOF and line across,
 4.14e-8 per contour node and output, within -12 % and +10 % of every peak) times 1.25, so that the model lies
 above every measurement by at least 9 % (docs/fea.md, "Memory")."""
 

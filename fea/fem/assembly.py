@@ -29,7 +29,7 @@ once per mesh (:class:`Discretisation`); each assembly is then one
 ``np.bincount``. The strain-displacement matrices ``B`` are constant in the total
 Lagrangian setting, so they are built once and every element block is a
 batched ``B^T D B`` product (``@``), 3-5 times faster than ``einsum`` over the
-fourth-order tangent (``benchmarks/bench_fea.py``).
+fourth-order tangent (``benchmarks/perf/bench_fea.py``).
 """
 
 from __future__ import annotations

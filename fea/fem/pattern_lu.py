@@ -29,7 +29,7 @@ def fill_reducing_order(indptr: np.ndarray, indices: np.ndarray, data: np.ndarra
     return np.argsort(lu.perm_c)
 
 
-#: Above this many unknowns SuperLU's supernodal factorisation beats the refactorisation (benchmarks/bench_fea.py:
+#: Above this many unknowns SuperLU's supernodal factorisation beats the refactorisation (benchmarks/perf/bench_fea.py:
 #: 1.3-2x slower than the refactorisation up to about 3,000 unknowns, 1.2x faster at 12,000)
 MAX_REFACTOR_SIZE = 6000
 

@@ -22,7 +22,7 @@ thick pAAm layers are not meshed at the thin linker's spacing.
 Tags: ``mesh.layer`` is the material (:data:`PASSIVE` pAAm, :data:`ACTIVE`
 pNIPAM), ``mesh.segment`` the segment (:data:`SEGMENTS`: A, linker, B).
 
-The defaults are the design study's pick (``benchmarks/crawler_design.py``,
+The defaults are the design study's pick (``benchmarks/studies/crawler_design.py``,
 docs/crawler.md): the pNIPAM layers face the floor; A is twice as long as B
 and its pNIPAM layer is thicker (125 against 100 um, on 200 um of pAAm
 each), so the two bilayers swell with a lag and the body crawls towards A (+x).

@@ -138,8 +138,8 @@ properties:
           Gamma-gated sampling (off when null): an iteration simulates its planned training
           simulations in order and plans no more once the online Gamma (eq. 2.6) of both adaptive
           models, over the iteration's cycles so far, reaches this value, after at least
-          gate_min_cycles cycles. Needs model.estimator rls. Runs in analysis/pipeline/gated.py (python -m
-          analysis gated-loop), not in the Snakemake rules (docs/adaptive.md).
+          gate_min_cycles cycles. Needs model.estimator rls; the workflow's checkpoint fit_adaptive
+          streams the simulations (analysis/pipeline/steps/fit.py, docs/adaptive.md).
           In (0, 1]: Gamma is a coefficient of determination, at most 1.
         type: [number, "null"]
         exclusiveMinimum: 0
@@ -281,7 +281,7 @@ properties:
         maximum: 1
         default: 0.999
       rebase:
-        description: "rls, between iterations (analysis/pipeline/gated.py): move each window's expansion to the nominal gait the model predicts for the new box centre: exact (re-expand the polynomial, predictions unchanged), zeroth (eq. 2.8: only the intercept, which leaves the slopes expanded about the old gait; docs/adaptive.md) or none (keep the first nominal gait)."
+        description: "rls, between iterations (analysis/pipeline/steps/fit.py): move each window's expansion to the nominal gait the model predicts for the new box centre: exact (re-expand the polynomial, predictions unchanged), zeroth (eq. 2.8: only the intercept, which leaves the slopes expanded about the old gait; docs/adaptive.md) or none (keep the first nominal gait)."
         type: string
         enum: [exact, zeroth, none]
         default: exact

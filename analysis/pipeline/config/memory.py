@@ -4,7 +4,7 @@ The simulations are bounded by :mod:`fea.core.resources`; the model jobs grow wi
 too, and without a check a config the schema accepts could ask the fit for millions of samples
 or the optimiser for millions of integration steps. Both are linear in their size, with
 coefficients measured with :mod:`tracemalloc` on the crawler's and the swimmer's features and
-models at the main jobs' model settings (``python benchmarks/model_job_memory.py``, docs/fea.md, "Memory"):
+models at the main jobs' model settings (``python -m benchmarks.perf.model_job_memory``, docs/fea.md, "Memory"):
 
 ``fit``
     1,370-1,570 B per training or test sample at ``window_width`` 2-4 (20k to 206k samples),

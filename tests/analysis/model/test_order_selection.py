@@ -69,7 +69,7 @@ def score(order, r_dot, xi):
 
 
 def test_criterion_on_the_crawler_main_job_tables():
-    # the fold means of docs/model.md (benchmarks/actuator_terms.py, 48 windows, width 4, order 23, with the rate)
+    # the fold means of docs/model.md (benchmarks/studies/actuator_terms.py, 48 windows, width 4, order 23, with the rate)
     iter0 = [score(2, 0.632, 0.429), score(3, 0.672, 0.451), score(4, 0.739, 0.512)]
     iter1 = [score(2, 0.631, 0.492), score(3, 0.576, 0.462), score(4, 0.429, 0.329)]
     assert choose_order(iter0).order == 4

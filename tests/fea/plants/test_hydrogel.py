@@ -296,7 +296,7 @@ def test_bilayer_drained_start_bends_the_active_layer_outwards_when_cold(T_C, si
 
 def test_bilayer_survives_the_fastest_cycle_of_the_box():
     # eta = 1/32 ramps 20 <-> 65 C (45 K in 56 s) with the shortest hot half-cycle: the corner of the
-    # waveform box where swollen pNIPAM is heated past its spinodal (benchmarks/robustness_fea.py, run 2)
+    # waveform box where swollen pNIPAM is heated past its spinodal (benchmarks/studies/robustness_fea.py, run 2)
     from analysis.cycle.waveforms import ETA_MIN, build_schedule
 
     schedule = build_schedule(np.array([[20.0, 2.0, ETA_MIN, 65.0, 0.5, ETA_MIN]]), "six", 50.0)
