@@ -79,7 +79,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _verify(args: argparse.Namespace) -> int:
-    from fea.verify import CHECKS, format_table, run
+    from fea.verify import CHECKS, format_table, run  # deferred: ~0.5 s (docs/design.md, section 10)
 
     if args.only is not None:
         unknown = sorted(set(args.only) - set(CHECKS))
@@ -154,8 +154,8 @@ def _simulate(args: argparse.Namespace) -> int:
 
 
 def _figures(args: argparse.Namespace) -> int:
-    from fea.core.record import read_record
-    from fea.viz import write_figures
+    from fea.core.record import read_record  # deferred: with fea.viz
+    from fea.viz import write_figures  # deferred: the plotting command only (docs/design.md, section 10)
 
     check_output_folder(args.out_dir, "--out-dir")
     for path in write_figures(read_record(args.record), args.out_dir, args.cycle):
@@ -164,8 +164,8 @@ def _figures(args: argparse.Namespace) -> int:
 
 
 def _animate(args: argparse.Namespace) -> int:
-    from fea.core.record import read_record
-    from fea.viz import animate_record
+    from fea.core.record import read_record  # deferred: with fea.viz
+    from fea.viz import animate_record  # deferred: the plotting command only (docs/design.md, section 10)
 
     check_output_file(args.out, "--out")
     log.info("wrote %s", animate_record(read_record(args.record), args.out, args.cycle, args.fps))

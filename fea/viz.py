@@ -13,6 +13,7 @@ cured area from the record's settings. Files are written atomically.
 from __future__ import annotations
 
 import io
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -67,7 +68,7 @@ def _limits(record: Record, frames: np.ndarray) -> tuple:
 
 
 def _draw(ax, record: Record, i: int, swelling: dict, norm, cmap, limits) -> None:
-    from matplotlib.patches import Polygon
+    from matplotlib.patches import Polygon  # deferred: ~1.1 s (docs/design.md, section 10)
 
     ax.clear()
     for name in REGIONS:
@@ -83,8 +84,8 @@ def _draw(ax, record: Record, i: int, swelling: dict, norm, cmap, limits) -> Non
 
 
 def _swelling_scale(swelling: dict, frames: np.ndarray):
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import Normalize
+    import matplotlib.pyplot as plt  # deferred: ~1.1 s (docs/design.md, section 10)
+    from matplotlib.colors import Normalize  # deferred: ~1.1 s (docs/design.md, section 10)
 
     values = np.concatenate([v[frames] for v in swelling.values()])
     return Normalize(float(values.min()), float(values.max())), plt.get_cmap("viridis")
@@ -92,7 +93,7 @@ def _swelling_scale(swelling: dict, frames: np.ndarray):
 
 def snapshots_figure(record: Record, cycle: int | None = None, n: int = 6):
     """``n`` deformed snapshots over one cycle, each region coloured by its ``J``, with the floor."""
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # deferred: ~1.1 s (docs/design.md, section 10)
 
     frames = cycle_frames(record, cycle)
     swelling = region_swelling(record)
@@ -110,7 +111,7 @@ def snapshots_figure(record: Record, cycle: int | None = None, n: int = 6):
 
 def area_loop_figure(record: Record):
     """Area of bilayer B against area of bilayer A (each over its value at t = 0), every cycle."""
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # deferred: ~1.1 s (docs/design.md, section 10)
 
     a, b = record.shape[:, 0] / record.shape[0, 0], record.shape[:, 1] / record.shape[0, 1]
     fig, ax = plt.subplots(figsize=(4.5, 4.2), constrained_layout=True)
@@ -125,7 +126,7 @@ def area_loop_figure(record: Record):
 
 def displacement_figure(record: Record):
     """Centroid displacement (um and % of the body length) above the bath temperature, against time."""
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # deferred: ~1.1 s (docs/design.md, section 10)
 
     dx = record.pose[:, 0] - record.pose[0, 0]
     fig, (ax, temp) = plt.subplots(2, 1, figsize=(7, 3.8), sharex=True, height_ratios=(3, 1),
@@ -145,7 +146,7 @@ def displacement_figure(record: Record):
 
 
 def _save(fig, path: Path) -> None:
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # deferred: ~1.1 s (docs/design.md, section 10)
 
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=150)
@@ -166,9 +167,7 @@ def write_figures(record: Record, out_dir: str | Path, cycle: int | None = None)
 def animate_record(record: Record, out: str | Path, cycle: int | None = None, fps: int = 12,
                    max_frames: int = 120) -> Path:
     """An animation of one cycle (snapshots coloured by ``J``): ``.gif`` through Pillow, ``.mp4`` with ffmpeg."""
-    import shutil
-
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # deferred: ~1.1 s (docs/design.md, section 10)
 
     out = Path(out)
     if out.suffix not in (".gif", ".mp4"):
@@ -183,7 +182,7 @@ def animate_record(record: Record, out: str | Path, cycle: int | None = None, fp
     fig, ax = plt.subplots(figsize=(7, 2.4), constrained_layout=True)
     fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="J", shrink=0.8)
     if out.suffix == ".gif":
-        from PIL import Image
+        from PIL import Image  # deferred: ~0.02 s, with matplotlib (docs/design.md, section 10)
 
         images = []
         for i in frames:
@@ -196,7 +195,7 @@ def animate_record(record: Record, out: str | Path, cycle: int | None = None, fp
         with atomic_path(out) as tmp:
             tmp.write_bytes(buffer.getvalue())
     else:
-        from matplotlib.animation import FFMpegWriter, FuncAnimation
+        from matplotlib.animation import FFMpegWriter, FuncAnimation  # deferred: ~1.1 s (docs/design.md, section 10)
 
         animation = FuncAnimation(fig, lambda k: _draw(ax, record, int(frames[k]), swelling, norm, cmap, limits),
                                   frames=len(frames))

@@ -22,6 +22,7 @@ ties (within :data:`TIE_TOLERANCE`) go to the lower order, the simpler model.
 from __future__ import annotations
 
 import logging
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -174,8 +175,6 @@ class InputOrderSearch(BaseEstimator):
         groups = simulation_folds(len(features), self.folds)
         tasks = [(self._with_order(order), held) for order in orders for held in groups]
         if self.n_jobs > 1:
-            from concurrent.futures import ProcessPoolExecutor
-
             with ProcessPoolExecutor(min(int(self.n_jobs), len(tasks)), initializer=_hold_features,
                                      initargs=(features,)) as pool:
                 gammas = list(pool.map(_fold_gammas, *zip(*tasks)))

@@ -21,6 +21,7 @@ every candidate within a distance of the sampled training cycles. The result fol
 from __future__ import annotations
 
 import warnings
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -290,8 +291,6 @@ def optimise_cycle(objective: CycleObjective, box: Box, best_sampled: np.ndarray
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     tasks = [(objective, box, z0, fd_step, maxiter, ftol, trust, trust_penalty) for _, z0 in starts]
     if workers > 1 and len(tasks) > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
         with ProcessPoolExecutor(min(int(workers), len(tasks))) as pool:
             runs = list(pool.map(_slsqp_start, tasks))
         objective.evaluations += sum(run[-1] for run in runs)

@@ -93,7 +93,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.command == "schedule" and args.samples is not None:
         if not args.sim:
             raise ValueError("--samples needs --sim, the simulation id to extract")
-        from analysis.pipeline.steps.simulate import write_sim_schedule
+        from analysis.pipeline.steps.simulate import write_sim_schedule  # deferred: brings fea.cli, registry ~0.05 s
 
         write_sim_schedule(args.samples, args.sim, args.out)
     elif args.command == "schedule":
@@ -119,7 +119,7 @@ def _run(args: argparse.Namespace) -> int:
         write_json_atomic(args.out, schedule.to_json_dict(), indent=None, sort_keys=False)
         log.info("wrote %s: %d cycles, %.2f h", args.out, args.cycles, schedule.duration_s / 3600)
     elif args.command == "features":
-        from analysis.pipeline.steps.simulate import write_record_features
+        from analysis.pipeline.steps.simulate import write_record_features  # deferred: as above
 
         features = write_record_features(args.record, args.out, args.sim_id, args.warmup_cycles,
                                          cutoff_harmonics=args.cutoff_harmonics, filter_order=args.filter_order,
@@ -127,7 +127,7 @@ def _run(args: argparse.Namespace) -> int:
         log.info("%s: displacement per cycle (%% body length): %s", args.record,
                  " ".join(f"{v:.4f}" for v in features.dx_percent))
     elif args.command == "simulation-job":
-        from analysis.pipeline.steps.simulate import simulation_job
+        from analysis.pipeline.steps.simulate import simulation_job  # deferred: as above
 
         check_output_file(args.features, "--features")
         if args.samples is None:
@@ -141,14 +141,14 @@ def _run(args: argparse.Namespace) -> int:
                               phase=args.phase, phaser_order=args.phaser_order,
                               max_dofs=args.max_dofs, max_memory_gib=args.max_memory_gib)
     elif args.command == "check-config":
-        from analysis.pipeline.config import load_config_files, resolve_runs
+        from analysis.pipeline.config import load_config_files, resolve_runs  # deferred: ~0.14 s (design.md, sec. 10)
 
         runs = resolve_runs(load_config_files(args.configfiles))
         print(json.dumps(runs, indent=2, sort_keys=True, allow_nan=False))
     elif args.command == "schema":
-        import yaml
+        import yaml  # deferred: with the config checker below
 
-        from analysis.pipeline.config import load_schema
+        from analysis.pipeline.config import load_schema  # deferred: ~0.14 s (docs/design.md, section 10)
 
         print(yaml.safe_dump(load_schema(), sort_keys=False, width=110), end="")
     return 0

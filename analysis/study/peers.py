@@ -46,7 +46,7 @@ def run_bo(ev: PeriodicEvaluator, seed: int) -> None:
     Its default GP (scikit-learn, Matern 5/2) and acquisition (UCB), 5 random initial points, then one
     suggestion per evaluation; ``seed`` is its ``random_state``. See :func:`run_random` for ``ev``.
     """
-    from bayes_opt import BayesianOptimization  # deferred: optional (the bench extra)
+    from bayes_opt import BayesianOptimization  # deferred: ~1.7 s, optional (docs/design.md, section 10)
 
     names = ev.bench.box.names
     n = ev.affordable
@@ -58,7 +58,7 @@ def run_bo(ev: PeriodicEvaluator, seed: int) -> None:
 
 def _optuna(ev: PeriodicEvaluator, sampler) -> None:
     """One Optuna study maximising ``F`` on the unit cube with ``sampler``, as many trials as ``ev`` affords."""
-    import optuna  # deferred: optional (the bench extra)
+    import optuna  # deferred: ~0.2 s, optional (docs/design.md, section 10)
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     names = ev.bench.box.names
@@ -69,7 +69,7 @@ def _optuna(ev: PeriodicEvaluator, sampler) -> None:
 
 def run_tpe(ev: PeriodicEvaluator, seed: int) -> None:
     """Optuna's ``TPESampler(seed=seed)`` with its defaults (see :func:`run_random` for ``ev``)."""
-    import optuna  # deferred: optional (the bench extra)
+    import optuna  # deferred: ~0.2 s, optional (docs/design.md, section 10)
 
     _optuna(ev, optuna.samplers.TPESampler(seed=int(seed)))
 
@@ -77,7 +77,7 @@ def run_tpe(ev: PeriodicEvaluator, seed: int) -> None:
 def run_cmaes(ev: PeriodicEvaluator, seed: int) -> None:
     """Optuna's ``CmaEsSampler(seed=seed)`` with its defaults (it needs the ``cmaes`` package; see
     :func:`run_random` for ``ev``)."""
-    import optuna  # deferred: optional (the bench extra)
+    import optuna  # deferred: ~0.2 s, optional (docs/design.md, section 10)
 
     _optuna(ev, optuna.samplers.CmaEsSampler(seed=int(seed)))
 

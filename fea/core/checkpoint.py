@@ -65,7 +65,7 @@ class CheckpointError(ValueError):
 
 def simulation_fingerprint(plant: str, settings: dict, schedule: Schedule) -> str:
     """SHA-256 of the plant name and revision, its full settings and the schedule (what the state depends on)."""
-    from fea.plants.registry import get_plant  # the registry imports fea.core: import it when needed
+    from fea.plants.registry import get_plant  # deferred: the registry imports the crawler, which imports this module
 
     doc = json.dumps({"plant": plant, "revision": get_plant(plant).revision, "settings": settings,
                       "schedule": schedule.to_json_dict(), "format": FORMAT}, sort_keys=True, separators=(",", ":"))

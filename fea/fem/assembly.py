@@ -352,7 +352,7 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     """
     start = time.perf_counter()
     if bulk is None:
-        from fea.fem.compiled_gel import gel_kernel_compiled as bulk
+        from fea.fem.compiled_gel import gel_kernel_compiled as bulk  # deferred: ~0.5 s (numba) (design.md, sec. 10)
     R_e, K_e = bulk(disc, U, U_prev, T_K, dt_s, tangent)
     if body_force is not None and np.asarray(body_force).any():
         b = np.asarray(body_force, dtype=float)
@@ -381,7 +381,7 @@ def assemble(disc: Discretisation, U: np.ndarray, U_prev: np.ndarray, T_K: float
     if tangent:
         K = np.bincount(disc.scatter, weights=K_e.ravel(), minlength=len(disc.indices))
         if csr:
-            import scipy.sparse as sp  # lazy: importing the plants (for the config schema) needs no SciPy
+            import scipy.sparse as sp  # deferred: ~0.25 s (docs/design.md, section 10)
 
             K = sp.csr_matrix((K, disc.indices, disc.indptr), shape=(n, n))
     if timings is not None:

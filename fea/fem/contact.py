@@ -118,7 +118,7 @@ class FloorKernel:
         the same in NumPy. :func:`fea.fem.assembly.assemble` calls this in
         place of ``__call__`` (no temporary element arrays).
         """
-        from fea.fem.compiled_floor import floor_terms  # numba: lazily, like the gel kernel
+        from fea.fem.compiled_floor import floor_terms  # deferred: ~0.25 s (numba) (docs/design.md, section 10)
 
         c = self.contact
         friction = bool(np.isfinite(dt_s))
@@ -173,7 +173,7 @@ class FloorKernel:
         :func:`rigid_balance_shift` (for Newton's rigid-mode balance, :func:`fea.fem.newton.solve_step`)."""
         if np.isinf(dt_s):
             return U
-        from fea.fem.compiled_floor import balance_shift  # numba: lazily, like the gel kernel
+        from fea.fem.compiled_floor import balance_shift  # deferred: ~0.25 s (numba) (docs/design.md, section 10)
 
         if self.anchor is None:
             self._elastic_slip(np.zeros(1), dt_s)  # raises: the anchors must be set
@@ -193,7 +193,7 @@ class FloorKernel:
         :func:`fea.fem.compiled_floor.balance_shift` is tested against)."""
         if np.isinf(dt_s):
             return U
-        from fea.fem.compiled_floor import floor_points
+        from fea.fem.compiled_floor import floor_points  # deferred: ~0.25 s (numba) (docs/design.md, section 10)
 
         _, ux, dux, p = floor_points(self._X, np.ascontiguousarray(U, dtype=float),
                                      np.ascontiguousarray(U_prev, dtype=float), self.edges.nodes, self.edges.N,
@@ -289,7 +289,7 @@ def rigid_balance_shift(contact: FloorContact, p: np.ndarray, elastic_slip: np.n
     if not floor_stiffness > 0:
         return 0.0
 
-    from fea.fem.compiled_floor import balance_root  # numba: lazily, like the gel kernel
+    from fea.fem.compiled_floor import balance_root  # deferred: ~0.25 s (numba) (docs/design.md, section 10)
 
     gamma = beta * s_e / (mu + beta * s_e)
     p, elastic_slip, weight_m = (np.ascontiguousarray(a, dtype=float) for a in (p, elastic_slip, weight_m))

@@ -111,7 +111,7 @@ class GelLayer:
     @cached_property
     def phi0(self) -> float:
         """Reference polymer fraction: the stress-free bath equilibrium at ``T_CURE_K``."""
-        from scipy.optimize import brentq  # lazy: the config schema imports this module's plants
+        from scipy.optimize import brentq  # deferred: ~0.9 s (docs/design.md, section 10)
 
         chi = float(self.chi(T_CURE_K))
         return brentq(lambda p: np.log1p(-p) + p + chi * p * p, 1e-9, 1 - 1e-12, xtol=1e-15, rtol=1e-15)
@@ -280,7 +280,7 @@ def free_swelling_J(T_K: float, layer: GelLayer, plane_strain: bool = True, mu: 
     ``Pi(J) - mu/Omega + G (1 - 1/J) = 0``; unconstrained 3-D swelling:
     ``Pi(J) - mu/Omega + G (J^(-1/3) - 1/J) = 0``.
     """
-    from scipy.optimize import brentq
+    from scipy.optimize import brentq  # deferred: ~0.9 s (docs/design.md, section 10)
 
     G = layer.shear_modulus_Pa
 
@@ -299,7 +299,7 @@ def confined_swelling_stretch(T_K: float, layer: GelLayer, mu: float = 0.0) -> f
     With ``F = diag(1, lambda)`` and a traction-free top, ``P_yy = 0`` gives the root of
     ``G (lambda - 1/lambda) + Pi(lambda) - mu / Omega = 0``.
     """
-    from scipy.optimize import brentq
+    from scipy.optimize import brentq  # deferred: ~0.9 s (docs/design.md, section 10)
 
     G = layer.shear_modulus_Pa
 

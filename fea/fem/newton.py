@@ -60,7 +60,7 @@ from fea.fem import material as gel
 from fea.fem.assembly import Discretisation, assemble
 
 if TYPE_CHECKING:
-    from fea.fem.pattern_lu import PatternLU
+    from fea.fem.pattern_lu import PatternLU  # deferred: ~0.25 s (scipy.sparse) (docs/design.md, section 10)
 
 #: Threshold partial pivoting: keep the diagonal pivot if it is at least this fraction of the column's
 #: largest entry. On the scaled tangent 0.01 (instead of 1, strict partial pivoting) cuts the fill by a
@@ -139,7 +139,7 @@ class NewtonCache:
             self._fixed_key = key
             self._layout = None
             self.lu = None
-            from fea.fem.pattern_lu import PatternLU  # lazy: importing the plants (for the config schema) needs no numba
+            from fea.fem.pattern_lu import PatternLU  # deferred: ~0.25 s (scipy.sparse) (docs/design.md, section 10)
 
             self.pattern_lu = PatternLU(self.ordering, PIVOT_THRESHOLD)
         return self._block

@@ -21,8 +21,8 @@ def fill_reducing_order(indptr: np.ndarray, indices: np.ndarray, data: np.ndarra
     The order depends on the pattern only; it is read off one SuperLU
     factorisation. Returns the columns in elimination order, shape (n,).
     """
-    import scipy.sparse as sp  # lazy: importing the plants (for the config schema) needs no SciPy
-    import scipy.sparse.linalg as spla
+    import scipy.sparse as sp  # deferred: ~0.25 s (docs/design.md, section 10)
+    import scipy.sparse.linalg as spla  # deferred: ~0.5 s (docs/design.md, section 10)
 
     n = len(indptr) - 1
     lu = spla.splu(sp.csc_matrix((data, indices, indptr), shape=(n, n)), permc_spec=ordering)
@@ -66,8 +66,8 @@ class PatternLU:
         The result's ``solve(b, trans=False)`` solves with the matrix (or its transpose).
         """
         if len(indptr) - 1 > self.max_size:
-            import scipy.sparse as sp
-            import scipy.sparse.linalg as spla
+            import scipy.sparse as sp  # deferred: ~0.25 s (docs/design.md, section 10)
+            import scipy.sparse.linalg as spla  # deferred: ~0.5 s (docs/design.md, section 10)
 
             n = len(indptr) - 1
             self.full += 1

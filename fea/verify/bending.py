@@ -33,13 +33,22 @@ Checks (each FE run gives both measures):
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 
+from fea.core.errors import ConvergenceError
 from fea.fem.assembly import discretise
 from fea.fem.material import PAAM, PNIPAM, T_CURE_K
 from fea.fem.mesh import layered_rectangle
 from fea.fem.newton import solve_step
-from fea.verify.reference import REF_PAAM, REF_PNIPAM, drained_moduli, equilibrium_stretch, laminate_curvature
+from fea.verify.reference import (
+    REF_PAAM,
+    REF_PNIPAM,
+    drained_moduli,
+    equilibrium_stretch,
+    laminate_curvature,
+)
 
 __all__ = ["supports_kinematics", "bilayer_curvatures", "continuation", "drained_bilayer_curvature",
            "timoshenko_curvature", "laminate_reference", "chord_curvature", "circle_curvature", "bending_study"]
@@ -50,8 +59,6 @@ LARGE_TOLERANCE = 0.01
 
 def supports_kinematics() -> bool:
     """True if :func:`fea.fem.assembly.discretise` takes ``kinematics=`` (generalised plane strain)."""
-    import inspect
-
     return "kinematics" in inspect.signature(discretise).parameters
 
 
@@ -131,8 +138,6 @@ def continuation(disc, fixed: np.ndarray, T_K: float, steps: int, max_halvings: 
     ConvergenceError
         If a step still fails after ``max_halvings`` halvings.
     """
-    from fea.core.errors import ConvergenceError
-
     free = np.setdiff1d(np.arange(disc.n_dof), fixed)
     U, rate = np.zeros(disc.n_dof), np.zeros(disc.n_dof)  # rate: dU/dT of the last step
     T, dT_max = T_CURE_K, (T_K - T_CURE_K) / steps

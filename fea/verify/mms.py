@@ -60,10 +60,11 @@ import numpy as np
 
 from fea.fem.assembly import discretise
 from fea.fem.elements import gauss_2d, geometry, q1_shape, q2_shape
-from fea.fem.material import GelLayer
+from fea.fem.material import PNIPAM, GelLayer
 from fea.fem.mesh import Mesh, distorted_square
 from fea.fem.newton import solve_step
-from fea.verify.reference import OMEGA, R, RefGel, first_piola_2d
+from fea.verify.bending import supports_kinematics
+from fea.verify.reference import OMEGA, REF_PNIPAM, R, RefGel, first_piola_2d
 
 __all__ = ["Manufactured", "MMS_GEL", "MMS_LAYER", "MMS_VISCOSITY_PA_S", "distorted_square", "sources", "errors", "solve_manufactured",
            "convergence", "manufactured_solutions", "ORDER_TOLERANCE"]
@@ -347,8 +348,6 @@ def manufactured_solutions(quick: bool = False, gps: bool | None = None) -> dict
     gps : bool, optional
         Include the generalised-plane-strain case; default: if available.
     """
-    from fea.verify.bending import supports_kinematics
-
     meshes = (4, 8, 16) if quick else (4, 8, 16, 32)
     coupled = {"u_L2": 2.0, "u_H1": 2.0, "mu_L2": 2.0, "mu_H1": 1.0}
     out = {
@@ -378,9 +377,6 @@ def manufactured_solutions(quick: bool = False, gps: bool | None = None) -> dict
             {"name": "space, generalised plane strain", "kind": "skipped",
              "note": "discretise() has no kinematics= yet"}]}
     if not quick:
-        from fea.fem.material import PNIPAM
-        from fea.verify.reference import REF_PNIPAM
-
         out["pnipam_locking"] = convergence("space, pNIPAM's own G (locking)", Manufactured(linear_mu=True),
                                             {"u_L2": 3.0, "u_H1": 2.0}, (8, 16, 32), kind="report",
                                             gel=REF_PNIPAM, layer=PNIPAM)

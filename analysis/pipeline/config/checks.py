@@ -15,6 +15,7 @@ from fea.core.errors import SettingsError
 from fea.core.resources import ResourceLimits
 from fea.core.schedule import BATH_RANGE_C, MAX_DURATION_S, MAX_OUTPUT_POINTS
 from fea.plants.registry import Plant, get_plant
+from fea.plants.swimmer import MAX_POSE_STEPS
 
 __all__ = ["check_run", "full_box", "initial_box"]
 
@@ -109,8 +110,6 @@ def _check_grid(where: str, run: dict, full: Box, settings: dict) -> int | None:
             f"{plant}.output_dt_s must be >= {duration_s / (MAX_OUTPUT_POINTS - 2):.4g} s"
         )
     if plant == "swimmer":
-        from fea.plants.swimmer import MAX_POSE_STEPS
-
         steps = (points - 1) * settings["substeps"]
         if steps > MAX_POSE_STEPS:
             raise ConfigError(

@@ -56,7 +56,7 @@ def simulation_job(schedule: str | Path, *, plant: str, settings: str | Path, ca
     int
         0, or the simulator's exit code (1: solver failure, 2: bad input), in which case no features are written.
     """
-    from fea.cli import main as fea_main
+    from fea.cli import main as fea_main  # deferred: fea.cli and the plant registry, ~0.05 s (design.md, sec. 10)
 
     if samples is not None:
         write_sim_schedule(samples, sim_id, schedule)
