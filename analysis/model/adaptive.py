@@ -105,7 +105,7 @@ class _RLSWindows:
         Forgetting factor of every filter, in (0, 1].
     lambda_gamma : float
         Forgetting factor of the online Gamma (per sample), in (0, 1].
-    samples_per_cycle : int or None
+    samples_per_cycle : int or None, default 480
         The data sampling rate in phase that feeds the filters. None: every sample of the stream updates
         the filters as it comes (so a cycle contributes as many updates as its record has samples: on the
         swimmer's 2-minute grid, 60 to 240 for cycles of 2 to 8 h). An integer ``N``: each cycle (group)
@@ -122,9 +122,9 @@ class _RLSWindows:
         swimmer, 40 cycles: held-out Gamma of the locomotion model 0.96, 0.995, 0.997 for 0.1, 1, 100.
     """
 
-    def __init__(self, n_windows: int = 48, window_width: float = 2.0, coefficient_order: int = 16,
+    def __init__(self, n_windows: int = 48, window_width: float = 4.0, coefficient_order: int = 23,
                  lambda_rls: float = 0.99, lambda_gamma: float = 0.999, initial_covariance: float = 100.0,
-                 samples_per_cycle: int | None = None):
+                 samples_per_cycle: int | None = 480):
         self.n_windows = n_windows
         self.window_width = window_width
         self.coefficient_order = coefficient_order

@@ -289,20 +289,20 @@ def chained_model_from_config(model: dict, input_order: int | None = None) -> Ch
     """
     windows = {"n_windows": model["n_windows"], "window_width": model["window_width"],
                "coefficient_order": model["coefficient_order"]}
-    estimator = model.get("estimator", "batch")
+    estimator = model["estimator"]
     if estimator == "rls":
         rls = {**windows, "lambda_rls": model["lambda_rls"], "lambda_gamma": model["lambda_gamma"],
                "initial_covariance": model["initial_covariance"],
-               "samples_per_cycle": model.get("rls_samples_per_cycle")}
+               "samples_per_cycle": model["rls_samples_per_cycle"]}
         actuator, locomotion = AdaptiveActuatorModel(**rls), AdaptiveLocomotionModel(**rls)
     elif estimator == "batch":
         local = {**windows, "alphas": tuple(model["alphas"]), "cv_folds": model["cv_folds"]}
-        order = model.get("actuator_input_order", 1) if input_order is None else input_order
+        order = model["actuator_input_order"] if input_order is None else input_order
         if isinstance(order, (list, tuple)):
             raise ValueError(f"model.actuator_input_order = {order!r} lists candidate orders: they are chosen by "
                              "cross-validation in analysis.pipeline.steps.fit.fit_iteration; pass input_order= to build one")
         actuator = ActuatorModel(**local, input_order=order,
-                                 input_rate=model.get("actuator_input_rate", False))
+                                 input_rate=model["actuator_input_rate"])
         locomotion = LocomotionModel(**local, form=form_named(model["locomotion_form"]))
     else:
         raise ValueError(f"model.estimator must be 'batch' or 'rls', got {estimator!r}")

@@ -110,7 +110,7 @@ class _WindowedModel(BaseEstimator):
         Seed of the fold assignment.
     """
 
-    def __init__(self, n_windows: int = 48, window_width: float = 2.0, coefficient_order: int = 16,
+    def __init__(self, n_windows: int = 48, window_width: float = 4.0, coefficient_order: int = 23,
                  alphas: tuple[float, ...] = DEFAULT_ALPHAS, cv_folds: int = 10, cv_seed: int = 0):
         self.n_windows = n_windows
         self.window_width = window_width
@@ -216,9 +216,9 @@ class ActuatorModel(_WindowedModel):
 
     name = "actuator model"
 
-    def __init__(self, n_windows: int = 48, window_width: float = 2.0, coefficient_order: int = 16,
+    def __init__(self, n_windows: int = 48, window_width: float = 4.0, coefficient_order: int = 23,
                  alphas: tuple[float, ...] = DEFAULT_ALPHAS, cv_folds: int = 10, cv_seed: int = 0,
-                 input_order: int = 1, input_rate: bool = False):
+                 input_order: int = 1, input_rate: bool = True):
         super().__init__(n_windows, window_width, coefficient_order, alphas, cv_folds, cv_seed)
         self.input_order = input_order
         self.input_rate = input_rate
@@ -312,7 +312,7 @@ class LocomotionModel(_WindowedModel):
 
     name = "locomotion model"
 
-    def __init__(self, n_windows: int = 48, window_width: float = 2.0, coefficient_order: int = 16,
+    def __init__(self, n_windows: int = 48, window_width: float = 4.0, coefficient_order: int = 23,
                  alphas: tuple[float, ...] = DEFAULT_ALPHAS, cv_folds: int = 10, cv_seed: int = 0,
                  form: LocomotionForm = KINEMATIC):
         super().__init__(n_windows, window_width, coefficient_order, alphas, cv_folds, cv_seed)

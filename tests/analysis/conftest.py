@@ -23,9 +23,14 @@ def swimmer_dataset():
             "train_samples": PhaseSamples.from_features(train), "test_samples": PhaseSamples.from_features(test)}
 
 
+SWIMMER_MODEL = {"window_width": 2.0, "coefficient_order": 16}
+"""The swimmer job's window settings (config/swimmer.yaml), which the estimators' defaults (the crawler's) are not."""
+
+
 @pytest.fixture(scope="session")
 def fitted_model(swimmer_dataset):
     from analysis.model.chained import ChainedModel
     from analysis.model.local import ActuatorModel, LimitCycle, LocomotionModel
 
-    return ChainedModel(LimitCycle(), ActuatorModel(), LocomotionModel()).fit(swimmer_dataset["train_samples"])
+    return ChainedModel(LimitCycle(), ActuatorModel(**SWIMMER_MODEL, input_rate=False),
+                        LocomotionModel(**SWIMMER_MODEL)).fit(swimmer_dataset["train_samples"])

@@ -54,9 +54,9 @@ def write_optimum(model_path: str, box_path: str, train: list[str], test: list[s
     sampled = sampled_objective(train_f + [read_features(p) for p in test], objective)
     cycle_objective = CycleObjective(model, objective, optimisation["prediction_cycles"], initial_temperature_C)
     trust, trust_doc = None, None
-    if optimisation.get("trust_radius") is not None:
+    if optimisation["trust_radius"] is not None:
         points = np.vstack([(f.cycle_params[f.warmup_cycles:] - box.low) / box.width for f in train_f])
-        distance = DataDistance(points, optimisation.get("trust_bandwidth", 0.2))
+        distance = DataDistance(points, optimisation["trust_bandwidth"])
         radius = distance.radius(optimisation["trust_radius"])
         trust = (distance, radius)
         norm = lambda x: (np.asarray(x, dtype=float) - box.low) / box.width  # noqa: E731
@@ -67,7 +67,7 @@ def write_optimum(model_path: str, box_path: str, train: list[str], test: list[s
     result = optimise_cycle(cycle_objective, box, best_sampled=np.array(sampled["best_params"]),
                             random_starts=optimisation["random_starts"], fd_step=optimisation["fd_step"],
                             seed=seed + 7919 * iteration, maxiter=optimisation["maxiter"], ftol=optimisation["ftol"],
-                            trust=trust, workers=workers or optimisation.get("parallel_starts", 1))
+                            trust=trust, workers=workers or optimisation["parallel_starts"])
     if trust is not None:
         trust_doc["distance_optimum"] = float(trust[0](norm(result.x)))
         log.info("trust region: soft-min distance (bandwidth %g) to the training cycles <= %.4f (%g x the median "

@@ -45,10 +45,11 @@ def test_window_weights_are_the_weighted_ridge_of_the_window(swimmer_dataset, la
     """Each window's weights: ridge with penalty 1/delta on RMS-scaled columns, weights lam^(age in the window)."""
     samples = _first_cycles(swimmer_dataset["train_samples"], 6)
     delta = 5.0
+    raw = {"samples_per_cycle": None}  # every sample updates the filters, as the reference below
     loc = AdaptiveLocomotionModel(n_windows=12, window_width=2.0, coefficient_order=4, lambda_rls=lam,
-                                  initial_covariance=delta).fit(samples)
+                                  initial_covariance=delta, **raw).fit(samples)
     act = AdaptiveActuatorModel(n_windows=12, window_width=2.0, coefficient_order=4, lambda_rls=lam,
-                                initial_covariance=delta).fit(samples, limit_cycle=loc.limit_cycle_)
+                                initial_covariance=delta, **raw).fit(samples, limit_cycle=loc.limit_cycle_)
     centres = window_centres(12)
     theta_r, theta_u = loc.limit_cycle_.predict(centres)
     theta_rdot = evaluate_series(nominal_rate_series(samples, loc.limit_cycle_.order), centres)
@@ -81,7 +82,8 @@ def test_online_gamma_is_eq_2_6_of_the_a_priori_predictions(swimmer_dataset):
     keep = np.arange(0, samples.n, 9)  # a short stream: 3 cycles, every 9th sample
     stream = samples.subset(np.isin(np.arange(samples.n), keep))
     lam_g = 0.9
-    kw = dict(n_windows=6, window_width=2.0, coefficient_order=2, lambda_rls=0.95, lambda_gamma=lam_g)
+    kw = dict(n_windows=6, window_width=2.0, coefficient_order=2, lambda_rls=0.95, lambda_gamma=lam_g,
+              samples_per_cycle=None)
     full = AdaptiveLocomotionModel(**kw).fit(stream)
     psi_d = psi_t = 0.0
     members = window_members(stream.phase, 6, 2.0)
@@ -109,7 +111,7 @@ def test_online_gamma_is_eq_2_6_of_the_a_priori_predictions(swimmer_dataset):
 
 def test_partial_fit_in_chunks_equals_one_fit(swimmer_dataset):
     samples = _first_cycles(swimmer_dataset["train_samples"], 4)
-    whole = AdaptiveActuatorModel(lambda_rls=0.9).fit(samples)
+    whole = AdaptiveActuatorModel(lambda_rls=0.9, samples_per_cycle=None).fit(samples)  # chunks of raw samples
     split = _restart(clone(whole).fit(samples), whole)
     idx = np.arange(samples.n)
     for lo, hi in ((0, 300), (300, 301), (301, samples.n)):
@@ -232,7 +234,7 @@ def test_samples_per_cycle_sets_the_memory_in_cycles(swimmer_dataset, lam):
     per = int(N * w / M)  # 20 updates per window and cycle
     kw = dict(n_windows=M, window_width=w, coefficient_order=4, lambda_rls=lam, initial_covariance=delta)
     loc = AdaptiveLocomotionModel(samples_per_cycle=N, **kw).fit(samples)
-    raw = AdaptiveLocomotionModel(**kw).fit(samples, limit_cycle=loc.limit_cycle_, rdot_series=loc.rdot_ref_series_)
+    raw = AdaptiveLocomotionModel(samples_per_cycle=None, **kw).fit(samples, limit_cycle=loc.limit_cycle_, rdot_series=loc.rdot_ref_series_)
     assert np.all(loc.window_updates_ == 5 * per)
     assert not np.all(raw.window_updates_ == raw.window_updates_[0])  # the record's grid: uneven per window
     stream = resample_cycles(samples, N)

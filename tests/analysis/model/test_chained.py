@@ -10,6 +10,7 @@ from analysis.model.metrics import evaluate_model, one_step_gammas
 from analysis.model.io import build, describe, load_model, save_model
 from analysis.model.local import ActuatorModel, LimitCycle, LocomotionModel
 from analysis.cycle.waveforms import build_schedule
+from analysis.pipeline.config import resolve_runs
 from fea.plants.swimmer import simulate_swimmer
 
 PARAMS = np.array([[30.0, 55.0, 5.0, 0.5], [22.0, 60.0, 3.0, 0.1], [35.0, 50.0, 7.0, 1.0]])
@@ -71,30 +72,37 @@ def test_saved_model_predicts_bit_for_bit(tmp_path, fitted_model, swimmer_datase
         load_model(tmp_path / "junk.h5")
 
 
-def test_bad_model_inputs(swimmer_dataset):
+def test_bad_model_inputs(swimmer_dataset, swimmer_model_config):
     with pytest.raises(ValueError, match="steps_per_cycle must be an even integer >= 4, got 7"):
         ChainedModel(steps_per_cycle=7).fit(swimmer_dataset["train_samples"])
     with pytest.raises(ValueError, match=r"locomotion model form must be one of \['free', 'kinematic'\], got 'magic'"):
-        chained_model_from_config({**CONFIG, "locomotion_form": "magic"})
+        chained_model_from_config({**swimmer_model_config, "locomotion_form": "magic"})
     with pytest.raises(ValueError, match=r"locomotion model: form must be a LocomotionForm .* got 'free'"):
         ChainedModel(locomotion=LocomotionModel(form="free")).fit(swimmer_dataset["train_samples"])
     with pytest.raises(ValueError, match=r"actuator model: n_windows must be an integer >= 3, got 2"):
         ChainedModel(actuator=ActuatorModel(n_windows=2)).fit(swimmer_dataset["train_samples"])
 
 
-CONFIG = {"n_windows": 48, "window_width": 2.0, "coefficient_order": 16, "limit_cycle_order": 10,
-          "alphas": [1e-8, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0], "cv_folds": 10,
-          "locomotion_form": "kinematic", "steps_per_cycle": 120, "phase_bins": 24}
+SWIMMER_MODEL = {"window_width": 2.0, "coefficient_order": 16}  # config/swimmer.yaml's windows
 
 
-def test_config_builds_the_default_model(fitted_model, swimmer_dataset):
-    model = chained_model_from_config(CONFIG)
-    assert describe(model) == describe(ChainedModel(LimitCycle(), ActuatorModel(), LocomotionModel()))
+@pytest.fixture
+def swimmer_model_config(swimmer_run):
+    """The swimmer job's model section (config/swimmer.yaml on the defaults)."""
+    return swimmer_run()["model"]
+
+
+def test_config_builds_the_configured_model(fitted_model, swimmer_dataset, swimmer_model_config):
+    model = chained_model_from_config(swimmer_model_config)
+    assert describe(model) == describe(ChainedModel(LimitCycle(), ActuatorModel(**SWIMMER_MODEL, input_rate=False),
+                                                    LocomotionModel(**SWIMMER_MODEL)))
+    assert describe(chained_model_from_config(resolve_runs({})["main"]["model"], input_order=2)) == describe(
+        ChainedModel(LimitCycle(), ActuatorModel(input_order=2), LocomotionModel()))  # the defaults are the schema's
     assert describe(model) == describe(build(describe(model)))
-    free = chained_model_from_config({**CONFIG, "locomotion_form": "free", "n_windows": 24})
+    free = chained_model_from_config({**swimmer_model_config, "locomotion_form": "free", "n_windows": 24})
     assert isinstance(free.locomotion.form, FreeForm) and free.get_params()["actuator__n_windows"] == 24
     assert isinstance(model.locomotion.form, KinematicForm)
-    # the config's model is the fixture's default model: the same fit, bit for bit
+    # the config's model is the fixture's model: the same fit, bit for bit
     fitted = model.fit(swimmer_dataset["train_samples"])
     np.testing.assert_array_equal(fitted.locomotion_.coef_series_, fitted_model.locomotion_.coef_series_)
 

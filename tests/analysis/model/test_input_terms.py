@@ -51,7 +51,7 @@ def test_the_input_rate_term_recovers_a_slaved_actuator():
     train, test = synthetic_samples(slaved), synthetic_samples(slaved, seed=1)
     kw = dict(n_windows=12, coefficient_order=3)
     with_rate = ActuatorModel(**kw, input_rate=True).fit(train)
-    without = ActuatorModel(**kw).fit(train)
+    without = ActuatorModel(**kw, input_rate=False).fit(train)
     assert with_rate.score(test) > 0.999
     assert without.score(test) < 0.9
     # d r_dot / d u_dot = (0.02, -0.01) at any phase and state
