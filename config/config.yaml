@@ -6,7 +6,8 @@
 #
 # The main job is the schema's defaults: every key not written here has its default from
 # analysis/pipeline/config/config.schema.yaml, and the plant sections' from each plant's settings
-# dataclass (fea/plants/). config/README.md lists every key with its default and range;
+# dataclass (fea/plants/). config/README.md lists every key with its default and range (its tables
+# are generated: `python -m analysis config-docs`);
 # `python -m analysis check-config config/config.yaml` prints the resolved run. The keys below are the ones a job is usually changed by;
 # each holds its default (tests/analysis/pipeline/test_config_defaults.py checks it). To change the job,
 # pass an overlay (`--configfile my.yaml`) rather than editing this file.

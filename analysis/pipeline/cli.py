@@ -1,4 +1,4 @@
-"""Command line: ``python -m analysis {schedule,features,simulation-job,check-config,schema}``.
+"""Command line: ``python -m analysis {schedule,features,simulation-job,check-config,schema,config-docs}``.
 
 Every simulation job of the workflow runs ``simulation-job`` (the schedule,
 ``python -m fea simulate`` and the features in one process), so this module
@@ -22,7 +22,7 @@ from analysis.cycle.waveforms import (
     parameter_names,
 )
 from analysis.features.options import check_feature_options
-from fea.core.atomic import write_json_atomic
+from fea.core.atomic import write_json_atomic, write_text_atomic
 from fea.core.clitools import base_parser, configure_logging
 from fea.core.paths import check_input_file, check_output_file, describe_os_error
 from fea.core.schedule import BATH_RANGE_C, MAX_BREAKPOINTS, MAX_DURATION_S
@@ -65,6 +65,11 @@ def _parser() -> argparse.ArgumentParser:
     chk = sub.add_parser("check-config", help="validate config files and print the resolved runs")
     chk.add_argument("configfiles", type=Path, nargs="+", help="merged left to right, like snakemake")
     sub.add_parser("schema", help="print the config schema, with the plant sections generated from the plants")
+    docs = sub.add_parser("config-docs", help="regenerate the key tables of config/README.md from the schema")
+    docs.add_argument("--readme", type=Path, default=Path("config/README.md"), help="the page whose tables to update")
+    docs.add_argument("--overlay", type=Path, default=Path("config/swimmer.yaml"),
+                      help="the config overlay shown in a column of its own")
+    docs.add_argument("--check", action="store_true", help="write nothing; exit 1 if the page's tables are stale")
     return parser
 
 
@@ -145,12 +150,37 @@ def _run(args: argparse.Namespace) -> int:
 
         runs = resolve_runs(load_config_files(args.configfiles))
         print(json.dumps(runs, indent=2, sort_keys=True, allow_nan=False))
+    elif args.command == "config-docs":
+        return _config_docs(args)
     elif args.command == "schema":
         import yaml  # deferred: with the config checker below
 
         from analysis.pipeline.config import load_schema  # deferred: ~0.14 s (docs/design.md, section 10)
 
         print(yaml.safe_dump(load_schema(), sort_keys=False, width=110), end="")
+    return 0
+
+
+def _config_docs(args: argparse.Namespace) -> int:
+    import yaml  # deferred: with the config checker below
+
+    from analysis.pipeline.config import load_schema  # deferred: ~0.14 s (docs/design.md, section 10)
+    from analysis.pipeline.config.docs import config_blocks, update_readme  # deferred: with the checker
+
+    check_input_file(args.readme, "--readme")
+    check_input_file(args.overlay, "--overlay")
+    text = args.readme.read_text()
+    overlay = yaml.safe_load(args.overlay.read_text()) or {}
+    column = f"{args.overlay.resolve().parent.name}/{args.overlay.name}"  # config/swimmer.yaml from any cwd
+    new = update_readme(text, config_blocks(load_schema(), overlay, column))
+    if args.check:
+        if new != text:
+            log.error("%s: its key tables differ from the schema; run python -m analysis config-docs", args.readme)
+            return 1
+        log.info("%s: the key tables are the schema's", args.readme)
+    elif new != text:
+        write_text_atomic(args.readme, new)
+        log.info("wrote %s", args.readme)
     return 0
 
 
