@@ -39,6 +39,7 @@ from pathlib import Path
 from urllib.parse import unquote_to_bytes
 
 from analysis.report.render import Table, final_table, run_tables
+from analysis.report.summary import RunSummary
 from fea.core.atomic import atomic_path, write_text_atomic
 
 CHROMIUM_CANDIDATES = ("chromium", "chromium-browser", "/usr/bin/chromium")
@@ -166,7 +167,7 @@ def check_summary_in_report(chromium: str, report_html: str, key: str, entry: di
         run_chromium(chromium, page.as_uri(), f"--screenshot={screenshot.resolve()}")
 
 
-def check_front_page(chromium: str, report: Path, summary: dict, screenshot: Path) -> str:
+def check_front_page(chromium: str, report: Path, summary: RunSummary, screenshot: Path) -> str:
     """Render the report as it opens; check its final-optimum table; write a screenshot. Returns the table text."""
     dom = run_chromium(chromium, report.resolve().as_uri(), "--dump-dom")
     text = assert_table_rendered(final_table(summary), dom, "first page")
@@ -178,7 +179,7 @@ def check_front_page(chromium: str, report: Path, summary: dict, screenshot: Pat
     return text
 
 
-def check_summary_page(chromium: str, entry: dict, summary: dict, screenshot: Path) -> int:
+def check_summary_page(chromium: str, entry: dict, summary: RunSummary, screenshot: Path) -> int:
     """Check that every table of the run's summary renders in its report entry; write a screenshot.
 
     Returns the number of tables checked.
@@ -212,7 +213,7 @@ def main(argv: list[str] | None = None) -> int:
         if not path.is_file():
             print(f"check_report: {path}: no such file", file=sys.stderr)
             return 2
-    summary = json.loads(args.summary.read_text())
+    summary = RunSummary.read(args.summary)
     summary_png = args.screenshot.with_name(f"{args.screenshot.stem}_summary.png")
     in_report_png = args.screenshot.with_name(f"{args.screenshot.stem}_summary_in_report.png")
     try:
@@ -220,7 +221,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"first page: final optimum table rendered: {text}")
         print(f"first page: screenshot {args.screenshot}")
         report_html = args.report.read_text()
-        key, entry = summary_entry(report_html, summary["run"])
+        key, entry = summary_entry(report_html, summary.run)
         check_summary_in_report(chromium, report_html, key, entry, in_report_png)
         print(f"summary entry: text/html, shown in the report's iframe; screenshot {in_report_png}")
         n = check_summary_page(chromium, entry, summary, summary_png)

@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from analysis.cycle.waveforms import UNITS  # noqa: E402
+from analysis.report.summary import RunSummary  # noqa: E402
 from fea.core.atomic import atomic_path  # noqa: E402
 from fea.core.schedule import Schedule  # noqa: E402
 
@@ -158,13 +159,13 @@ def plot_phase_error(per_phase: list[tuple[int, dict]], path: str | Path, shape_
     return _save(fig, path)
 
 
-def plot_displacement(summary: dict, path: str | Path) -> Figure:
+def plot_displacement(summary: RunSummary, path: str | Path) -> Figure:
     """Displacement per cycle per iteration: sampled (mean, min-max), predicted and verified optimum.
 
     Parameters
     ----------
-    summary : dict
-        A run's ``summary.json``.
+    summary : RunSummary
+        A run's summary.
     path : str or Path
         The PNG to write.
 
@@ -173,16 +174,15 @@ def plot_displacement(summary: dict, path: str | Path) -> Figure:
     Figure
         The figure, already written to ``path`` and closed.
     """
-    its = summary["iterations"]
-    k = np.array([int(i) for i in its])
-    s = [its[i]["results"]["sampled"]["dx_percent_per_cycle"] for i in its]
-    mean = np.array([v["mean"] for v in s])
+    its = [it.results for _, it in sorted(summary.iterations.items())]
+    k = np.array(sorted(summary.iterations))
+    s = [r.sampled.dx_percent_per_cycle for r in its]
+    mean = np.array([v.mean for v in s])
     fig, ax = plt.subplots(figsize=(6.5, 4.6), layout="constrained")
-    ax.errorbar(k - 0.1, mean, yerr=[mean - [v["min"] for v in s], np.array([v["max"] for v in s]) - mean],
+    ax.errorbar(k - 0.1, mean, yerr=[mean - [v.min for v in s], np.array([v.max for v in s]) - mean],
                 fmt="o", capsize=3, label="sampled cycles (mean, min-max)")
-    ax.plot(k, [its[i]["results"]["optimum"]["dx_pred_percent"] for i in its], "s-", label="optimum, predicted")
-    ax.plot(k + 0.1, [its[i]["results"]["optimum"]["dx_verified_percent"] for i in its], "D-",
-            label="optimum, verified")
+    ax.plot(k, [r.optimum.dx_pred_percent for r in its], "s-", label="optimum, predicted")
+    ax.plot(k + 0.1, [r.optimum.dx_verified_percent for r in its], "D-", label="optimum, verified")
     ax.set_xticks(k)
     ax.set_xlabel("iteration")
     ax.set_ylabel("displacement per cycle (% body length)")
@@ -197,13 +197,13 @@ def _padded(low: float, high: float, pad: float = 0.08) -> tuple[float, float]:
     return low - pad * width, high + pad * width
 
 
-def plot_box_and_optimum(summary: dict, full_ranges: dict, path: str | Path) -> Figure:
+def plot_box_and_optimum(summary: RunSummary, full_ranges: dict, path: str | Path) -> Figure:
     """Each parameter's search box (bar) and optimum (marker) per iteration, inside its full range (dotted).
 
     Parameters
     ----------
-    summary : dict
-        A run's ``summary.json``.
+    summary : RunSummary
+        A run's summary.
     full_ranges : dict of str to [float, float]
         The config's ``waveform.full_ranges``; the y axes span them with a margin, so optima on an edge
         are drawn whole.
@@ -215,16 +215,16 @@ def plot_box_and_optimum(summary: dict, full_ranges: dict, path: str | Path) -> 
     Figure
         The figure, already written to ``path`` and closed.
     """
-    its = summary["iterations"]
-    box0 = its["0"]["results"]["box"]
+    its = [it.results for _, it in sorted(summary.iterations.items())]
+    box0 = its[0].box
     names = [n for n in full_ranges if n in box0] + [n for n in box0 if n not in full_ranges]
-    k = np.array([int(i) for i in its])
+    k = np.array(sorted(summary.iterations))
     fig, axes = plt.subplots(1, len(names), figsize=(3.2 * len(names), 4), layout="constrained", squeeze=False)
     for ax, name in zip(axes[0], names):
-        lo = np.array([its[i]["results"]["box"][name][0] for i in its])
-        hi = np.array([its[i]["results"]["box"][name][1] for i in its])
+        lo = np.array([r.box[name][0] for r in its])
+        hi = np.array([r.box[name][1] for r in its])
         ax.bar(k, hi - lo, bottom=lo, width=0.5, alpha=0.3, color="C0", label="search box")
-        ax.plot(k, [its[i]["results"]["optimum"]["params"][name] for i in its], "o-", color="C3", ms=6,
+        ax.plot(k, [r.optimum.params[name] for r in its], "o-", color="C3", ms=6,
                 label="optimum", clip_on=False, zorder=3)
         full = full_ranges[name]
         ax.axhline(full[0], color="k", lw=0.8, ls=":", label="full range")

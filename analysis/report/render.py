@@ -1,6 +1,6 @@
 """The run summary's tables and their renderings: ``summary.md``, ``summary.html``, the sweep, the report's page.
 
-Every table reads the run's answer from ``summary["final"]`` (:func:`analysis.report.summary.final_summary`),
+Every table reads the run's answer from :attr:`analysis.report.summary.RunSummary.final`,
 so each one that says "final" shows the same optimum; :func:`final_table` comes first, and
 :func:`render_front_page` puts each run's final optimum on the report's first page.
 """
@@ -12,14 +12,16 @@ from dataclasses import dataclass
 from html import escape
 
 from analysis.cycle.waveforms import PARAMETERISATIONS
+from analysis.report.results import to_mapping
+from analysis.report.summary import IterationSummary, RunSummary
 
 __all__ = ["Table", "final_table", "checks_table", "run_tables", "render_markdown", "render_html", "sweep_table",
            "render_sweep", "render_sweep_html", "render_front_page", "GAMMA_TARGET", "DX_AGREEMENT"]
 
 
-def _param_order(summary: dict) -> tuple[str, ...]:
+def _param_order(summary: RunSummary) -> tuple[str, ...]:
     """The run's parameter names in their parameterisation's order (JSON files hold them sorted)."""
-    return PARAMETERISATIONS.get(summary.get("parameterisation"), ())
+    return PARAMETERISATIONS.get(summary.parameterisation, ())
 
 
 def _ordered(mapping: dict, order: tuple[str, ...]) -> list[tuple[str, object]]:
@@ -32,9 +34,9 @@ def _fmt_params(params: dict, order: tuple[str, ...] = ()) -> str:
     return ", ".join(f"{k}={v:.4g}" for k, v in _ordered(params, order))
 
 
-def _iterations(summary: dict) -> list[tuple[str, dict]]:
-    """The iterations of a summary in numeric order (JSON sorts "10" before "2")."""
-    return sorted(summary["iterations"].items(), key=lambda item: int(item[0]))
+def _iterations(summary: RunSummary) -> list[tuple[str, IterationSummary]]:
+    """The iterations of a summary in numeric order (JSON sorts "10" before "2"), numbered as text."""
+    return [(str(k), it) for k, it in sorted(summary.iterations.items())]
 
 
 @dataclass(frozen=True)
@@ -56,47 +58,52 @@ class Table:
     rows: tuple[tuple[str, ...], ...]
 
 
-def _intro(summary: dict) -> str:
-    return (f"Objective F = dx - lambda t_cycle with lambda = {summary['lambda_percent_per_h']} %BL/h; dx is the "
+def _intro(summary: RunSummary) -> str:
+    return (f"Objective F = dx - lambda t_cycle with lambda = {summary.lambda_percent_per_h} %BL/h; dx is the "
             "forward displacement per cycle in the body frame at each cycle's start, in per cent of body length. "
             "Gamma: one-step improvement over the phase average on held-out simulations (1 is perfect). "
             "Verified values come from simulating the optimum periodically after a warm-up.")
 
 
-def final_table(summary: dict) -> Table:
+def final_table(summary: RunSummary) -> Table:
     """The run's final optimum (the best verified of any iteration) and its margins over the iteration-0 baselines.
 
     Parameters
     ----------
-    summary : dict
-        A run summary as written to ``summary.json``.
+    summary : RunSummary
+        A run's summary (``summary.json``).
 
     Returns
     -------
     Table
         Rows of (quantity, value), titled ``Final optimum of run <run>``.
     """
-    f, order = summary["final"], _param_order(summary)
+    f, order = summary.final, _param_order(summary)
     rows = [
-        ("iteration", str(f["iteration"])),
-        ("cycle parameters", _fmt_params(f["params"], order)),
-        ("F verified (predicted)", f"{f['F_verified']:.4f} ({f['F_pred']:.4f})"),
+        ("iteration", str(f.iteration)),
+        ("cycle parameters", _fmt_params(f.params, order)),
+        ("F verified (predicted)", f"{f.F_verified:.4f} ({f.F_pred:.4f})"),
         ("dx verified (predicted), %BL per cycle",
-         f"{f['dx_verified_percent']:.4f} ({f['dx_pred_percent']:.4f}, {100 * f['dx_rel_error']:.1f} % apart)"),
-        ("margin in F over the best iteration-0 sampled cycle", f"{f['margin_over_best_sampled_F']:+.4f}"),
+         f"{f.dx_verified_percent:.4f} ({f.dx_pred_percent:.4f}, {_percent(f.dx_rel_error)} apart)"),
+        ("margin in F over the best iteration-0 sampled cycle", f"{f.margin_over_best_sampled_F:+.4f}"),
     ]
-    if "margin_over_centre_F" in f:
-        rows.append(("margin in F over the verified iteration-0 box centre", f"{f['margin_over_centre_F']:+.4f}"))
+    if f.margin_over_centre_F is not None:
+        rows.append(("margin in F over the verified iteration-0 box centre", f"{f.margin_over_centre_F:+.4f}"))
     note = _extrapolation_note(summary)
     if note:
         rows.append(("warning", note))
-    b = f["last"]
-    if b["iteration"] != f["iteration"]:
+    b = f.last
+    if b.iteration != f.iteration:
         rows.append(("the last iteration's optimum (verified below this one)",
-                     f"iteration {b['iteration']}: F verified {b['F_verified']:.4f} (predicted {b['F_pred']:.4f}), dx "
-                     f"verified {b['dx_verified_percent']:.4f} %BL (predicted {b['dx_pred_percent']:.4f}, "
-                     f"{100 * b['dx_rel_error']:.1f} % apart; {_fmt_params(b['params'], order)})"))
-    return Table(f"Final optimum of run {summary['run']}", ("quantity", "value"), tuple(rows))
+                     f"iteration {b.iteration}: F verified {b.F_verified:.4f} (predicted {b.F_pred:.4f}), dx "
+                     f"verified {b.dx_verified_percent:.4f} %BL (predicted {b.dx_pred_percent:.4f}, "
+                     f"{_percent(b.dx_rel_error)} apart; {_fmt_params(b.params, order)})"))
+    return Table(f"Final optimum of run {summary.run}", ("quantity", "value"), tuple(rows))
+
+
+def _percent(fraction: float | None) -> str:
+    """A relative error as ``"4.6 %"`` (``"n/a"`` when undefined: nothing moved)."""
+    return "n/a" if fraction is None else f"{100 * fraction:.1f} %"
 
 
 #: The run's own checks (the crawler issue's pipeline targets): iteration 0's held-out Gamma of both models at
@@ -105,14 +112,14 @@ GAMMA_TARGET = 0.5
 DX_AGREEMENT = 0.15
 
 
-def checks_table(summary: dict) -> Table:
+def checks_table(summary: RunSummary) -> Table:
     """Pass/fail of the run's targets: iteration 0's held-out Gammas, the final F against both iteration-0
     baselines, and the final optimum's predicted against its verified dx.
 
     Parameters
     ----------
-    summary : dict
-        A run summary as written to ``summary.json``.
+    summary : RunSummary
+        A run's summary (``summary.json``).
 
     Returns
     -------
@@ -120,56 +127,53 @@ def checks_table(summary: dict) -> Table:
         Rows of (check, value, result), titled ``Checks of run <run>``; result is ``pass`` or ``FAIL``
         (``n/a`` where the summary lacks the value, e.g. a run without a verified centre).
     """
-    f = summary["final"]
-    model = summary["iterations"]["0"]["results"]["model"]
-    gamma = min(model["gamma_r_dot"], model["gamma_xi"])
+    f = summary.final
+    model = summary.iterations[min(summary.iterations)].results.model
+    gamma = min(model.gamma_r_dot, model.gamma_xi)
 
     def verdict(ok: bool) -> str:
         return "pass" if ok else "FAIL"
 
     rows = [(f"iteration 0: held-out Gamma r_dot and Gamma xi >= {GAMMA_TARGET}",
-             f"{model['gamma_r_dot']:.3f} and {model['gamma_xi']:.3f}", verdict(gamma >= GAMMA_TARGET)),
+             f"{model.gamma_r_dot:.3f} and {model.gamma_xi:.3f}", verdict(gamma >= GAMMA_TARGET)),
             ("final verified F above the best iteration-0 sampled cycle's",
-             f"margin {f['margin_over_best_sampled_F']:+.4f}", verdict(f["margin_over_best_sampled_F"] > 0))]
-    if "margin_over_centre_F" in f:
+             f"margin {f.margin_over_best_sampled_F:+.4f}", verdict(f.margin_over_best_sampled_F > 0))]
+    if f.margin_over_centre_F is not None:
         rows.append(("final verified F above the verified iteration-0 box centre's",
-                     f"margin {f['margin_over_centre_F']:+.4f}", verdict(f["margin_over_centre_F"] > 0)))
+                     f"margin {f.margin_over_centre_F:+.4f}", verdict(f.margin_over_centre_F > 0)))
     else:
         rows.append(("final verified F above the verified iteration-0 box centre's", "no verified centre", "n/a"))
     rows.append((f"final optimum: predicted dx within {100 * DX_AGREEMENT:.0f} % of the verified dx",
-                 f"{100 * f['dx_rel_error']:.1f} % apart (iteration {f['iteration']})",
-                 verdict(f["dx_rel_error"] <= DX_AGREEMENT)))
-    return Table(f"Checks of run {summary['run']}", ("check", "value", "result"), tuple(rows))
+                 f"{_percent(f.dx_rel_error)} apart (iteration {f.iteration})",
+                 "n/a" if f.dx_rel_error is None else verdict(f.dx_rel_error <= DX_AGREEMENT)))
+    return Table(f"Checks of run {summary.run}", ("check", "value", "result"), tuple(rows))
 
 
-def _extrapolation_note(summary: dict) -> str | None:
+def _extrapolation_note(summary: RunSummary) -> str | None:
     """A warning when the final optimum's predicted dx lies far outside the dx its iteration sampled.
 
     "Far": beyond the sampled range by more than the range's own width. The
     model was fitted to those cycles; so far outside them its prediction is an
     extrapolation (the optimiser seeks out exactly such places).
     """
-    f = summary["final"]
-    sampled = summary["iterations"].get(str(f["iteration"]), {}).get("results", {}).get("sampled", {})
-    dx = sampled.get("dx_percent_per_cycle")
-    if not dx:
-        return None
-    low, high = dx["min"], dx["max"]
+    f = summary.final
+    dx = summary.iterations[f.iteration].results.sampled.dx_percent_per_cycle
+    low, high = dx.min, dx.max
     width = high - low
-    predicted = f["dx_pred_percent"]
+    predicted = f.dx_pred_percent
     if low - width <= predicted <= high + width:
         return None
     return (f"the predicted dx ({predicted:.4g} %BL per cycle) lies far outside the dx sampled in iteration "
-            f"{f['iteration']} ([{low:.4g}, {high:.4g}] %BL): the model extrapolates there; trust the verified value")
+            f"{f.iteration} ([{low:.4g}, {high:.4g}] %BL): the model extrapolates there; trust the verified value")
 
 
-def run_tables(summary: dict) -> list[Table]:
+def run_tables(summary: RunSummary) -> list[Table]:
     """Every table of a run summary, the final optimum first.
 
     Parameters
     ----------
-    summary : dict
-        A run summary as written to ``summary.json``.
+    summary : RunSummary
+        A run's summary (``summary.json``).
 
     Returns
     -------
@@ -179,16 +183,15 @@ def run_tables(summary: dict) -> list[Table]:
     its, order = _iterations(summary), _param_order(summary)
     scores = []
     for k, it in its:
-        r = it["results"]
-        m, s, o = r["model"], r["sampled"], r["optimum"]
-        scores.append((k, str(m.get("train_simulations", "")), f"{m['gamma_r_dot']:.3f}", f"{m['gamma_xi']:.3f}",
-                       f"{100 * m['free_run_dx_rel_error']:.1f} %", f"{s['dx_percent_per_cycle']['mean']:.4f}",
-                       f"{s['best_F']:.4f}", f"{o['dx_pred_percent']:.4f}", f"{o['dx_verified_percent']:.4f}",
-                       f"{o['F_pred']:.4f}", f"{o['F_verified']:.4f}"))
-    boxes = [(k, ", ".join(f"{n} [{lo:.4g}, {hi:.4g}]" for n, (lo, hi) in _ordered(it["results"]["box"], order)),
-              _fmt_params(it["results"]["optimum"]["params"], order)) for k, it in its]
-    execution = [(k, str(e["simulations"]), str(e["cache"]["hits"]), str(e["cache"]["misses"]),
-                  f"{e['wall_time_s']:.1f}") for k, e in ((k, it["execution"]) for k, it in its)]
+        m, s, o = it.results.model, it.results.sampled, it.results.optimum
+        scores.append((k, str(m.train_simulations), f"{m.gamma_r_dot:.3f}", f"{m.gamma_xi:.3f}",
+                       f"{100 * m.free_run_dx_rel_error:.1f} %", f"{s.dx_percent_per_cycle.mean:.4f}",
+                       f"{s.best_F:.4f}", f"{o.dx_pred_percent:.4f}", f"{o.dx_verified_percent:.4f}",
+                       f"{o.F_pred:.4f}", f"{o.F_verified:.4f}"))
+    boxes = [(k, ", ".join(f"{n} [{lo:.4g}, {hi:.4g}]" for n, (lo, hi) in _ordered(it.results.box, order)),
+              _fmt_params(it.results.optimum.params, order)) for k, it in its]
+    execution = [(k, str(e.simulations), str(e.cache.hits), str(e.cache.misses), f"{e.wall_time_s:.1f}")
+                 for k, e in ((k, it.execution) for k, it in its)]
     return [
         final_table(summary),
         checks_table(summary),
@@ -201,8 +204,8 @@ def run_tables(summary: dict) -> list[Table]:
     ]
 
 
-def _title(summary: dict) -> str:
-    return f"gelcrawl run {summary['run']} ({summary['plant']}, seed {summary['seed']})"
+def _title(summary: RunSummary) -> str:
+    return f"gelcrawl run {summary.run} ({summary.plant}, seed {summary.seed})"
 
 
 def _markdown_table(table: Table) -> list[str]:
@@ -210,7 +213,7 @@ def _markdown_table(table: Table) -> list[str]:
             "|" + "---|" * len(table.header), *("| " + " | ".join(row) + " |" for row in table.rows), ""]
 
 
-def render_markdown(summary: dict) -> str:
+def render_markdown(summary: RunSummary) -> str:
     """A Markdown page of a run summary (the tables of :func:`run_tables`)."""
     lines = [f"# {_title(summary)}", "", _intro(summary), ""]
     for table in run_tables(summary):
@@ -235,27 +238,26 @@ def _html_page(title: str, intro: str, tables: list[Table]) -> str:
             f"<p>{escape(intro)}</p>\n" + "".join(_html_table(t) for t in tables) + "</body>\n</html>\n")
 
 
-def render_html(summary: dict) -> str:
+def render_html(summary: RunSummary) -> str:
     """A standalone HTML page of a run summary (the tables of :func:`run_tables`), shown inside the report."""
     return _html_page(_title(summary), _intro(summary), run_tables(summary))
 
 
-def sweep_table(summaries: list[dict]) -> Table:
+def sweep_table(summaries: list[RunSummary]) -> Table:
     """The final optimum of each run, one row per run."""
-    rows = tuple((s["run"], str(s["lambda_percent_per_h"]), f"{s['final']['F_verified']:.4f}",
-                  f"{s['final']['dx_verified_percent']:.4f}", f"{s['final']['dx_pred_percent']:.4f}",
-                  _fmt_params(s["final"]["params"], _param_order(s))) for s in summaries)
+    rows = tuple((s.run, str(s.lambda_percent_per_h), f"{s.final.F_verified:.4f}", f"{s.final.dx_verified_percent:.4f}",
+                  f"{s.final.dx_pred_percent:.4f}", _fmt_params(s.final.params, _param_order(s))) for s in summaries)
     return Table("Final optimum per run", ("run", "lambda", "final F verified", "dx verified (%BL)", "dx predicted",
                                            "optimum"), rows)
 
 
-def render_sweep(summaries: list[dict]) -> tuple[dict, str]:
+def render_sweep(summaries: list[RunSummary]) -> tuple[dict, str]:
     """Compare the final optimum of several runs: JSON mapping and Markdown table."""
-    doc = {s["run"]: s["final"] for s in summaries}
+    doc = {s.run: to_mapping(s.final) for s in summaries}
     return doc, "\n".join(["# gelcrawl sweep", "", *_markdown_table(sweep_table(summaries))])
 
 
-def render_sweep_html(summaries: list[dict]) -> str:
+def render_sweep_html(summaries: list[RunSummary]) -> str:
     """The sweep comparison as a standalone HTML page."""
     return _html_page("gelcrawl sweep", "The final verified optimum of every run (F and dx in %BL per cycle).",
                       [sweep_table(summaries)])
@@ -275,12 +277,12 @@ def _rst_table(table: Table) -> list[str]:
     return lines + [""]
 
 
-def render_front_page(summaries: list[dict], description: str) -> str:
+def render_front_page(summaries: list[RunSummary], description: str) -> str:
     """The report's first page (reStructuredText): each run's final optimum with its margins, then ``description``.
 
     Parameters
     ----------
-    summaries : list of dict
+    summaries : list of RunSummary
         The run summaries (``summary.json``) of the runs in the report.
     description : str
         The workflow's description (reStructuredText), placed after the results.

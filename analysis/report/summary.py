@@ -1,26 +1,155 @@
-"""Run and sweep summaries.
+"""The run summary (``summary.json``): every iteration's results and execution, and the run's final optimum.
 
-``summary.json`` has, per iteration, a ``results`` part (box, model scores,
-sampled displacement, predicted and verified optimum) that depends only on
-the config and seed, and an ``execution`` part (cache hits, wall time) that
-depends on how the run went; ``final`` is the run's answer, the best verified
-optimum of any iteration (usually the last), compared with the iteration-0 box
-centre and the best iteration-0 sampled cycle.
-Its tables and their Markdown, HTML and RST renderings are in
-:mod:`analysis.report.render`.
+Per iteration, ``results`` (box, model scores, sampled displacement, predicted and verified optimum)
+depends only on the config and seed, and ``execution`` (cache hits, wall time) on how the run went.
+:attr:`RunSummary.final` is the run's answer, the best verified optimum of any iteration (usually the
+last), compared with the iteration-0 box centre and the best iteration-0 sampled cycle; every table,
+plot and caption that says "final" reads it there. The tables and their Markdown, HTML and RST
+renderings are in :mod:`analysis.report.render`.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
+from analysis.cycle.box import Box
 from analysis.features.extract import Features
+from analysis.optimise.objective import Objective
+from analysis.report.results import (
+    OMIT_NONE,
+    IterationMetrics,
+    Optimum,
+    ResultFile,
+    ResultFormatError,
+    Verification,
+    from_mapping,
+    to_mapping,
+)
 
-__all__ = ["iteration_summary", "final_summary"]
+__all__ = ["ModelScore", "DxRange", "SampledSummary", "OptimumSummary", "CentreSummary", "IterationResults",
+           "CacheCount", "Execution", "IterationSummary", "LastOptimum", "FinalOptimum", "RunSummary",
+           "iteration_summary", "final_optimum"]
 
 
-def iteration_summary(features: list[Features], notes: list[dict], metrics: dict, box: dict, optimum: dict,
-                      verify: dict) -> dict:
+@dataclass(frozen=True)
+class ModelScore:
+    """The iteration's model on its held-out simulations (one-step Gammas, free-run error in mean dx)."""
+
+    gamma_r_dot: float
+    gamma_xi: float
+    free_run_dx_rel_error: float
+    train_simulations: int
+
+
+@dataclass(frozen=True)
+class DxRange:
+    """Mean, least and largest displacement per cycle, %BL."""
+
+    mean: float
+    min: float
+    max: float
+
+
+@dataclass(frozen=True)
+class SampledSummary:
+    """The iteration's sampled simulations: cycles, displacement and the best sampled cycle's F."""
+
+    simulations: int
+    cycles_simulated: int
+    cycles_measured: int
+    dx_percent_per_cycle: DxRange
+    best_F: float
+    best_params: list[float]
+
+
+@dataclass(frozen=True)
+class OptimumSummary:
+    """The iteration's optimum, predicted and verified."""
+
+    params: dict[str, float]
+    dx_pred_percent: float
+    dx_verified_percent: float
+    dx_rel_error: float | None
+    F_pred: float
+    F_verified: float
+    t_cycle_h: float
+
+
+@dataclass(frozen=True)
+class CentreSummary:
+    """The iteration-0 box centre, predicted and verified."""
+
+    F_pred: float
+    F_verified: float
+    dx_verified_percent: float
+
+
+@dataclass(frozen=True)
+class IterationResults:
+    """What an iteration found; it depends on the config and the seed only."""
+
+    box: dict[str, list[float]]
+    model: ModelScore
+    sampled: SampledSummary
+    optimum: OptimumSummary
+    centre: CentreSummary | None = field(default=None, metadata=OMIT_NONE)
+
+
+@dataclass(frozen=True)
+class CacheCount:
+    hits: int
+    misses: int
+
+
+@dataclass(frozen=True)
+class Execution:
+    """How the iteration ran: its simulations, cache hits and summed wall time (s)."""
+
+    simulations: int
+    cache: CacheCount
+    wall_time_s: float
+
+
+@dataclass(frozen=True)
+class IterationSummary:
+    results: IterationResults
+    execution: Execution
+
+
+@dataclass(frozen=True)
+class LastOptimum:
+    """The last iteration's optimum, for comparison with the final one."""
+
+    iteration: int
+    params: dict[str, float]
+    F_verified: float
+    F_pred: float
+    dx_verified_percent: float
+    dx_pred_percent: float
+    dx_rel_error: float | None
+
+
+@dataclass(frozen=True)
+class FinalOptimum:
+    """The run's answer: the best verified optimum of any iteration, and its margins in F over the best
+    iteration-0 sampled cycle and (when verified) the iteration-0 box centre."""
+
+    iteration: int
+    params: dict[str, float]
+    F_verified: float
+    F_pred: float
+    dx_verified_percent: float
+    dx_pred_percent: float
+    dx_rel_error: float | None
+    margin_over_best_sampled_F: float
+    margin_over_centre_F: float | None = field(default=None, metadata=OMIT_NONE)
+    last: LastOptimum | None = None
+
+
+def iteration_summary(features: list[Features], notes: list[dict], metrics: IterationMetrics, box: Box,
+                      optimum: Optimum, verify: Verification) -> IterationSummary:
     """Summarise one iteration.
 
     Parameters
@@ -29,72 +158,97 @@ def iteration_summary(features: list[Features], notes: list[dict], metrics: dict
         The sampled (training and test) simulations.
     notes : list of dict
         Provenance notes of every simulation of the iteration, verification runs included.
-    metrics, box, optimum, verify : dict
+    metrics, box, optimum, verify
         The iteration's ``metrics.json``, ``box.json``, ``optimum.json`` and ``verify.json``.
     """
     if not features:
         raise ValueError("an iteration summary needs at least one simulation")
     dx = np.concatenate([f.dx_percent[f.warmup_cycles:] for f in features])
     hits = sum(bool(n["cache_hit"]) for n in notes)
-    o = verify["optimum"]
-    results = {
-        "box": {n: [lo, hi] for n, lo, hi in zip(box["names"], box["low"], box["high"])},
-        "model": {"gamma_r_dot": metrics["gamma_r_dot"], "gamma_xi": metrics["gamma_xi"],
-                  "free_run_dx_rel_error": metrics["free_run"]["rel_error"],
-                  "train_simulations": metrics["train_simulations"]},
-        "sampled": {
-            "simulations": len(features),
-            "cycles_simulated": int(sum(f.cycle_params.shape[0] for f in features)),
-            "cycles_measured": int(dx.size),
-            "dx_percent_per_cycle": {"mean": float(dx.mean()), "min": float(dx.min()), "max": float(dx.max())},
-            "best_F": optimum["sampled"]["best_F"],
-            "best_params": optimum["sampled"]["best_params"],
-        },
-        "optimum": {"params": o["params"], "dx_pred_percent": o["dx_pred_percent"],
-                    "dx_verified_percent": o["dx_verified_percent"], "dx_rel_error": o["dx_rel_error"],
-                    "F_pred": o["F_pred"], "F_verified": o["F_verified"], "t_cycle_h": o["t_cycle_h"]},
-    }
-    if "centre" in verify:
-        results["centre"] = {k: verify["centre"][k] for k in ("F_pred", "F_verified", "dx_verified_percent")}
-    execution = {
-        "simulations": len(notes),
-        "cache": {"hits": hits, "misses": len(notes) - hits},
-        "wall_time_s": float(sum(n.get("wall_time_s", 0.0) for n in notes) + metrics.get("fit_time_s", 0.0)
-                             + optimum.get("wall_time_s", 0.0)),
-    }
-    return {"results": results, "execution": execution}
+    o = verify.optimum
+    results = IterationResults(
+        box={n: [float(lo), float(hi)] for n, lo, hi in zip(box.names, box.low, box.high)},
+        model=ModelScore(metrics.gamma_r_dot, metrics.gamma_xi, metrics.free_run_dx_rel_error,
+                         metrics.train_simulations),
+        sampled=SampledSummary(len(features), int(sum(f.cycle_params.shape[0] for f in features)), int(dx.size),
+                               DxRange(float(dx.mean()), float(dx.min()), float(dx.max())), optimum.sampled.best_F,
+                               optimum.sampled.best_params),
+        optimum=OptimumSummary(o.params, o.dx_pred_percent, o.dx_verified_percent, o.dx_rel_error, o.F_pred,
+                               o.F_verified, o.t_cycle_h),
+        centre=(None if verify.centre is None else
+                CentreSummary(verify.centre.F_pred, verify.centre.F_verified, verify.centre.dx_verified_percent)),
+    )
+    wall = float(sum(n.get("wall_time_s", 0.0) for n in notes) + (metrics.fit_time_s or 0.0) + optimum.wall_time_s)
+    return IterationSummary(results, Execution(len(notes), CacheCount(hits, len(notes) - hits), wall))
 
 
-def final_summary(iterations: dict) -> dict:
+def final_optimum(iterations: dict[int, IterationSummary]) -> FinalOptimum:
     """The run's answer, the best verified optimum of any iteration, against the iteration-0 baselines.
 
     Every iteration's optimum is simulated (verified), so the run's answer is the one that verified best
     (the incumbent, as an optimiser reports its best point so far), not necessarily the last: an iteration
     whose model optimum verifies below an earlier one has not improved on it. Ties go to the earlier
-    iteration. ``last`` keeps the last iteration's optimum, its predicted and verified dx, for comparison.
-
-    Parameters
-    ----------
-    iterations : dict
-        Per iteration (keys "0", "1", ...), the ``iteration_summary`` of that iteration.
-
-    Returns
-    -------
-    dict
-        ``iteration`` (the one whose optimum is the answer), its ``params``, ``F_verified``, ``F_pred``,
-        ``dx_verified_percent``, ``dx_pred_percent`` (%BL per cycle) and ``dx_rel_error``, the margins in F
-        over the best iteration-0 sampled cycle and (when verified) the iteration-0 box centre, and ``last``.
+    iteration. ``last`` keeps the last iteration's optimum for comparison.
     """
-    order = sorted(iterations, key=int)
-    first, last_key = iterations[order[0]]["results"], order[-1]
-    best = max(order, key=lambda k: (iterations[k]["results"]["optimum"]["F_verified"], -int(k)))
-    o = iterations[best]["results"]["optimum"]
-    out = {"iteration": int(best), "params": o["params"], "F_verified": o["F_verified"], "F_pred": o["F_pred"],
-           "dx_verified_percent": o["dx_verified_percent"], "dx_pred_percent": o["dx_pred_percent"],
-           "dx_rel_error": o["dx_rel_error"], "margin_over_best_sampled_F": o["F_verified"] - first["sampled"]["best_F"]}
-    if "centre" in first:
-        out["margin_over_centre_F"] = o["F_verified"] - first["centre"]["F_verified"]
-    last = iterations[last_key]["results"]["optimum"]
-    out["last"] = {"iteration": int(last_key), **{k: last[k] for k in (
-        "params", "F_verified", "F_pred", "dx_verified_percent", "dx_pred_percent", "dx_rel_error")}}
-    return out
+    order = sorted(iterations)
+    first = iterations[order[0]].results
+    best = max(order, key=lambda k: (iterations[k].results.optimum.F_verified, -k))
+    o, last = iterations[best].results.optimum, iterations[order[-1]].results.optimum
+    return FinalOptimum(
+        best, o.params, o.F_verified, o.F_pred, o.dx_verified_percent, o.dx_pred_percent, o.dx_rel_error,
+        o.F_verified - first.sampled.best_F,
+        None if first.centre is None else o.F_verified - first.centre.F_verified,
+        LastOptimum(order[-1], last.params, last.F_verified, last.F_pred, last.dx_verified_percent,
+                    last.dx_pred_percent, last.dx_rel_error))
+
+
+@dataclass(frozen=True)
+class RunSummary(ResultFile):
+    """``summary.json``: a run's name, plant, seed and objective, its iterations, and :attr:`final`.
+
+    ``iterations`` maps the iteration number to its summary (JSON keys are the numbers as strings).
+    """
+
+    FORMAT = "gelcrawl-summary/1"
+    run: str
+    plant: str
+    seed: int
+    lambda_percent_per_h: float
+    parameterisation: str
+    iterations: dict[int, IterationSummary]
+
+    @classmethod
+    def of(cls, run: dict, objective: Objective, iterations: dict[int, IterationSummary]) -> RunSummary:
+        """The summary of ``run`` (its ``run``, ``plant`` and ``seed``) scored by ``objective``."""
+        if not iterations:
+            raise ValueError(f"run {run['run']}: a summary needs at least one iteration")
+        return cls(run["run"], run["plant"], int(run["seed"]), objective.lambda_percent_per_h,
+                   objective.parameterisation, dict(sorted(iterations.items())))
+
+    @property
+    def final(self) -> FinalOptimum:
+        """The run's answer (:func:`final_optimum`)."""
+        return final_optimum(self.iterations)
+
+    def to_json(self) -> dict:
+        return {"format": self.FORMAT, "run": self.run, "plant": self.plant, "seed": self.seed,
+                "lambda_percent_per_h": self.lambda_percent_per_h, "parameterisation": self.parameterisation,
+                "iterations": {str(k): to_mapping(v) for k, v in self.iterations.items()},
+                "final": to_mapping(self.final)}
+
+    @classmethod
+    def from_json(cls, doc: dict, source: str = "summary") -> RunSummary:
+        found = doc.get("format") if isinstance(doc, dict) else None
+        if found != cls.FORMAT:
+            raise ResultFormatError(f"{source}: format {found!r}, expected {cls.FORMAT!r}; the file was written by "
+                                    f"another version of gelcrawl (rerun the job that writes it)")
+        try:
+            iterations = {int(k): from_mapping(IterationSummary, v, f"{source}.iterations.{k}")
+                          for k, v in doc["iterations"].items()}
+            out = cls(doc["run"], doc["plant"], doc["seed"], doc["lambda_percent_per_h"], doc["parameterisation"],
+                      dict(sorted(iterations.items())))
+        except KeyError as exc:
+            raise ResultFormatError(f"{source}: no key {exc.args[0]!r}") from None
+        if "final" in doc and doc["final"] != to_mapping(out.final):
+            raise ResultFormatError(f"{source}: its 'final' is not the best verified optimum of its iterations")
+        return out

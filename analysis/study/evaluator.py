@@ -10,7 +10,7 @@ from analysis.cycle.waveforms import build_schedule
 from analysis.features.extract import extract_features, read_features
 from analysis.pipeline.layout import feature_options, limit_options
 from analysis.pipeline.steps.simulate import simulation_job
-from analysis.pipeline.steps.verify import verified_objective, write_periodic_schedule
+from analysis.pipeline.steps.verify import verified_objective, write_cycle_schedule
 from analysis.study.bench import Bench, BudgetExhausted
 from fea.cache import simulate_cached
 from fea.core.atomic import write_json_atomic
@@ -71,15 +71,14 @@ class PeriodicEvaluator:
                  (("schedules", ".json"), ("records", ".h5"), ("features", ".h5"))}
         for p in paths.values():
             p.parent.mkdir(parents=True, exist_ok=True)
-        write_periodic_schedule("optimum", str(candidate), b.run["waveform"], b.warmup, b.verify_cycles,
-                                paths["schedules"])
+        write_cycle_schedule(params, b.run["waveform"], b.eval_cycles, paths["schedules"])
         code = simulation_job(paths["schedules"], plant=b.plant, settings=b.settings_path, cache=b.cache,
                               record=paths["records"], note=self.folder / "records" / f"{sim}.json",
                               features=paths["features"], sim_id=sim, **limit_options(b.run),
                               **feature_options(b.run))
         if code != 0:
             raise RuntimeError(f"the simulation job of {candidate} failed with exit code {code}")
-        F = verified_objective(read_features(paths["features"]), b.objective)["F_verified"]
+        F = verified_objective(read_features(paths["features"]), b.objective).F_verified
         self.spent += cost
         self.events.append({"sim": sim, "kind": "verify", "record": f"records/{sim}.h5", "cycles": cost,
                             "cumulative_cycles": self.spent, "F": F, "params": params.tolist()})
@@ -89,7 +88,7 @@ class PeriodicEvaluator:
 def periodic_F(bench: Bench, params: np.ndarray) -> float:
     """The verified ``F`` of ``params`` in memory (no files, no cache): the true-optimum search's objective.
 
-    The same schedule as :func:`analysis.pipeline.steps.verify.write_periodic_schedule`, the same simulator,
+    The same schedule as :func:`analysis.pipeline.steps.verify.write_cycle_schedule`, the same simulator,
     features and score as :class:`PeriodicEvaluator` (a test checks that both give the same value).
     """
     b = bench
@@ -97,4 +96,4 @@ def periodic_F(bench: Bench, params: np.ndarray) -> float:
                               b.run["waveform"]["parameterisation"], b.run["waveform"]["initial_temperature_C"])
     record, _ = simulate_cached(b.plant, b.run[b.plant], schedule, None)
     features = extract_features(record, **feature_options(b.run))
-    return verified_objective(features, b.objective)["F_verified"]
+    return verified_objective(features, b.objective).F_verified

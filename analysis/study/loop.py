@@ -23,7 +23,8 @@ from analysis.pipeline.layout import (RunLayout, is_adaptive, sampled_sims, simu
                                       trained_sims, verification_sims)
 from analysis.pipeline.workdir import copy_workflow
 from analysis.study.bench import Bench, BudgetExhausted
-from fea.core.atomic import read_json, write_text_atomic
+from analysis.report.results import Verification
+from fea.core.atomic import write_text_atomic
 
 __all__ = ["LoopFailed", "loop_cost", "loop_events", "run_loop"]
 
@@ -76,7 +77,7 @@ def loop_events(run: dict, layout: RunLayout, iterations: int, relative_to: Path
     """
     events, spent = [], 0
     for k in range(iterations):
-        doc = read_json(layout.verify(k), "verification")
+        doc = Verification.read(layout.verify(k))
         box = Box.from_json(layout.box(k))
         sims = ([(s, "train") for s in trained_sims(run, layout, k)] + [(s, "test") for s in test_sims(run["sampling"])]
                 + [(s, "verify") for s in verification_sims(k)])
@@ -87,8 +88,8 @@ def loop_events(run: dict, layout: RunLayout, iterations: int, relative_to: Path
                      "record": Path(layout.record(k, sim)).relative_to(relative_to).as_posix(),
                      "cycles": cycles, "cumulative_cycles": spent, "F": None}
             if kind == "verify":
-                event["F"] = doc[sim]["F_verified"]
-                event["params"] = ([doc[sim]["params"][n] for n in box.names] if sim == "optimum"
+                event["F"] = getattr(doc, sim).F_verified
+                event["params"] = ([doc.optimum.params[n] for n in box.names] if sim == "optimum"
                                    else box.centre.tolist())
             events.append(event)
     return events

@@ -47,6 +47,7 @@ import numpy as np  # noqa: E402
 
 from analysis.pipeline.config import deep_merge, resolve_runs  # noqa: E402
 from analysis.pipeline.layout import RunLayout, trained_sims  # noqa: E402
+from analysis.report.results import IterationMetrics, Verification  # noqa: E402
 from analysis.study.bench import Bench, load_bench  # noqa: E402
 from analysis.study.loop import loop_cost, run_loop  # noqa: E402
 from benchmarks.studies.adaptive_common import bench_parser, machine, pyplot, save_figure, write_json  # noqa: E402
@@ -84,14 +85,14 @@ def one(arm: str, seed: int, work: Path, cache: Path, rerun: bool) -> dict:
     events = read_json(folder / "events.json")["events"]
     layout = RunLayout.of("main", results=folder / "results")
     iters = range(bench.run["optimisation"]["iterations"])
-    F = [read_json(layout.verify(k))["optimum"]["F_verified"] for k in iters]
-    metrics = [read_json(layout.metrics(k)) for k in iters]
+    F = [Verification.read(layout.verify(k)).optimum.F_verified for k in iters]
+    metrics = [IterationMetrics.read(layout.metrics(k)) for k in iters]
     return {"arm": arm, "seed": seed, "cycles": events[-1]["cumulative_cycles"], "final_F": F[-1], "best_F": max(F),
             "F_per_iteration": F, "train_simulations": [len(trained_sims(bench.run, layout, k)) for k in iters],
             "cumulative_cycles_at_verification": [e["cumulative_cycles"] for e in events
                                                   if e["kind"] == "verify" and e["sim"].endswith("optimum")],
-            "free_run_error": [m["free_run"]["rel_error"] for m in metrics],
-            "gamma_xi": [m["gamma_xi"] for m in metrics], "wall_time_s": wall}
+            "free_run_error": [m.free_run_dx_rel_error for m in metrics],
+            "gamma_xi": [m.gamma_xi for m in metrics], "wall_time_s": wall}
 
 
 def summarise(rows: list[dict]) -> dict:

@@ -45,14 +45,17 @@ from pathlib import Path
 import yaml
 
 from analysis.pipeline.workdir import copy_workflow
+from analysis.report.results import to_mapping
+from analysis.report.summary import RunSummary
 from fea.core.atomic import write_json_atomic
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default"]
 
 
-def results_part(summary: dict) -> dict:
+def results_part(summary: RunSummary) -> dict:
     """The part of a run summary that depends only on config and seed (not on cache hits or timing)."""
-    return {"final": summary["final"], "iterations": {k: v["results"] for k, v in summary["iterations"].items()}}
+    return {"final": to_mapping(summary.final), "iterations": {k: to_mapping(v.results)
+                                                               for k, v in summary.iterations.items()}}
 
 
 def cache_dir(workdir: Path, configfiles: list[str]) -> Path:
@@ -78,7 +81,7 @@ def clean(workdir: Path, cache: Path) -> None:
 
 def summaries(workdir: Path) -> dict[str, dict]:
     """``results`` parts of every run's ``summary.json``, by run name."""
-    return {p.parent.name: results_part(json.loads(p.read_text()))
+    return {p.parent.name: results_part(RunSummary.read(p))
             for p in sorted((workdir / "results").glob("*/summary.json"))}
 
 

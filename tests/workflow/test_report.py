@@ -15,6 +15,7 @@ import pytest
 
 from analysis.report import browser as check_report
 from analysis.report.render import final_table, run_tables
+from analysis.report.summary import RunSummary
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default",
@@ -30,7 +31,7 @@ def reported(copy_tiny_run, tmp_path_factory):
     workdir = copy_tiny_run(tmp_path_factory.mktemp("report") / "run")
     out = subprocess.run(SNAKEMAKE + ["--report", "report.html"], cwd=workdir, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr[-3000:]
-    summary = json.loads((workdir / "results/main/summary.json").read_text())
+    summary = RunSummary.read(workdir / "results/main/summary.json")
     return workdir, summary, (workdir / "report.html").read_text()
 
 
@@ -74,7 +75,7 @@ def test_report_renders_in_headless_chromium(reported):
                          cwd=workdir, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stdout + out.stderr
     assert "first page: final optimum table rendered" in out.stdout
-    summary = json.loads((workdir / "results/main/summary.json").read_text())
+    summary = RunSummary.read(workdir / "results/main/summary.json")
     assert f"all {len(run_tables(summary))} tables rendered" in out.stdout
     for name in ("shot.png", "shot_summary.png", "shot_summary_in_report.png"):
         assert (workdir / name).stat().st_size > 10_000, name

@@ -35,6 +35,7 @@ from analysis.model.metrics import evaluate_model
 from analysis.model.order_selection import InputOrderSearch
 from analysis.pipeline.layout import RunLayout, test_sims, training_sims
 from analysis.pipeline.steps.simulate import simulate_in_layout
+from analysis.report.results import IterationMetrics
 from fea.core.atomic import write_json_atomic
 
 __all__ = ["fit_iteration", "fit_adaptive_iteration", "SimulationFailed"]
@@ -43,7 +44,7 @@ log = logging.getLogger(__name__)
 
 
 def fit_iteration(train: list[str], test: list[str], model_config: dict, out_model: str | Path,
-                  out_metrics: str | Path, workers: int | None = None) -> dict:
+                  out_metrics: str | Path, workers: int | None = None) -> IterationMetrics:
     """Fit the chained model on the training features, score it on the test features, write both.
 
     With a list of candidate orders in ``model_config["actuator_input_order"]``, the order is chosen by
@@ -76,22 +77,17 @@ def fit_iteration(train: list[str], test: list[str], model_config: dict, out_mod
     else:
         model = chained_model_from_config(model_config).fit(PhaseSamples.from_features(train_f))
     fit_s = time.perf_counter() - start
-    metrics = evaluate_model(model, test_f, n_bins=model_config["phase_bins"])
-    if selection is not None:
-        metrics["input_order_selection"] = selection
-    metrics.update({
-        "fit_time_s": fit_s,
-        "train_simulations": len(train_f),
-        "train_sims": train_sims,
-        "train_cycles": int(sum(f.cycle_params.shape[0] - f.warmup_cycles for f in train_f)),
-        "alpha_actuator": getattr(model.actuator_, "alpha_", None),  # None for the adaptive (rls) models
-        "alpha_locomotion": getattr(model.locomotion_, "alpha_", None),
-        "model_params": describe(model),
-    })
+    metrics = IterationMetrics.of(
+        evaluate_model(model, test_f, n_bins=model_config["phase_bins"]), input_order_selection=selection,
+        fit_time_s=fit_s, train_simulations=len(train_f), train_sims=train_sims,
+        train_cycles=int(sum(f.cycle_params.shape[0] - f.warmup_cycles for f in train_f)),
+        alpha_actuator=getattr(model.actuator_, "alpha_", None),  # the adaptive models have none
+        alpha_locomotion=getattr(model.locomotion_, "alpha_", None),
+        model_params=describe(model))
     save_model(model, out_model)
-    write_json_atomic(out_metrics, metrics, indent=1)
+    metrics.write(out_metrics)
     log.info("fitted in %.2f s: Gamma r_dot %.3f, Gamma xi %.3f, free-run dx error %.1f %%", fit_s,
-             metrics["gamma_r_dot"], metrics["gamma_xi"], 100 * metrics["free_run"]["rel_error"])
+             metrics.gamma_r_dot, metrics.gamma_xi, 100 * metrics.free_run_dx_rel_error)
     return metrics
 
 
@@ -159,13 +155,13 @@ def fit_adaptive_iteration(run: dict, layout: RunLayout, k: int) -> dict:
             gate["stopped_early"] = len(gate["simulated"]) < len(gate["planned"])
             break
     test = [read_features(layout.features(k, sim)) for sim in test_sims(s)]
-    metrics = evaluate_model(model, test, n_bins=m["phase_bins"])
-    metrics.update({"train_simulations": len(gate["simulated"]), "train_cycles": gate["cycles"],
-                    "train_sims": [f"iter{k}/{sim}" for sim in gate["simulated"]],
-                    "online_gamma_r_dot": gate["gamma_actuator"][-1], "online_gamma_xi": gate["gamma_locomotion"][-1],
-                    "model_params": describe(model)})
+    metrics = IterationMetrics.of(
+        evaluate_model(model, test, n_bins=m["phase_bins"]), train_simulations=len(gate["simulated"]),
+        train_cycles=gate["cycles"], train_sims=[f"iter{k}/{sim}" for sim in gate["simulated"]],
+        online_gamma_r_dot=gate["gamma_actuator"][-1], online_gamma_xi=gate["gamma_locomotion"][-1],
+        model_params=describe(model))
     save_model(model, layout.model(k))
-    write_json_atomic(layout.metrics(k), metrics, indent=1)
+    metrics.write(layout.metrics(k))
     write_json_atomic(layout.gate(k), gate, indent=1)
     log.info("iteration %d: %d of %d training simulations (%s), %d cycles", k, len(gate["simulated"]),
              len(gate["planned"]), "gated" if gate["stopped_early"] else "all", gate["cycles"])

@@ -10,7 +10,8 @@ from analysis.features.extract import read_features
 from analysis.model.io import load_model
 from analysis.pipeline.steps import by_iteration
 from analysis.report import plots
-from fea.core.atomic import read_json
+from analysis.report.results import IterationMetrics
+from analysis.report.summary import RunSummary
 from fea.core.schedule import load_schedule
 
 __all__ = ["write_plots"]
@@ -23,13 +24,13 @@ def write_plots(summary_path: str, metrics: list[str], models: list[str], featur
     """All figures of a run: ``out`` maps the names of :data:`analysis.report.plots.PLOT_NAMES` to PNG paths.
 
     ``first`` is an iteration-0 training schedule, ``optima`` every iteration's periodic optimum schedule;
-    the cycles figure shows the run's final optimum, ``summary["final"]``'s iteration.
+    the cycles figure shows the run's final optimum (:attr:`analysis.report.summary.RunSummary.final`).
     """
     missing = set(plots.PLOT_NAMES) - set(out)
     if missing:
         raise ValueError(f"write_plots needs an output path for every figure; missing {sorted(missing)}")
-    summary = read_json(summary_path)
-    final = summary["final"]["iteration"]
+    summary = RunSummary.read(summary_path)
+    final = summary.final.iteration
     schedules = {"iteration-0 training simulation (perturbed cycles)": first,
                  f"final optimum, iteration {final} (periodic)": by_iteration(optima)[final][0]}
     plots.plot_cycles({label: load_schedule(p) for label, p in schedules.items()}, out["cycles"])
@@ -42,7 +43,7 @@ def write_plots(summary_path: str, metrics: list[str], models: list[str], featur
         r = np.vstack([x.r[(x.cycle >= x.warmup_cycles) & (x.cycle < x.cycle_params.shape[0])] for x in f])
         tubes.append((k, r, load_model(model_path[0]).limit_cycle_.predict(phase)[0]))
     plots.plot_tube(tubes, names, out["tube"], shape_units=units)
-    plots.plot_phase_error([(k, read_json(p[0])["per_phase"]) for k, p in sorted(by_iteration(metrics).items())],
+    plots.plot_phase_error([(k, IterationMetrics.read(p[0]).per_phase) for k, p in sorted(by_iteration(metrics).items())],
                            out["phase_error"], shape_units=units)
     plots.plot_displacement(summary, out["displacement"])
     plots.plot_box_and_optimum(summary, full_ranges, out["box_and_optimum"])

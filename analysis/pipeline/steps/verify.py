@@ -11,9 +11,11 @@ from analysis.cycle.box import Box
 from analysis.cycle.waveforms import build_schedule
 from analysis.features.extract import Features, read_features
 from analysis.optimise.objective import Objective
+from analysis.report.results import MeasuredCycle, Optimum, Verification, VerifiedCentre, VerifiedOptimum
 from fea.core.atomic import read_json, write_json_atomic
 
-__all__ = ["write_periodic_schedule", "verified_objective", "write_verification", "progress_line"]
+__all__ = ["write_periodic_schedule", "write_cycle_schedule", "verified_objective", "write_verification",
+           "progress_line"]
 
 log = logging.getLogger(__name__)
 
@@ -26,39 +28,44 @@ def write_periodic_schedule(which: str, source: str, waveform: dict, warmup_cycl
     (``source`` is ``box.json``; the box centre is run).
     """
     if which == "optimum":
-        params = np.array(read_json(source)["x"])
+        params = np.array(Optimum.read(source).x)
     elif which == "centre":
         params = Box.from_json(source).centre
     else:
         raise ValueError(f"verification run must be 'optimum' or 'centre', got {which!r}")
-    schedule = build_schedule(np.tile(params, (warmup_cycles + cycles, 1)),
-                              waveform["parameterisation"], waveform["initial_temperature_C"])
+    write_cycle_schedule(params, waveform, warmup_cycles + cycles, out)
+
+
+def write_cycle_schedule(params: np.ndarray, waveform: dict, cycles: int, out: str | Path) -> None:
+    """The schedule of the cycle ``params`` (shape (p,), the parameterisation's order) repeated ``cycles`` times."""
+    schedule = build_schedule(np.tile(np.asarray(params, dtype=float), (cycles, 1)), waveform["parameterisation"],
+                              waveform["initial_temperature_C"])
     write_json_atomic(out, schedule.to_json_dict(), indent=None, sort_keys=False)
 
 
-def verified_objective(features: Features, objective: Objective) -> dict:
+def verified_objective(features: Features, objective: Objective) -> MeasuredCycle:
+    """The measured displacement and ``F`` of a periodic verification run, after its warm-up."""
     dx = features.dx_percent[features.warmup_cycles:]
     params = features.cycle_params[:1]
-    return {"dx_verified_percent": float(dx.mean()), "dx_verified_per_cycle": dx.tolist(),
-            "F_verified": float(objective(dx.mean(), params)[0]), "t_cycle_h": float(objective.t_cycle_h(params)[0])}
+    return MeasuredCycle(dx_verified_percent=float(dx.mean()), dx_verified_per_cycle=dx.tolist(),
+                         F_verified=float(objective(dx.mean(), params)[0]),
+                         t_cycle_h=float(objective.t_cycle_h(params)[0]))
 
 
 def write_verification(optimum_path: str, optimum_features: str, objective: Objective, out: str | Path,
-                       centre_features: str | None = None) -> dict:
+                       centre_features: str | None = None) -> Verification:
     """Put the simulated (verified) displacement beside the predicted one; write ``verify.json``.
 
     ``objective`` scores the verified displacement (the run's lambda, from its config).
     """
-    opt = read_json(optimum_path)
-    doc = {"optimum": {"params": opt["params"], "dx_pred_percent": opt["dx_pred_percent"], "F_pred": opt["F_pred"],
-                       **verified_objective(read_features(optimum_features), objective)}}
-    o = doc["optimum"]
-    o["dx_rel_error"] = abs(o["dx_pred_percent"] / o["dx_verified_percent"] - 1) if o["dx_verified_percent"] else None
-    if centre_features is not None:
-        doc["centre"] = {"F_pred": opt["centre_F_pred"], **verified_objective(read_features(centre_features), objective)}
-    write_json_atomic(out, doc, indent=1)
-    log.info("verified optimum: dx %.4f %%BL (predicted %.4f), F %.4f (predicted %.4f)", o["dx_verified_percent"],
-             o["dx_pred_percent"], o["F_verified"], o["F_pred"])
+    opt = Optimum.read(optimum_path)
+    o = VerifiedOptimum.of(opt, verified_objective(read_features(optimum_features), objective))
+    centre = (None if centre_features is None else
+              VerifiedCentre.of(opt.centre_F_pred, verified_objective(read_features(centre_features), objective)))
+    doc = Verification(o, centre)
+    doc.write(out)
+    log.info("verified optimum: dx %.4f %%BL (predicted %.4f), F %.4f (predicted %.4f)", o.dx_verified_percent,
+             o.dx_pred_percent, o.F_verified, o.F_pred)
     return doc
 
 
@@ -88,9 +95,9 @@ def progress_line(run: str, iteration: int, iterations: int, notes: list[str], v
     hits = sum(bool(read_json(p)["cache_hit"]) for p in notes)
     best_F, best_k = -np.inf, None
     for path in verifications:
-        doc = read_json(path)
-        if doc["optimum"]["F_verified"] > best_F:
-            best_F, best_k = doc["optimum"]["F_verified"], int(Path(path).parent.name.removeprefix("iter"))
+        F = Verification.read(path).optimum.F_verified
+        if F > best_F:
+            best_F, best_k = F, int(Path(path).parent.name.removeprefix("iter"))
     best = f"best verified F {best_F:.4f} (iteration {best_k})" if best_k is not None else "no verified optimum yet"
     return (f"run {run} iteration {iteration + 1}/{iterations}: {len(notes)}/{total_simulations} simulations done "
             f"({hits} cache hits), {best}")

@@ -196,9 +196,29 @@ def test_the_fit_step_fits_and_saves_the_rls_model(swimmer_dataset, tmp_path, sw
                             tmp_path / "metrics.json")
     model = load_model(tmp_path / "model.h5")
     assert isinstance(model.locomotion_, AdaptiveLocomotionModel) and model.locomotion_.lambda_rls == 0.98
-    assert metrics["alpha_actuator"] is None and metrics["gamma_xi"] > 0.9
-    assert metrics["gamma_xi"] == pytest.approx(model.score(PhaseSamples.from_features(swimmer_dataset["test"][:3])))
+    assert metrics.alpha_actuator is None and metrics.gamma_xi > 0.9
+    assert metrics.gamma_xi == pytest.approx(model.score(PhaseSamples.from_features(swimmer_dataset["test"][:3])))
 
+
+
+def test_a_saved_adaptive_model_carries_on_its_stream_exactly(swimmer_dataset, tmp_path):
+    """The fit_adaptive step loads iteration k - 1's model.h5 and updates it: the loaded model must resume the
+    stream as the model in memory does (integer counters stay integers, every array bit for bit)."""
+    from analysis.model.io import load_model, save_model
+
+    train = swimmer_dataset["train_samples"]
+    first, more = _first_cycles(train, 3), train.subset(np.isin(train.group, np.unique(train.group)[3:5]))
+    model = ChainedModel(LimitCycle(), AdaptiveActuatorModel(n_windows=12, coefficient_order=4, samples_per_cycle=96),
+                         AdaptiveLocomotionModel(n_windows=12, coefficient_order=4, samples_per_cycle=96)).fit(first)
+    save_model(model, tmp_path / "model.h5")
+    loaded = load_model(tmp_path / "model.h5")
+    assert isinstance(loaded.locomotion_.samples_seen_, int)
+    model.partial_fit(more)
+    loaded.partial_fit(more)
+    for a, b in ((model.actuator_, loaded.actuator_), (model.locomotion_, loaded.locomotion_)):
+        np.testing.assert_array_equal(a.weights_, b.weights_)
+        np.testing.assert_array_equal(a.covariance_, b.covariance_)
+        assert a.online_gamma_ == b.online_gamma_ and a.samples_seen_ == b.samples_seen_
 
 # --- the data sampling rate in phase (samples_per_cycle) --------------------------------------------------------
 

@@ -113,13 +113,13 @@ def test_fit_step_records_the_cv_table_and_fits_the_choice(quadratic_actuator_fe
     metrics = fit_iteration([str(paths[f.sim_id]) for f in train], [str(paths[f.sim_id]) for f in test], config,
                             tmp_path / "model.h5", tmp_path / "metrics.json")
     table = json.loads((tmp_path / "metrics.json").read_text())["input_order_selection"]
-    assert table == metrics["input_order_selection"]
+    assert table == metrics.input_order_selection
     assert table["chosen"] == 2 and table["candidates"] == [2, 1] and table["folds"] == 3
     assert [row["order"] for row in table["table"]] == [2, 1]
     assert table["table"][0]["score"] == pytest.approx(min(table["table"][0]["cv_gamma_r_dot"],
                                                            table["table"][0]["cv_gamma_xi"]))
     assert load_model(tmp_path / "model.h5").actuator_.input_order == 2
-    assert metrics["gamma_r_dot"] > 0.95  # held out: the quadratic actuator is explained
+    assert metrics.gamma_r_dot > 0.95  # held out: the quadratic actuator is explained
 
 
 def test_a_list_needs_the_search(model_config):

@@ -115,16 +115,16 @@ def test_write_optimum_records_the_trust_region(swimmer_dataset, fitted_model, t
     args = (str(tmp_path / "model.h5"), str(tmp_path / "box.json"), train, [], None, Objective(0.05, "symmetric"),
             50.0, 1, 0)
     free = write_optimum(*args[:4], opt, *args[5:], tmp_path / "free.json")
-    assert "trust_region" not in free
+    assert free.trust_region is None and "trust_region" not in json.loads((tmp_path / "free.json").read_text())
     doc = write_optimum(*args[:4], {**opt, "trust_radius": 0.8, "trust_bandwidth": 0.15}, *args[5:],
                         tmp_path / "trust.json")
     tr = json.loads((tmp_path / "trust.json").read_text())["trust_region"]
-    assert tr == doc["trust_region"] and tr["bandwidth"] == 0.15
+    assert tr == doc.trust_region and tr["bandwidth"] == 0.15
     assert tr["radius"] == pytest.approx(0.8 * tr["median_loo_distance"])
     assert tr["distance_optimum"] <= tr["radius"] + 1e-6
     box = swimmer_dataset["box"]
     points = np.vstack([(f.cycle_params[1:] - box.low) / box.width for f in swimmer_dataset["train"][:4]])
-    assert DataDistance(points, 0.15)((np.array(doc["x"]) - box.low) / box.width) == pytest.approx(tr["distance_optimum"])
+    assert DataDistance(points, 0.15)((np.array(doc.x) - box.low) / box.width) == pytest.approx(tr["distance_optimum"])
 
 
 @pytest.mark.parametrize("override, message", [

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from summary_example import FULL_RANGES, example_summary
+from summary_example import FULL_RANGES, example_summary, typed
 
 from analysis.report import plots
 from analysis.cycle.waveforms import build_schedule
@@ -45,7 +45,7 @@ def figures(out_dir):
     angle = np.linspace(0, 2 * np.pi, 50, endpoint=False)
     cycle = np.column_stack([0.3 * np.cos(angle), 0.2 * np.sin(angle)])
     tubes = [(k, cycle + 0.02 * rng.standard_normal((50, 2)), cycle) for k in range(4)]
-    summary = example_summary()
+    summary = typed(example_summary())
     return {
         "cycles": plots.plot_cycles({"perturbed": perturbed_schedule, "optimum": nominal_schedule},
                                     tmp_path / "cycles.png"),

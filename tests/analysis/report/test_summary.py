@@ -5,7 +5,7 @@ import re
 
 import pytest
 from docutils.core import publish_parts
-from summary_example import example_summary
+from summary_example import example_summary, final_of, typed
 
 from analysis.report.render import (
     checks_table,
@@ -17,7 +17,8 @@ from analysis.report.render import (
     render_sweep_html,
     run_tables,
 )
-from analysis.report.summary import final_summary
+from analysis.report.results import ResultFormatError
+from analysis.report.summary import RunSummary
 
 
 def _rst_to_html(rst: str) -> str:
@@ -27,8 +28,14 @@ def _rst_to_html(rst: str) -> str:
 
 
 @pytest.fixture
-def summary():
+def doc():
+    """The example summary as a mapping, to edit; ``typed(doc)`` is its RunSummary."""
     return example_summary()
+
+
+@pytest.fixture
+def summary(doc):
+    return typed(doc)
 
 
 def test_final_table_states_the_optimum_and_both_margins(summary):
@@ -41,38 +48,39 @@ def test_final_table_states_the_optimum_and_both_margins(summary):
     assert cells["margin in F over the verified iteration-0 box centre"] == "+0.5590"
 
 
-def test_final_table_warns_when_the_prediction_lies_far_outside_the_samples(summary):
-    assert not any(row[0] == "warning" for row in final_table(summary).rows)  # 0.77 within the sampled dx
-    k = str(summary["final"]["iteration"])
-    dx = summary["iterations"][k]["results"]["sampled"]["dx_percent_per_cycle"]
-    summary["final"]["dx_pred_percent"] = dx["max"] + 1.01 * (dx["max"] - dx["min"])
-    cells = dict(final_table(summary).rows)
+def test_final_table_warns_when_the_prediction_lies_far_outside_the_samples(doc):
+    assert not any(row[0] == "warning" for row in final_table(typed(doc)).rows)  # 0.77 within the sampled dx
+    k = str(doc["final"]["iteration"])
+    results = doc["iterations"][k]["results"]
+    dx = results["sampled"]["dx_percent_per_cycle"]
+    results["optimum"]["dx_pred_percent"] = dx["max"] + 1.01 * (dx["max"] - dx["min"])
+    cells = dict(final_table(typed(doc)).rows)
     assert re.search(rf"predicted dx \([0-9.]+ %BL per cycle\) lies far outside the dx sampled in iteration {k} "
                      r"\(\[-0\.1, [0-9.]+\] %BL\): the model extrapolates", cells["warning"]), cells["warning"]
-    summary["final"]["dx_pred_percent"] = dx["max"] + 0.99 * (dx["max"] - dx["min"])
-    assert "warning" not in dict(final_table(summary).rows)
+    results["optimum"]["dx_pred_percent"] = dx["max"] + 0.99 * (dx["max"] - dx["min"])
+    assert "warning" not in dict(final_table(typed(doc)).rows)
 
 
-def test_final_table_leaves_out_a_missing_centre(summary):
-    del summary["iterations"]["0"]["results"]["centre"]
-    summary["final"] = final_summary(summary["iterations"])
-    assert not any("box centre" in row[0] for row in final_table(summary).rows)
+def test_final_table_leaves_out_a_missing_centre(doc):
+    del doc["iterations"]["0"]["results"]["centre"]
+    assert "margin_over_centre_F" not in final_of(doc)
+    assert not any("box centre" in row[0] for row in final_table(typed(doc)).rows)
 
 
-def test_the_final_optimum_is_the_best_verified_of_any_iteration(summary):
+def test_the_final_optimum_is_the_best_verified_of_any_iteration(doc):
     """An iteration whose optimum verifies below an earlier one's does not replace it as the run's answer."""
-    assert summary["final"]["iteration"] == 2 and summary["final"]["last"]["iteration"] == 2
-    assert not any(row[0].startswith("the last iteration") for row in final_table(summary).rows)
-    its = summary["iterations"]
+    assert doc["final"]["iteration"] == 2 and doc["final"]["last"]["iteration"] == 2
+    assert not any(row[0].startswith("the last iteration") for row in final_table(typed(doc)).rows)
+    its = doc["iterations"]
     its["1"]["results"]["optimum"] = {**its["1"]["results"]["optimum"], "F_verified": 0.48, "F_pred": 0.50,
                                       "dx_pred_percent": 0.80, "dx_verified_percent": 0.78, "dx_rel_error": 0.0256}
     its["2"]["results"]["optimum"] = {**its["2"]["results"]["optimum"], "dx_rel_error": 0.167}
-    final = final_summary(its)
+    final = final_of(doc)
     assert final["iteration"] == 1 and final["F_verified"] == 0.48 and final["dx_rel_error"] == 0.0256
     assert final["margin_over_best_sampled_F"] == pytest.approx(0.48 - 0.3277)
     assert final["margin_over_centre_F"] == pytest.approx(0.48 + 0.0923)
     assert final["last"]["iteration"] == 2 and final["last"]["F_verified"] == 0.4667
-    summary["final"] = final
+    summary = typed(doc)
     cells = dict(final_table(summary).rows)
     assert cells["iteration"] == "1"
     assert cells["the last iteration's optimum (verified below this one)"].startswith(
@@ -80,20 +88,21 @@ def test_the_final_optimum_is_the_best_verified_of_any_iteration(summary):
     rows = {row[0]: row[1:] for row in checks_table(summary).rows}
     assert rows["final optimum: predicted dx within 15 % of the verified dx"] == ("2.6 % apart (iteration 1)", "pass")
     its["1"]["results"]["optimum"]["F_verified"] = 0.4667  # a tie goes to the earlier iteration
-    assert final_summary(its)["iteration"] == 1
+    assert final_of(doc)["iteration"] == 1
 
 
-def test_checks_pass_and_fail_on_the_targets(summary):
-    rows = {row[0]: row[1:] for row in checks_table(summary).rows}
+def test_checks_pass_and_fail_on_the_targets(doc):
+    rows = {row[0]: row[1:] for row in checks_table(typed(doc)).rows}
     assert rows["iteration 0: held-out Gamma r_dot and Gamma xi >= 0.5"] == ("0.910 and 0.870", "pass")
     assert rows["final verified F above the best iteration-0 sampled cycle's"] == ("margin +0.1390", "pass")
     assert rows["final verified F above the verified iteration-0 box centre's"] == ("margin +0.5590", "pass")
     assert rows["final optimum: predicted dx within 15 % of the verified dx"] == ("0.5 % apart (iteration 2)", "pass")
-    summary["iterations"]["0"]["results"]["model"]["gamma_xi"] = 0.49
-    summary["final"]["dx_rel_error"] = 0.151
-    summary["final"]["margin_over_best_sampled_F"] = -0.01
-    del summary["final"]["margin_over_centre_F"]
-    rows = {row[0]: row[1:] for row in checks_table(summary).rows}
+    first = doc["iterations"]["0"]["results"]
+    first["model"]["gamma_xi"] = 0.49
+    doc["iterations"]["2"]["results"]["optimum"]["dx_rel_error"] = 0.151
+    first["sampled"]["best_F"] = doc["final"]["F_verified"] + 0.01
+    del first["centre"]
+    rows = {row[0]: row[1:] for row in checks_table(typed(doc)).rows}
     assert rows["iteration 0: held-out Gamma r_dot and Gamma xi >= 0.5"] == ("0.910 and 0.490", "FAIL")
     assert rows["final verified F above the best iteration-0 sampled cycle's"] == ("margin -0.0100", "FAIL")
     assert rows["final verified F above the verified iteration-0 box centre's"] == ("no verified centre", "n/a")
@@ -121,9 +130,9 @@ def test_html_page_holds_every_table_as_html(summary):
     assert page.index("Final optimum") < page.index("Model and optimum per iteration")
 
 
-def test_html_escapes_cell_text(summary):
-    summary["run"] = "a<b>&c"
-    page = render_html(summary)
+def test_html_escapes_cell_text(doc):
+    doc["run"] = "a<b>&c"
+    page = render_html(typed(doc))
     assert "a&lt;b&gt;&amp;c" in page and "a<b>" not in page
 
 
@@ -136,32 +145,46 @@ def test_front_page_renders_as_an_html_table_before_the_description(summary):
     assert "<em>workflow</em>" in html[html.index("Workflow"):]
 
 
-def test_front_page_escapes_markup_in_names(summary):
-    summary["run"] = "run_ *x* `y` {{ z }}"
-    rst = render_front_page([summary], "")
+def test_front_page_escapes_markup_in_names(doc):
+    doc["run"] = "run_ *x* `y` {{ z }}"
+    rst = render_front_page([typed(doc)], "")
     assert "{{" not in rst  # Snakemake renders the page with Jinja first
     html = _rst_to_html(rst)
     assert "run_ *x* `y` {{ z }}" in html
 
 
-def test_sweep_renders_one_row_per_run(summary):
-    other = {**summary, "run": "lambda_high", "lambda_percent_per_h": 0.2}
-    doc, text = render_sweep([summary, other])
-    assert set(doc) == {"main", "lambda_high"}
+def test_sweep_renders_one_row_per_run(summary, doc):
+    other = typed({**doc, "run": "lambda_high", "lambda_percent_per_h": 0.2})
+    sweep, text = render_sweep([summary, other])
+    assert set(sweep) == {"main", "lambda_high"} and sweep["main"] == doc["final"]
     assert "| lambda_high | 0.2 | 0.4667 |" in text
     assert render_sweep_html([summary, other]).count("<tr>") == 3
 
 
-def test_rendering_does_not_depend_on_the_json_key_order(summary):
-    reread = json.loads(json.dumps(summary, sort_keys=True))
+def test_rendering_does_not_depend_on_the_json_key_order(summary, doc):
+    reread = RunSummary.from_json(json.loads(json.dumps(doc, sort_keys=True)))
     assert render_html(reread) == render_html(summary)
     assert render_front_page([reread], "") == render_front_page([summary], "")
     assert dict(final_table(summary).rows)["cycle parameters"].startswith("T_low=20, T_high=65, t_cycle")
 
 
-def test_iterations_are_listed_in_numeric_order(summary):
-    one = summary["iterations"]["1"]
-    summary["iterations"] = {str(k): summary["iterations"]["0"] if k == 0 else one for k in range(12)}
-    reread = json.loads(json.dumps(summary, sort_keys=True))
+def test_iterations_are_listed_in_numeric_order(doc):
+    one = doc["iterations"]["1"]
+    doc["iterations"] = {str(k): doc["iterations"]["0"] if k == 0 else one for k in range(12)}
+    reread = typed(json.loads(json.dumps(doc, sort_keys=True)))
     for table in run_tables(reread)[2:]:  # after the final optimum and the checks
         assert [row[0] for row in table.rows] == [str(k) for k in range(12)], table.title
+
+
+def test_the_summary_round_trips_and_checks_its_format_and_final(doc, tmp_path):
+    summary = RunSummary.from_json(doc)
+    assert summary.to_json() == doc and summary.final.iteration == 2
+    summary.write(tmp_path / "summary.json")
+    assert RunSummary.read(tmp_path / "summary.json") == summary
+    with pytest.raises(ResultFormatError, match=r"summary: format None, expected 'gelcrawl-summary/1'"):
+        RunSummary.from_json({k: v for k, v in doc.items() if k != "format"})
+    with pytest.raises(ResultFormatError, match=r"its 'final' is not the best verified optimum"):
+        RunSummary.from_json({**doc, "final": {**doc["final"], "iteration": 0}})
+    del doc["iterations"]["1"]["results"]["sampled"]["best_F"]
+    with pytest.raises(ResultFormatError, match=r"summary.iterations.1.results.sampled: no key 'best_F'"):
+        typed(doc)
