@@ -106,7 +106,7 @@ def _percent(fraction: float | None) -> str:
     return "n/a" if fraction is None else f"{100 * fraction:.1f} %"
 
 
-#: The run's own checks (the crawler issue's pipeline targets): iteration 0's held-out Gamma of both models at
+#: The run's own checks (the pipeline's targets): iteration 0's held-out Gamma of both models at
 #: least this, and the final optimum's predicted dx within this fraction of the verified one
 GAMMA_TARGET = 0.5
 DX_AGREEMENT = 0.15
