@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from analysis.cycle.plan import simulation_ids
-from fea.core.atomic import read_json
+from analysis.report.results import Gate
 
 __all__ = ["RunLayout", "sweep_summary", "report_front", "verification_sims", "sampled_sims", "training_sims", "test_sims", "is_adaptive",
            "feature_options", "limit_options", "simulation_cycles", "trained_sims"]
@@ -174,5 +174,5 @@ def trained_sims(run: dict, layout: RunLayout, k: int) -> list[str]:
     so the iteration's fit must have run.
     """
     if is_adaptive(run):
-        return list(read_json(layout.gate(k), "gate file")["simulated"])
+        return list(Gate.read(layout.gate(k)).simulated)
     return training_sims(run["sampling"])

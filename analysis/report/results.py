@@ -1,4 +1,4 @@
-"""The loop's result files as typed records: an iteration's metrics, optimum and verification.
+"""The loop's result files as typed records: an iteration's metrics, optimum, verification and gate.
 
 Each file is one dataclass with one ``to_json`` (the mapping written, with its ``format`` version) and one
 ``from_json`` (which checks that version and every key). The step that writes a file builds the record;
@@ -19,7 +19,7 @@ from typing import Any, ClassVar
 from fea.core.atomic import read_json, write_json_atomic
 
 __all__ = ["ResultFormatError", "to_mapping", "from_mapping", "ResultFile", "MeasuredCycle", "VerifiedCentre",
-           "VerifiedOptimum", "Verification", "SampledCycles", "Optimum", "IterationMetrics"]
+           "VerifiedOptimum", "Verification", "SampledCycles", "Optimum", "IterationMetrics", "Gate"]
 
 #: A field with this metadata is left out of the mapping when it is None (and may be absent when read).
 OMIT_NONE = {"omit_none": True}
@@ -241,3 +241,37 @@ class IterationMetrics(ResultFile):
     def of(cls, scores: dict, **fitted: Any) -> IterationMetrics:
         """The record of :func:`analysis.model.metrics.evaluate_model`'s ``scores`` and the fit's fields."""
         return cls(**scores, **fitted)
+
+
+@dataclass
+class Gate(ResultFile):
+    """``gate.json`` of an adaptive run's iteration: the training simulations streamed into the carried model.
+
+    ``planned`` and ``simulated`` are simulation ids in plan order; ``gamma_actuator`` and
+    ``gamma_locomotion`` the online Gammas after each simulated one; ``cycles`` the training cycles
+    streamed; ``threshold`` is ``sampling.stop_at_gamma`` (None: the gate never stops) and ``min_cycles``
+    ``sampling.gate_min_cycles``. Filled in as the stream goes, so not frozen.
+    """
+
+    FORMAT: ClassVar[str] = "gelcrawl-gate/1"
+    threshold: float | None
+    min_cycles: int
+    planned: list[str]
+    simulated: list[str] = field(default_factory=list)
+    gamma_actuator: list[float] = field(default_factory=list)
+    gamma_locomotion: list[float] = field(default_factory=list)
+    cycles: int = 0
+    stopped_early: bool = False
+
+    def record(self, sim: str, cycles: int, gamma_actuator: float, gamma_locomotion: float) -> bool:
+        """Add one streamed simulation; True when the gate opens (both Gammas at the threshold, after at least
+        ``min_cycles`` training cycles), which stops the stream."""
+        self.simulated.append(sim)
+        self.cycles += int(cycles)
+        self.gamma_actuator.append(float(gamma_actuator))
+        self.gamma_locomotion.append(float(gamma_locomotion))
+        opens = (self.threshold is not None and self.cycles >= self.min_cycles
+                 and min(gamma_actuator, gamma_locomotion) >= self.threshold)
+        if opens:
+            self.stopped_early = len(self.simulated) < len(self.planned)
+        return opens

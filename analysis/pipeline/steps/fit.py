@@ -35,8 +35,7 @@ from analysis.model.metrics import evaluate_model
 from analysis.model.order_selection import InputOrderSearch
 from analysis.pipeline.layout import RunLayout, test_sims, training_sims
 from analysis.pipeline.steps.simulate import simulate_in_layout
-from analysis.report.results import IterationMetrics
-from fea.core.atomic import write_json_atomic
+from analysis.report.results import Gate, IterationMetrics
 
 __all__ = ["fit_iteration", "fit_adaptive_iteration", "SimulationFailed"]
 
@@ -95,7 +94,7 @@ class SimulationFailed(RuntimeError):
     """A training simulation of the adaptive step failed; the message names it and the simulator's exit code."""
 
 
-def fit_adaptive_iteration(run: dict, layout: RunLayout, k: int) -> dict:
+def fit_adaptive_iteration(run: dict, layout: RunLayout, k: int) -> Gate:
     """Stream iteration ``k``'s training simulations into the carried adaptive model; write model, metrics, gate.
 
     Parameters
@@ -111,10 +110,8 @@ def fit_adaptive_iteration(run: dict, layout: RunLayout, k: int) -> dict:
 
     Returns
     -------
-    dict
-        The gate: ``threshold``, ``min_cycles``, ``planned`` and ``simulated`` (simulation ids), the online
-        Gammas ``gamma_actuator`` and ``gamma_locomotion`` after each simulation, the training ``cycles`` and
-        ``stopped_early``.
+    Gate
+        The iteration's gate (:class:`analysis.report.results.Gate`), as written to ``gate.json``.
 
     Raises
     ------
@@ -129,10 +126,8 @@ def fit_adaptive_iteration(run: dict, layout: RunLayout, k: int) -> dict:
         if m["rebase"] != "none":
             rebase_chained(model, Box.from_json(layout.box(k)).centre, run["waveform"]["parameterisation"],
                            run["waveform"]["initial_temperature_C"], m["rebase"])
-    threshold, min_cycles = s["stop_at_gamma"], s["gate_min_cycles"]
-    gate = {"threshold": threshold, "min_cycles": min_cycles, "planned": training_sims(s), "simulated": [],
-            "gamma_actuator": [], "gamma_locomotion": [], "cycles": 0, "stopped_early": False}
-    for sim in gate["planned"]:
+    gate = Gate(threshold=s["stop_at_gamma"], min_cycles=s["gate_min_cycles"], planned=training_sims(s))
+    for sim in gate.planned:
         code = simulate_in_layout(run, layout, k, sim)
         if code != 0:
             raise SimulationFailed(f"simulation iter{k}/{sim} failed with exit code {code} (see its log)")
@@ -140,29 +135,25 @@ def fit_adaptive_iteration(run: dict, layout: RunLayout, k: int) -> dict:
         if not hasattr(model, "limit_cycle_"):
             model.fit(samples)
         else:
-            if not gate["simulated"]:
+            if not gate.simulated:
                 model.actuator_.reset_gamma()
                 model.locomotion_.reset_gamma()
             model.partial_fit(samples)
-        gate["simulated"].append(sim)
-        gate["cycles"] += int(len(np.unique(samples.group)))
         g = (model.actuator_.online_gamma_, model.locomotion_.online_gamma_)
-        gate["gamma_actuator"].append(g[0])
-        gate["gamma_locomotion"].append(g[1])
+        opens = gate.record(sim, len(np.unique(samples.group)), *g)
         log.info("iteration %d %s: online Gamma r_dot %.3f, xi %.3f after %d cycles", k, sim, g[0], g[1],
-                 gate["cycles"])
-        if threshold is not None and gate["cycles"] >= min_cycles and min(g) >= threshold:
-            gate["stopped_early"] = len(gate["simulated"]) < len(gate["planned"])
+                 gate.cycles)
+        if opens:
             break
     test = [read_features(layout.features(k, sim)) for sim in test_sims(s)]
     metrics = IterationMetrics.of(
-        evaluate_model(model, test, n_bins=m["phase_bins"]), train_simulations=len(gate["simulated"]),
-        train_cycles=gate["cycles"], train_sims=[f"iter{k}/{sim}" for sim in gate["simulated"]],
-        online_gamma_r_dot=gate["gamma_actuator"][-1], online_gamma_xi=gate["gamma_locomotion"][-1],
+        evaluate_model(model, test, n_bins=m["phase_bins"]), train_simulations=len(gate.simulated),
+        train_cycles=gate.cycles, train_sims=[f"iter{k}/{sim}" for sim in gate.simulated],
+        online_gamma_r_dot=gate.gamma_actuator[-1], online_gamma_xi=gate.gamma_locomotion[-1],
         model_params=describe(model))
     save_model(model, layout.model(k))
     metrics.write(layout.metrics(k))
-    write_json_atomic(layout.gate(k), gate, indent=1)
-    log.info("iteration %d: %d of %d training simulations (%s), %d cycles", k, len(gate["simulated"]),
-             len(gate["planned"]), "gated" if gate["stopped_early"] else "all", gate["cycles"])
+    gate.write(layout.gate(k))
+    log.info("iteration %d: %d of %d training simulations (%s), %d cycles", k, len(gate.simulated),
+             len(gate.planned), "gated" if gate.stopped_early else "all", gate.cycles)
     return gate

@@ -5,6 +5,7 @@ import json
 import pytest
 
 from analysis.report.results import (
+    Gate,
     IterationMetrics,
     MeasuredCycle,
     Optimum,
@@ -67,3 +68,13 @@ def test_a_wrong_format_or_missing_key_is_named():
         Optimum.from_json(doc, "optimum.json")
     with pytest.raises(ResultFormatError, match=r"verify.json: format None"):
         Verification.from_json({"optimum": {}}, "verify.json")
+
+
+def test_the_gate_opens_on_both_gammas_after_the_fewest_cycles():
+    gate = Gate(threshold=0.5, min_cycles=3, planned=["train00", "train01", "train02", "train03"])
+    assert not gate.record("train00", 2, 0.9, 0.9)  # both Gammas pass, but only 2 of the 3 cycles
+    assert not gate.record("train01", 2, 0.6, 0.4)  # 4 cycles, the locomotion model's Gamma is below
+    assert gate.record("train02", 2, 0.6, 0.55) and gate.stopped_early and gate.cycles == 6
+    assert Gate.from_json(gate.to_json()) == gate and gate.to_json()["format"] == "gelcrawl-gate/1"
+    never = Gate(threshold=None, min_cycles=1, planned=["train00"])
+    assert not never.record("train00", 5, 1.0, 1.0) and not never.stopped_early
