@@ -266,7 +266,7 @@ def _machine() -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--plant", default="swimmer", help="swimmer (default) or crawler (when it exists)")
+    parser.add_argument("--plant", default="swimmer", help="swimmer (default) or crawler")
     parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     parser.add_argument("--seeds", type=int, default=None, help="seeds per method (default: 10 swimmer, 3 crawler)")
     parser.add_argument("--first-seed", type=int, default=1)
