@@ -90,13 +90,18 @@ class ResultFile:
         return {"format": self.FORMAT, **to_mapping(self)}
 
     @classmethod
-    def from_json(cls, doc: dict, source: str = "result") -> Any:
-        """The record in ``doc``; a :class:`ResultFormatError` if its ``format`` is not :attr:`FORMAT`."""
+    def fields_of(cls, doc: dict, source: str) -> dict:
+        """``doc`` without its ``format``; a :class:`ResultFormatError` if that is not :attr:`FORMAT`."""
         found = doc.get("format") if isinstance(doc, dict) else None
         if found != cls.FORMAT:
             raise ResultFormatError(f"{source}: format {found!r}, expected {cls.FORMAT!r}; the file was written by "
                                     f"another version of gelcrawl (rerun the job that writes it)")
-        return from_mapping(cls, {k: v for k, v in doc.items() if k != "format"}, source)
+        return {k: v for k, v in doc.items() if k != "format"}
+
+    @classmethod
+    def from_json(cls, doc: dict, source: str = "result") -> Any:
+        """The record in ``doc``; a :class:`ResultFormatError` if its ``format`` is not :attr:`FORMAT`."""
+        return from_mapping(cls, cls.fields_of(doc, source), source)
 
     @classmethod
     def read(cls, path: str | Path) -> Any:

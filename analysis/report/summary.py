@@ -238,10 +238,7 @@ class RunSummary(ResultFile):
 
     @classmethod
     def from_json(cls, doc: dict, source: str = "summary") -> RunSummary:
-        found = doc.get("format") if isinstance(doc, dict) else None
-        if found != cls.FORMAT:
-            raise ResultFormatError(f"{source}: format {found!r}, expected {cls.FORMAT!r}; the file was written by "
-                                    f"another version of gelcrawl (rerun the job that writes it)")
+        doc = cls.fields_of(doc, source)
         try:
             iterations = {int(k): from_mapping(IterationSummary, v, f"{source}.iterations.{k}")
                           for k, v in doc["iterations"].items()}

@@ -12,6 +12,8 @@ from __future__ import annotations
 import re
 from collections.abc import Mapping
 
+from analysis.pipeline.config.schema import resolve_ref
+
 __all__ = ["SECTIONS", "config_blocks", "describe_range", "format_value", "update_readme"]
 
 #: The sections rendered as tables, in page order (``top`` is every key that is not a section).
@@ -49,16 +51,6 @@ def format_value(value: object) -> str:
     return str(value)
 
 
-def _resolve(node: dict, root: dict) -> dict:
-    ref = node.get("$ref")
-    if ref and ref.startswith("#/"):
-        target = root
-        for part in ref[2:].split("/"):
-            target = target[part]
-        return {**_resolve(target, root), **{k: v for k, v in node.items() if k != "$ref"}}
-    return node
-
-
 def _interval(node: dict) -> str:
     low = node.get("exclusiveMinimum", node.get("minimum"))
     high = node.get("exclusiveMaximum", node.get("maximum"))
@@ -71,7 +63,7 @@ def _interval(node: dict) -> str:
 
 def describe_range(node: dict, root: dict) -> str:
     """What a schema node allows, in words: ``integer in [1, 1000]``, ``one of `a`, `b```, ``... ; or null``."""
-    node = _resolve(node, root)
+    node = resolve_ref(node, root)
     if "enum" in node:
         return "one of " + ", ".join(f"`{format_value(v)}`" for v in node["enum"])
     kinds = node.get("type")
@@ -90,7 +82,7 @@ def _describe_kind(kind: str | None, node: dict, root: dict) -> str:
     if kind == "object" or kind is None and "properties" in node:
         return "mapping"
     if kind == "array":
-        items = _resolve(node.get("items", {}), root)
+        items = resolve_ref(node.get("items", {}), root)
         noun = {"integer": "integers", "number": "numbers", "string": "strings"}.get(items.get("type"), "values")
         low, high = node.get("minItems"), node.get("maxItems")
         count = (f"{low} " if low is not None and low == high else
@@ -110,10 +102,10 @@ def _meaning(node: dict) -> str:
 def _rows(section: Mapping, root: dict, overlay: Mapping, prefix: str = "") -> list[str]:
     rows = []
     for key, raw in section.get("properties", {}).items():
-        node = _resolve(raw, root)
+        node = resolve_ref(raw, root)
         name = f"{prefix}{key}"
         nested = node.get("properties", {})
-        if node.get("type") == "object" and nested and all("default" in _resolve(v, root) for v in nested.values()):
+        if node.get("type") == "object" and nested and all("default" in resolve_ref(v, root) for v in nested.values()):
             rows.append(f"| `{name}` | | | mapping | {_meaning(node)} (rows below) |")
             rows += _rows(node, root, overlay.get(key, {}) if isinstance(overlay, Mapping) else {}, f"{name}.")
             continue

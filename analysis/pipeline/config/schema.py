@@ -66,26 +66,27 @@ def load_schema(path: str | Path = DEFAULT_SCHEMA, plants: Mapping[str, Plant] |
     return schema
 
 
-def _resolve(schema: dict, root: dict) -> dict:
+def resolve_ref(schema: dict, root: dict) -> dict:
+    """``schema`` with a local ``$ref`` (``#/...``) replaced by its target in ``root``, its own keys on top."""
     ref = schema.get("$ref")
     if ref and ref.startswith("#/"):
         target = root
         for part in ref[2:].split("/"):
             target = target[part]
-        return {**target, **{k: v for k, v in schema.items() if k != "$ref"}}
+        return {**resolve_ref(target, root), **{k: v for k, v in schema.items() if k != "$ref"}}
     return schema
 
 
 def _schema_at(schema: dict, root: dict, path: Sequence[str | int]) -> dict:
     """The sub-schema describing the value at ``path`` ({} when unknown)."""
-    sub = _resolve(schema, root)
+    sub = resolve_ref(schema, root)
     for part in path:
         if isinstance(part, int) or (isinstance(part, str) and part.isdigit() and "items" in sub):
-            sub = _resolve(sub.get("items", {}), root)
+            sub = resolve_ref(sub.get("items", {}), root)
         elif part in sub.get("properties", {}):
-            sub = _resolve(sub["properties"][part], root)
+            sub = resolve_ref(sub["properties"][part], root)
         elif isinstance(sub.get("additionalProperties"), dict):
-            sub = _resolve(sub["additionalProperties"], root)
+            sub = resolve_ref(sub["additionalProperties"], root)
         else:
             return {}
     return sub
@@ -131,7 +132,7 @@ def _check_finite(data: Any, schema: dict, where: str, path: tuple = ()) -> None
 
 
 def _fill_defaults(data: Any, schema: dict, root: dict) -> None:
-    schema = _resolve(schema, root)
+    schema = resolve_ref(schema, root)
     if not isinstance(data, dict):
         return
     for key, sub in schema.get("properties", {}).items():
