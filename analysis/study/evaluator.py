@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+import logging
+
 from analysis.cycle.waveforms import build_schedule
 from analysis.features.extract import extract_features, read_features
 from analysis.pipeline.layout import feature_options, limit_options
@@ -13,10 +15,16 @@ from analysis.pipeline.steps.simulate import simulation_job
 from analysis.pipeline.steps.verify import verified_objective, write_cycle_schedule
 from analysis.study.bench import Bench, BudgetExhausted
 from fea.cache import simulate_cached
-from fea.core.atomic import write_json_atomic
+from fea.core.atomic import read_json, write_json_atomic
 from fea.core.record import read_record
 
-__all__ = ["PeriodicEvaluator", "periodic_F", "record_cycles", "to_box"]
+__all__ = ["JOURNAL", "PeriodicEvaluator", "periodic_F", "progress", "record_cycles", "to_box"]
+
+#: the per-evaluation journal of an unfinished task, in its folder
+JOURNAL = "journal.json"
+
+progress = logging.getLogger("analysis.study.progress")
+"""One line per evaluation (the study's console shows it; the task's log file too)."""
 
 
 def record_cycles(path: str | Path) -> int:
@@ -45,12 +53,49 @@ class PeriodicEvaluator:
         The task's folder.
     budget : int
         Cycles this method may simulate.
+    label : str
+        The task's name in progress lines (``method seed k``).
+
+    Notes
+    -----
+    Resumable: after each evaluation the events so far are written to ``<folder>/journal.json`` with
+    the study's key. A new evaluator on the same folder and key replays them: while the optimiser asks
+    for the journal's points in the journal's order (a seeded optimiser does), each is answered from the
+    journal without a simulation; at the first other point the rest of the journal is dropped.
     """
 
-    def __init__(self, bench: Bench, folder: Path, budget: int):
-        self.bench, self.folder, self.budget = bench, Path(folder), int(budget)
+    def __init__(self, bench: Bench, folder: Path, budget: int, label: str = ""):
+        self.bench, self.folder, self.budget, self.label = bench, Path(folder), int(budget), label
         self.events: list[dict] = []
         self.spent = 0
+        self.replayed = 0
+        self._journal = self._read_journal()
+
+    def _read_journal(self) -> list[dict]:
+        path = self.folder / JOURNAL
+        if not path.exists():
+            return []
+        doc = read_json(path)
+        if doc.get("key") != self.bench.key() or doc.get("budget") != self.budget:
+            return []
+        return list(doc["events"])
+
+    def _write_journal(self) -> None:
+        write_json_atomic(self.folder / JOURNAL, {"key": self.bench.key(), "budget": self.budget,
+                                                  "events": self.events})
+
+    def _replay(self, params: np.ndarray) -> dict | None:
+        """The journal's event for this evaluation, if it asked for the same point (else drop the rest)."""
+        i = len(self.events)
+        if i >= len(self._journal):
+            return None
+        event = self._journal[i]
+        if np.array_equal(np.asarray(event["params"]), params):
+            return event
+        progress.warning("%s: evaluation %d asks for %s, not the journal's %s; simulating from here", self.label,
+                         i, params.tolist(), event["params"])
+        self._journal = self._journal[:i]
+        return None
 
     @property
     def affordable(self) -> int:
@@ -64,6 +109,10 @@ class PeriodicEvaluator:
             raise BudgetExhausted(f"evaluation {len(self.events)} needs {cost} cycles; {self.budget - self.spent} "
                                   f"of {self.budget} are left")
         params = np.clip(np.asarray(params, dtype=float), b.box.low, b.box.high)
+        event = self._replay(params)
+        if event is not None:
+            self.replayed += 1
+            return self._record(event, "replayed")
         sim = f"eval{len(self.events):04d}"
         candidate = self.folder / "evals" / f"{sim}.json"
         write_json_atomic(candidate, {"x": params.tolist(), "params": dict(zip(b.box.names, params.tolist()))})
@@ -79,10 +128,19 @@ class PeriodicEvaluator:
         if code != 0:
             raise RuntimeError(f"the simulation job of {candidate} failed with exit code {code}")
         F = verified_objective(read_features(paths["features"]), b.objective).F_verified
-        self.spent += cost
-        self.events.append({"sim": sim, "kind": "verify", "record": f"records/{sim}.h5", "cycles": cost,
-                            "cumulative_cycles": self.spent, "F": F, "params": params.tolist()})
+        event = {"sim": sim, "kind": "verify", "record": f"records/{sim}.h5", "cycles": cost,
+                 "cumulative_cycles": self.spent + cost, "F": F, "params": params.tolist()}
+        F = self._record(event, "simulated")
+        self._write_journal()
         return F
+
+    def _record(self, event: dict, how: str) -> float:
+        self.spent += event["cycles"]
+        self.events.append(event)
+        best = max(e["F"] for e in self.events)
+        progress.info("%s: evaluation %d %s, %d/%d cycles, F %.4f, best %.4f", self.label, len(self.events), how,
+                      self.spent, self.budget, event["F"], best)
+        return event["F"]
 
 
 def periodic_F(bench: Bench, params: np.ndarray) -> float:

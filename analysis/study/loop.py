@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import logging
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -23,12 +24,16 @@ from analysis.pipeline.layout import (RunLayout, is_adaptive, sampled_sims, simu
                                       trained_sims, verification_sims)
 from analysis.pipeline.workdir import copy_workflow
 from analysis.study.bench import Bench, BudgetExhausted
+from analysis.study.evaluator import progress
 from analysis.report.results import Verification
 from fea.core.atomic import write_text_atomic
 
 __all__ = ["LoopFailed", "loop_cost", "loop_events", "run_loop"]
 
 log = logging.getLogger(__name__)
+
+#: Snakemake's progress line ("12 of 57 steps (21%) done")
+STEPS_DONE = re.compile(r"\d+ of \d+ steps \(\d+%\) done")
 
 
 class LoopFailed(RuntimeError):
@@ -95,7 +100,7 @@ def loop_events(run: dict, layout: RunLayout, iterations: int, relative_to: Path
     return events
 
 
-def run_loop(bench: Bench, seed: int, budget: int, folder: Path) -> list[dict]:
+def run_loop(bench: Bench, seed: int, budget: int, folder: Path, label: str = "loop") -> list[dict]:
     """Run the loop with ``seed`` in ``folder`` through the workflow, as many iterations as ``budget`` pays for.
 
     Parameters
@@ -106,7 +111,10 @@ def run_loop(bench: Bench, seed: int, budget: int, folder: Path) -> list[dict]:
     budget : int
         Cycles the loop may simulate.
     folder : Path
-        The workflow's working folder (its ``results/main/`` holds the loop's layout).
+        The workflow's working folder (its ``results/main/`` holds the loop's layout). A folder left
+        by a killed run resumes: Snakemake reruns only the unfinished jobs.
+    label : str
+        The task's name in progress lines (one per finished workflow job).
 
     Returns
     -------
@@ -141,12 +149,17 @@ def run_loop(bench: Bench, seed: int, budget: int, folder: Path) -> list[dict]:
     layout = RunLayout.of("main", results=folder / "results", logs=folder / "logs")
     target = RunLayout.of("main").verify(iterations - 1)
     cmd = [sys.executable, "-m", "snakemake", "--workflow-profile", "workflow/profiles/default", "--configfile",
-           "study.yaml", "--cores", "1", target]
-    done = subprocess.run(cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                          errors="replace")
-    write_text_atomic(folder / "snakemake.log", done.stdout)
-    code = done.returncode
+           "study.yaml", "--cores", "1", "--rerun-incomplete", target]
+    lines = []
+    with subprocess.Popen(cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                          errors="replace") as proc:
+        for line in proc.stdout:
+            lines.append(line)
+            if STEPS_DONE.search(line):
+                progress.info("%s: %s", label, line.strip())
+    write_text_atomic(folder / "snakemake.log", "".join(lines))
+    code = proc.returncode
     if code != 0:
-        tail = "".join(done.stdout.splitlines(True)[-15:])
+        tail = "".join(lines[-15:])
         raise LoopFailed(f"snakemake exited with {code} in {folder}; the last lines of snakemake.log:\n{tail}")
     return loop_events(run, layout, iterations, folder)

@@ -23,6 +23,8 @@ LABELS = {"loop": "model-based loop (default)", "random": "random search", "bo":
           "tpe": "Optuna TPE", "cmaes": "Optuna CMA-ES"}
 TABLE_BUDGETS = (150, 300, 550)
 FORMAT = "gelcrawl-sample-efficiency/2"
+#: a task folder's key and budget: an unfinished task with the same ones resumes
+TASK = "task.json"
 
 
 def run_method(bench: Bench, method: str, seed: int, budget: int, rerun: bool = False) -> dict:
@@ -39,11 +41,18 @@ def run_method(bench: Bench, method: str, seed: int, budget: int, rerun: bool = 
     rerun : bool
         Recompute a finished trace (through the cache) instead of reusing it.
 
+    Notes
+    -----
+    An unfinished task (killed) with the same study key and budget resumes in its folder: a peer from
+    its per-evaluation journal (:class:`analysis.study.evaluator.PeriodicEvaluator`), the loop by
+    Snakemake's own bookkeeping (finished jobs are not rerun).
+
     Returns
     -------
     dict
         ``method``, ``seed``, ``budget``, ``events`` (every simulation: record, cycles charged, cumulative
-        cycles, verified F or None), ``cycles_charged``, ``wall_time_s``, ``cache_hits``, ``simulations``.
+        cycles, verified F or None), ``cycles_charged``, ``wall_time_s``, ``cache_hits``, ``simulations``,
+        ``replayed`` (a resumed peer's evaluations answered from its journal).
     """
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of {list(METHODS)}")
@@ -55,25 +64,30 @@ def run_method(bench: Bench, method: str, seed: int, budget: int, rerun: bool = 
         if doc.get("key") == key and doc.get("budget") == budget and doc.get("format") == FORMAT:
             log.info("%s seed %d: reusing %s", method, seed, trace)
             return doc
-    if folder.exists():  # an unfinished or outdated task: start again (its simulations are in the cache)
-        shutil.rmtree(folder)
-    folder.mkdir(parents=True)
+    task = folder / TASK
+    if folder.exists() and (rerun or not task.exists() or read_json(task) != {"key": key, "budget": budget}):
+        shutil.rmtree(folder)  # outdated, or --rerun: start again (its simulations are in the cache)
+    elif folder.exists():
+        log.info("%s seed %d: resuming the unfinished task in %s", method, seed, folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(task, {"key": key, "budget": budget})
     start = time.perf_counter()
+    label = f"{method} seed {seed}"
     if method == "loop":
-        events = run_loop(bench, seed, budget, folder)
+        events, replayed = run_loop(bench, seed, budget, folder, label=label), 0
     else:
         missing = missing_packages(method)
         if missing:
             raise RuntimeError(f"method {method} needs {missing}: pip install -e '.[bench]'")
-        ev = PeriodicEvaluator(bench, folder, budget)
+        ev = PeriodicEvaluator(bench, folder, budget, label=label)
         PEERS[method](ev, seed)
-        events = ev.events
+        events, replayed = ev.events, ev.replayed
     wall = time.perf_counter() - start
     notes = [read_json(folder / e["record"].replace(".h5", ".json")) for e in events]
     doc = {"format": FORMAT, "key": key, "method": method, "seed": int(seed), "budget": int(budget),
            "plant": bench.plant, "events": events, "cycles_charged": int(sum(e["cycles"] for e in events)),
            "simulations": len(events), "cache_hits": int(sum(bool(n["cache_hit"]) for n in notes)),
-           "wall_time_s": wall}
+           "replayed": int(replayed), "wall_time_s": wall}
     write_json_atomic(trace, doc, indent=1)
     log.info("%s seed %d: %d simulations, %d cycles, best F %.4f, %.1f s (%d cache hits)", method, seed,
              len(events), doc["cycles_charged"], max(e["F"] for e in events if e["F"] is not None), wall,

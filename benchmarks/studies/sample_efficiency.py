@@ -23,7 +23,9 @@ by SLSQP on the simulator from the best few grid points (:func:`true_optimum`); 
 Regret = ``F* - F``.
 
 Resumable: each (method, seed) writes ``trace.json`` when it has finished, and a rerun skips finished
-ones (``--rerun`` recomputes them: every simulation is then a cache hit).
+ones (``--rerun`` recomputes them: every simulation is then a cache hit). A task killed half-way resumes
+from its last evaluation (a peer's ``journal.json``; the loop's finished workflow jobs). Each evaluation
+prints a progress line (``<out>/<plant>/logs/<method>_seed<k>.log`` has the full log).
 
 Run from the repository root (2 worker processes; the peers need ``pip install -e '.[bench]'``)::
 
@@ -64,7 +66,7 @@ from scipy.optimize import minimize  # noqa: E402
 
 from analysis.pipeline.workdir import REPO  # noqa: E402
 from analysis.study.bench import Bench, load_bench  # noqa: E402
-from analysis.study.evaluator import periodic_F, to_box  # noqa: E402
+from analysis.study.evaluator import periodic_F, progress, to_box  # noqa: E402
 from analysis.study.peers import missing_packages  # noqa: E402
 from analysis.study.traces import FORMAT, LABELS, METHODS, TABLE_BUDGETS, run_method, summarise  # noqa: E402
 from fea.core.atomic import atomic_path, read_json, write_json_atomic, write_text_atomic  # noqa: E402
@@ -82,9 +84,12 @@ def _task(args: tuple) -> dict:
     bench = load_bench(plant, out, cache, configfiles)
     log_path = bench.out / "logs" / f"{method}_seed{seed}.log"
     log_path.parent.mkdir(parents=True, exist_ok=True)
-    logging.basicConfig(filename=log_path, filemode="w", level=logging.INFO, force=True,
+    logging.basicConfig(filename=log_path, filemode="a", level=logging.INFO, force=True,
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     logging.captureWarnings(True)
+    console = logging.StreamHandler(sys.stderr)  # one progress line per evaluation on the console too
+    console.setFormatter(logging.Formatter("%(asctime)s %(message)s", "%H:%M:%S"))
+    progress.addHandler(console)
     return run_method(bench, method, seed, budget, rerun)
 
 

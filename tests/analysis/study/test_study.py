@@ -18,7 +18,7 @@ from analysis.study.evaluator import PeriodicEvaluator, periodic_F, record_cycle
 from analysis.study.loop import loop_cost
 from analysis.study.peers import missing_packages
 from analysis.study.traces import METHODS, best_curve, run_method, summarise
-from fea.core.atomic import read_json
+from fea.core.atomic import read_json, write_json_atomic
 from fea.plants.registry import PLANTS
 
 REPO = Path(__file__).resolve().parents[3]
@@ -141,3 +141,34 @@ def test_loop_settings_leave_out_the_keys_that_do_not_act(swimmer_run):
     assert rls != loop_settings(swimmer_run({"model": {"estimator": "rls", "rls_samples_per_cycle": 960}}))
     gated = loop_settings(swimmer_run({"model": {"estimator": "rls"}, "sampling": {"stop_at_gamma": 0.5}}))
     assert gated["sampling"]["stop_at_gamma"] == 0.5 and gated["sampling"]["gate_min_cycles"] == 5
+
+
+def test_a_killed_peer_resumes_from_its_last_evaluation(bench):
+    """A task killed after its first evaluation replays it from the journal and simulates only the rest."""
+    full = run_method(bench, "random", seed=5, budget=10)
+    folder = bench.out / "random" / "seed5"
+    journal = read_json(folder / "journal.json")
+    assert len(journal["events"]) == 3 and full["replayed"] == 0
+    (folder / "trace.json").unlink()  # killed before the trace was written, after evaluation 1
+    write_json_atomic(folder / "journal.json", dict(journal, events=journal["events"][:1]))
+    resumed = run_method(bench, "random", seed=5, budget=10)
+    assert resumed["replayed"] == 1 and resumed["events"] == full["events"]
+    # a journal whose point the optimiser does not ask for is dropped from there: simulated (cache hits) again
+    (folder / "trace.json").unlink()
+    changed = [dict(e, params=[p + 0.5 for p in e["params"]]) for e in journal["events"]]
+    write_json_atomic(folder / "journal.json", dict(journal, events=changed))
+    again = run_method(bench, "random", seed=5, budget=10)
+    assert again["replayed"] == 0 and [e["F"] for e in again["events"]] == [e["F"] for e in full["events"]]
+    # another budget is another task: the folder starts again
+    other = run_method(bench, "random", seed=5, budget=7)
+    assert other["replayed"] == 0 and len(other["events"]) == 2
+
+
+def test_a_killed_loop_resumes_through_snakemake(bench):
+    """The loop's unfinished task keeps its folder; Snakemake reruns nothing that finished."""
+    full = run_method(bench, "loop", seed=1, budget=BUDGET)
+    folder = bench.out / "loop" / "seed1"
+    (folder / "trace.json").unlink()
+    resumed = run_method(bench, "loop", seed=1, budget=BUDGET)
+    assert resumed["events"] == full["events"]
+    assert "Nothing to be done" in (folder / "snakemake.log").read_text()
