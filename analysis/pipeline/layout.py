@@ -11,10 +11,12 @@ One run's folder (``results/{run}/``; its logs under ``logs/{run}/``)::
     iter{k}/model.h5, metrics.json        the chained model and its test scores
     iter{k}/gate.json                     adaptive runs only: the training simulations streamed, and the gate
     iter{k}/optimum.json, verify.json     the model's optimum and its periodic verification
+    iter{k}/acquisitions/{sim}.json       each acquisition's proposal (the expected-improvement maximiser)
     summary.json, summary.md, summary.html, plots/{name}.png
 
 ``{sim}`` is ``train00, train01, ..., test00, ...`` for the sampled simulations (:func:`sampled_sims`)
-and ``optimum`` (and at iteration 0 ``centre``) for the verification runs (:func:`verification_sims`).
+and ``optimum`` (and at iteration 0 ``centre``) for the verification runs (:func:`verification_sims`), then
+``acq00, acq01, ...`` for the acquisitions (:func:`acquisition_sims`; :func:`checked_sims` lists both).
 The Snakemake rules take their patterns from ``RunLayout()`` (wildcards ``{run}``, ``{iter}``, ``{sim}``),
 the step functions and the studies take real paths from ``RunLayout.of(name, results=folder)``.
 """
@@ -27,7 +29,8 @@ from pathlib import Path
 from analysis.cycle.plan import simulation_ids
 from analysis.report.results import Gate
 
-__all__ = ["RunLayout", "sweep_summary", "report_front", "verification_sims", "sampled_sims", "training_sims", "test_sims", "is_adaptive",
+__all__ = ["RunLayout", "sweep_summary", "report_front", "verification_sims", "acquisition_sims", "checked_sims",
+           "is_periodic", "sampled_sims", "training_sims", "test_sims", "is_adaptive",
            "feature_options", "limit_options", "simulation_cycles", "trained_sims"]
 
 
@@ -88,6 +91,10 @@ class RunLayout:
     def optimum(self, k: int | str = "{iter}") -> str:
         return f"{self.iteration(k)}/optimum.json"
 
+    def acquisition(self, k: int | str = "{iter}", sim: str = "{sim}") -> str:
+        """An acquisition's proposal: where the expected improvement is highest, and the GP's view there."""
+        return f"{self.iteration(k)}/acquisitions/{sim}.json"
+
     def verify(self, k: int | str = "{iter}") -> str:
         return f"{self.iteration(k)}/verify.json"
 
@@ -123,6 +130,22 @@ def report_front(results: str | Path = "results") -> str:
 def verification_sims(k: int | str) -> list[str]:
     """The verification runs of iteration ``k``: its optimum, and at ``k = 0`` the box centre too."""
     return ["optimum", "centre"] if int(k) == 0 else ["optimum"]
+
+
+def acquisition_sims(run: dict) -> list[str]:
+    """The acquisitions of every iteration, in the order they run: ``acq00, acq01, ...``
+    (``optimisation.acquisitions`` of them)."""
+    return [f"acq{j:02d}" for j in range(run["optimisation"]["acquisitions"])]
+
+
+def checked_sims(run: dict, k: int | str) -> list[str]:
+    """Every periodic verification run of iteration ``k``: :func:`verification_sims`, then the acquisitions."""
+    return verification_sims(k) + acquisition_sims(run)
+
+
+def is_periodic(sim: str) -> bool:
+    """Whether ``sim`` is a periodic verification run (optimum, centre or acquisition), not a sampled one."""
+    return sim in ("optimum", "centre") or sim.startswith("acq")
 
 
 def sampled_sims(sampling: dict) -> list[str]:
@@ -163,7 +186,7 @@ def limit_options(run: dict) -> dict:
 def simulation_cycles(run: dict, sim: str) -> int:
     """Cycles simulated by ``sim``, warm-up included: a sampled simulation's or a verification run's."""
     s = run["sampling"]
-    per_run = run["optimisation"]["verify_cycles"] if sim in ("optimum", "centre") else s["cycles_per_simulation"]
+    per_run = run["optimisation"]["verify_cycles"] if is_periodic(sim) else s["cycles_per_simulation"]
     return int(s["warmup_cycles"] + per_run)
 
 

@@ -19,7 +19,7 @@ from typing import Any, ClassVar
 from fea.core.atomic import read_json, write_json_atomic
 
 __all__ = ["ResultFormatError", "to_mapping", "from_mapping", "ResultFile", "MeasuredCycle", "VerifiedCentre",
-           "VerifiedOptimum", "Verification", "SampledCycles", "Optimum", "IterationMetrics", "Gate"]
+           "VerifiedOptimum", "Acquisition", "VerifiedAcquisition", "Verification", "SampledCycles", "Optimum", "IterationMetrics", "Gate"]
 
 #: A field with this metadata is left out of the mapping when it is None (and may be absent when read).
 OMIT_NONE = {"omit_none": True}
@@ -47,9 +47,11 @@ def to_mapping(record: Any) -> Any:
 
 
 def _record_type(hint: Any) -> type | None:
-    """The dataclass a field holds (``X`` or ``X | None``), or None."""
+    """The dataclass a field holds (``X``, ``X | None`` or, item by item, ``list[X]``), or None."""
     if dataclasses.is_dataclass(hint):
         return hint
+    if typing.get_origin(hint) is list:
+        return _record_type(typing.get_args(hint)[0])
     if typing.get_origin(hint) in (typing.Union, types.UnionType):
         found = [a for a in typing.get_args(hint) if dataclasses.is_dataclass(a)]
         return found[0] if found else None
@@ -75,8 +77,12 @@ def from_mapping(cls: type, doc: Any, source: str) -> Any:
                 continue
             raise ResultFormatError(f"{source}: no key {f.name!r}")
         value, inner = doc[f.name], _record_type(hints[f.name])
-        values[f.name] = value if inner is None or value is None else from_mapping(inner, value,
-                                                                                   f"{source}.{f.name}")
+        if inner is None or value is None:
+            values[f.name] = value
+        elif typing.get_origin(hints[f.name]) is list:
+            values[f.name] = [from_mapping(inner, v, f"{source}.{f.name}[{i}]") for i, v in enumerate(value)]
+        else:
+            values[f.name] = from_mapping(inner, value, f"{source}.{f.name}")
     return cls(**values)
 
 
@@ -151,12 +157,59 @@ class VerifiedOptimum(MeasuredCycle):
 
 
 @dataclass(frozen=True)
-class Verification(ResultFile):
-    """``verify.json``: the iteration's optimum and (at iteration 0) the box centre, simulated periodically."""
+class Acquisition(ResultFile):
+    """``acquisitions/acqNN.json``: the next cycle to verify, where the expected improvement over the best
+    verified ``F`` is highest, and what the Gaussian process says there (``F`` in % body length per cycle)."""
 
-    FORMAT: ClassVar[str] = "gelcrawl-verification/1"
+    FORMAT: ClassVar[str] = "gelcrawl-acquisition/1"
+    names: list[str]
+    x: list[float]
+    expected_improvement: float
+    F_mean: float
+    F_sd: float
+    F_prior: float
+    best_F: float
+    prior: str
+    points: int
+    kernel: str
+    wall_time_s: float
+
+    @property
+    def params(self) -> dict[str, float]:
+        return dict(zip(self.names, self.x))
+
+
+@dataclass(frozen=True, kw_only=True)
+class VerifiedAcquisition(MeasuredCycle):
+    """An acquisition, verified: its parameters and the Gaussian process's mean and sd of ``F`` beside the
+    measurement."""
+
+    params: dict[str, float]
+    F_mean: float
+    F_sd: float
+    expected_improvement: float
+
+    @classmethod
+    def of(cls, acquisition: Acquisition, measured: MeasuredCycle) -> VerifiedAcquisition:
+        return cls(**to_mapping(measured), params=acquisition.params, F_mean=acquisition.F_mean,
+                   F_sd=acquisition.F_sd, expected_improvement=acquisition.expected_improvement)
+
+
+@dataclass(frozen=True)
+class Verification(ResultFile):
+    """``verify.json``: the iteration's optimum, (at iteration 0) the box centre and the acquisitions, simulated
+    periodically."""
+
+    FORMAT: ClassVar[str] = "gelcrawl-verification/2"
     optimum: VerifiedOptimum
     centre: VerifiedCentre | None = field(default=None, metadata=OMIT_NONE)
+    acquisitions: list[VerifiedAcquisition] = field(default_factory=list)
+
+    @property
+    def best_F(self) -> float:
+        """The best verified ``F`` of the iteration's runs (optimum, centre, acquisitions)."""
+        return max([self.optimum.F_verified] + ([self.centre.F_verified] if self.centre else [])
+                   + [a.F_verified for a in self.acquisitions])
 
 
 @dataclass(frozen=True)

@@ -99,6 +99,16 @@ class Bench:
     def settings_path(self) -> Path:
         return self.out / "plant_settings.yaml"
 
+    def measure_key(self) -> str:
+        """SHA-256 of what a periodic verification's ``F`` depends on: the plant and its settings, the
+        waveform, the features, the warm-up and verification cycles and the objective (not the loop's
+        settings): the true optimum ``F*`` of one setting holds for every loop variant on it."""
+        r = self.run
+        doc = {"plant": r["plant"], "settings": r[r["plant"]], "waveform": r["waveform"], "features": r["features"],
+               "warmup_cycles": self.warmup, "verify_cycles": self.verify_cycles,
+               "objective": self.objective.to_mapping()}
+        return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+
     def key(self) -> str:
         """SHA-256 of :func:`loop_settings`: traces and ``F*`` of another setting are not reused."""
         return hashlib.sha256(json.dumps(loop_settings(self.run), sort_keys=True).encode()).hexdigest()

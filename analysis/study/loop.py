@@ -20,8 +20,8 @@ import numpy as np
 import yaml
 
 from analysis.cycle.box import Box
-from analysis.pipeline.layout import (RunLayout, is_adaptive, sampled_sims, simulation_cycles, test_sims,
-                                      trained_sims, verification_sims)
+from analysis.pipeline.layout import (RunLayout, acquisition_sims, checked_sims, is_adaptive, sampled_sims,
+                                      simulation_cycles, test_sims, trained_sims)
 from analysis.pipeline.workdir import copy_workflow
 from analysis.study.bench import Bench, BudgetExhausted
 from analysis.study.evaluator import progress
@@ -32,8 +32,9 @@ __all__ = ["LoopFailed", "loop_cost", "loop_events", "run_loop"]
 
 log = logging.getLogger(__name__)
 
-#: Snakemake's progress line ("12 of 57 steps (21%) done")
-STEPS_DONE = re.compile(r"\d+ of \d+ steps \(\d+%\) done")
+#: the workflow's own progress lines (one per iteration and one per acquisition), and Snakemake's
+#: ("12 of 57 steps (21%) done") under a profile that shows them
+STEPS_DONE = re.compile(r"^run \S+ iteration \d+|\d+ of \d+ steps \(\d+%\) done")
 
 
 class LoopFailed(RuntimeError):
@@ -52,10 +53,11 @@ def loop_cost(run: dict) -> list[int]:
     Returns
     -------
     list of int
-        One entry per configured iteration: the sampled simulations, then the verification runs.
+        One entry per configured iteration: the sampled simulations, then the verification runs and the
+        acquisitions.
     """
     sampled = sum(simulation_cycles(run, sim) for sim in sampled_sims(run["sampling"]))
-    return [sampled + sum(simulation_cycles(run, sim) for sim in verification_sims(k))
+    return [sampled + sum(simulation_cycles(run, sim) for sim in checked_sims(run, k))
             for k in range(run["optimisation"]["iterations"])]
 
 
@@ -85,14 +87,18 @@ def loop_events(run: dict, layout: RunLayout, iterations: int, relative_to: Path
         doc = Verification.read(layout.verify(k))
         box = Box.from_json(layout.box(k))
         sims = ([(s, "train") for s in trained_sims(run, layout, k)] + [(s, "test") for s in test_sims(run["sampling"])]
-                + [(s, "verify") for s in verification_sims(k)])
+                + [(s, "verify") for s in checked_sims(run, k)])
         for sim, kind in sims:
             cycles = simulation_cycles(run, sim)
             spent += cycles
             event = {"sim": f"iter{k}/{sim}", "kind": kind,
                      "record": Path(layout.record(k, sim)).relative_to(relative_to).as_posix(),
                      "cycles": cycles, "cumulative_cycles": spent, "F": None}
-            if kind == "verify":
+            if kind == "verify" and sim.startswith("acq"):
+                acquired = doc.acquisitions[acquisition_sims(run).index(sim)]
+                event["F"] = acquired.F_verified
+                event["params"] = [acquired.params[n] for n in box.names]
+            elif kind == "verify":
                 event["F"] = getattr(doc, sim).F_verified
                 event["params"] = ([doc.optimum.params[n] for n in box.names] if sim == "optimum"
                                    else box.centre.tolist())

@@ -19,7 +19,8 @@ measured by the workflow's periodic verification. The methods and their accounti
 
 The true optimum ``F*`` of the plant (the swimmer) comes from a dense grid over the full box, refined
 by SLSQP on the simulator from the best few grid points (:func:`true_optimum`); it is stored in
-``true_optimum.json`` and reused while the run config and the search settings are unchanged.
+``true_optimum.json`` and reused while the measurement (plant, waveform, features, verification cycles,
+objective) and the search settings are unchanged: loop variants (``--configfile``) share it.
 Regret = ``F* - F``.
 
 Resumable: each (method, seed) writes ``trace.json`` when it has finished, and a rerun skips finished
@@ -125,7 +126,7 @@ def true_optimum(bench: Bench, configfiles: tuple[str, ...] = (), grid_points: i
         refinement (start, end, F, nfev, message); also written to ``true_optimum.json``.
     """
     path = bench.out / "true_optimum.json"
-    key = hashlib.sha256(json.dumps([bench.key(), grid_points, refine]).encode()).hexdigest()
+    key = hashlib.sha256(json.dumps([bench.measure_key(), grid_points, refine]).encode()).hexdigest()
     if path.exists():
         doc = read_json(path)
         if doc.get("key") == key:
@@ -174,7 +175,8 @@ def true_optimum(bench: Bench, configfiles: tuple[str, ...] = (), grid_points: i
     if scan[j_best]["best_F"] > F_star:
         x_star[box.names.index(j_best)] = scan[j_best]["best_value"]
         F_star = scan[j_best]["best_F"]
-    doc = {"key": key, "plant": bench.plant, "names": list(box.names), "F_star": float(F_star),
+    doc = {"key": key, "measure_key": bench.measure_key(), "plant": bench.plant, "names": list(box.names),
+           "F_star": float(F_star),
            "x_star": x_star.tolist(), "F_slsqp": best["F"],
            "grid": {"points_per_parameter": grid_points, "simulations": int(points.shape[0]),
                     "spacing": dict(zip(box.names, (box.width / (grid_points - 1)).tolist())),
@@ -279,6 +281,8 @@ def main(argv: list[str] | None = None) -> int:
                         "300 crawler)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes")
     parser.add_argument("--out", type=Path, default=Path("results/sample_efficiency"), help="output folder")
+    parser.add_argument("--true-optimum", type=Path, default=None,
+                        help="reuse this true_optimum.json (another folder's, same measurement) instead of searching")
     parser.add_argument("--cache", type=Path, default=None, help="simulation cache (default <out>/cache)")
     parser.add_argument("--configfile", nargs="*", default=[], help="config files merged onto config/config.yaml")
     parser.add_argument("--grid-points", type=int, default=None,
@@ -302,7 +306,13 @@ def main(argv: list[str] | None = None) -> int:
     machine = _machine()
     t0 = time.perf_counter()
     grid_points = defaults["grid_points"] if args.grid_points is None else args.grid_points
-    if grid_points:
+    if args.true_optimum is not None:
+        star = read_json(args.true_optimum)
+        if star.get("measure_key") != bench.measure_key():
+            raise SystemExit(f"--true-optimum {args.true_optimum}: it was searched for another plant, waveform, "
+                             "features, verification or objective than this run's")
+        log.info("F* = %.6f from %s", star["F_star"], args.true_optimum)
+    elif grid_points:
         star = true_optimum(bench, configfiles, grid_points, args.refine, args.jobs)
         log.info("F* = %.6f at %s", star["F_star"], np.round(star["x_star"], 4).tolist())
     else:

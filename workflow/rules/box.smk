@@ -1,5 +1,5 @@
 # The search box of each iteration: the configured box at k = 0, then the previous box shrunk
-# around the previous optimum.
+# around the previous optimum (optimisation.box_centre: optimum) or the best verified cycle so far (incumbent).
 
 
 rule box:
@@ -11,6 +11,7 @@ rule box:
     params:
         waveform=lambda w: run_cfg(w)["waveform"],
         shrink_factor=lambda w: run_cfg(w)["optimisation"]["shrink_factor"],
+        objective=objective,
     log:
         L.log("box"),
     script:

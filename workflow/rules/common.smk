@@ -4,9 +4,9 @@ import re
 from pathlib import Path
 
 from analysis.optimise.objective import Objective
-from analysis.pipeline.layout import (RunLayout, feature_options, is_adaptive, limit_options, report_front,
-                                      sampled_sims, sweep_summary, test_sims, trained_sims, training_sims,
-                                      verification_sims)
+from analysis.pipeline.layout import (RunLayout, acquisition_sims, checked_sims, feature_options, is_adaptive,
+                                      limit_options, report_front, sampled_sims, sweep_summary, test_sims,
+                                      trained_sims, training_sims, verification_sims)
 from snakemake_interface_logger_plugins.common import LogEvent
 from snakemake.settings.enums import Quietness
 
@@ -64,7 +64,7 @@ BATCH = sorted(name for name in RUNS if name not in ADAPTIVE)
 wildcard_constraints:
     run="[A-Za-z0-9][A-Za-z0-9_-]*",
     iter="[0-9]+",
-    sim="(train|test)[0-9]+|optimum|centre",
+    sim="(train|test)[0-9]+|optimum|centre|acq[0-9]+",
     sample="(train|test)[0-9]+",
     which="optimum|centre",
 
@@ -93,11 +93,25 @@ def layout(run):
 
 
 def previous_iteration(wildcards):
-    """Inputs of iteration k's box: iteration k - 1's box and optimum (none for k = 0)."""
+    """Inputs of iteration k's box: iteration k - 1's box and optimum (none for k = 0), and with
+    ``optimisation.box_centre: incumbent`` the features of every verification run of iterations 0..k-1."""
     k = int(wildcards.iter)
     if k == 0:
         return {}
-    return {"box": L.box(k - 1).format(run=wildcards.run), "optimum": L.optimum(k - 1).format(run=wildcards.run)}
+    lay = layout(wildcards.run)
+    out = {"box": lay.box(k - 1), "optimum": lay.optimum(k - 1)}
+    if run_cfg(wildcards)["optimisation"]["box_centre"] == "incumbent":
+        out["verified"] = [lay.features(j, sim) for j in range(k) for sim in checked_sims(run_cfg(wildcards), j)]
+    return out
+
+
+def verified_before(wildcards):
+    """Features of every verification run before acquisition ``acqJ`` of iteration k: those of iterations
+    0..k-1, iteration k's optimum (and centre) and its acquisitions 0..J-1."""
+    k, j, lay, cfg = int(wildcards.iter), int(wildcards.sim[3:]), layout(wildcards.run), run_cfg(wildcards)
+    sims = [(i, sim) for i in range(k) for sim in checked_sims(cfg, i)]
+    sims += [(k, sim) for sim in verification_sims(k) + acquisition_sims(cfg)[:j]]
+    return [lay.features(i, sim) for i, sim in sims]
 
 
 def trained(run, k):
@@ -109,9 +123,10 @@ def trained(run, k):
 
 
 def simulated(run, k, verification=False):
-    """Simulations of iteration k: the training ones it simulated, the test ones (and its verification runs)."""
+    """Simulations of iteration k: the training ones it simulated, the test ones (and its verification runs and
+    acquisitions)."""
     return (trained(run, k) + test_sims(RUNS[run]["sampling"])
-            + (verification_sims(k) if verification else []))
+            + (checked_sims(RUNS[run], k) if verification else []))
 
 
 def iteration_files(method, verification=False):

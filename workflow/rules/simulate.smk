@@ -53,7 +53,7 @@ rule simulate_check:
         note=L.note(),
         features=L.features(),
     wildcard_constraints:
-        sim="optimum|centre",
+        sim="optimum|centre|acq[0-9]+",
     params:
         python=PYTHON,
         plant=lambda w: run_cfg(w)["plant"],

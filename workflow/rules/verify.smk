@@ -1,5 +1,7 @@
 # Verify each optimum (and, at iteration 0, the box centre) by simulating it periodically:
 # its schedule here, its simulation in simulate.smk (simulate_check), the comparison here.
+# Then optimisation.acquisitions more periodic runs, one after the other, each where the expected
+# improvement on the verified cycles so far is highest (acquire).
 
 
 rule periodic_schedule:
@@ -18,11 +20,37 @@ rule periodic_schedule:
         "../scripts/periodic_schedule.py"
 
 
+rule acquire:
+    input:
+        model=L.model(),
+        box=L.box(),
+        verified=verified_before,
+    output:
+        proposal=L.acquisition(),
+        schedule=L.schedule(),
+    wildcard_constraints:
+        sim="acq[0-9]+",
+    params:
+        objective=objective,
+        prior=lambda w: run_cfg(w)["optimisation"]["acquisition_prior"],
+        acquisitions=lambda w: run_cfg(w)["optimisation"]["acquisitions"],
+        prediction_cycles=lambda w: run_cfg(w)["optimisation"]["prediction_cycles"],
+        waveform=lambda w: run_cfg(w)["waveform"],
+        schedule_cycles=lambda w: run_cfg(w)["sampling"]["warmup_cycles"] + run_cfg(w)["optimisation"]["verify_cycles"],
+        seed=lambda w: run_cfg(w)["seed"] + 7919 * int(w.iter) + 104729 * (int(w.sim[3:]) + 1),
+    log:
+        L.log("acquire_{sim}"),
+    script:
+        "../scripts/acquire.py"
+
+
 rule verify:
     localrule: True  # cheap: on a cluster, run it in the main Snakemake process
     input:
         optimum=L.optimum(),
         features=lambda w: [layout(w.run).features(w.iter, sim) for sim in verification_sims(w.iter)],
+        acquisitions=lambda w: [layout(w.run).acquisition(w.iter, sim) for sim in acquisition_sims(run_cfg(w))],
+        acquired=lambda w: [layout(w.run).features(w.iter, sim) for sim in acquisition_sims(run_cfg(w))],
         # for the progress line: every simulation note and the earlier verifications so far
         notes=lambda w: [layout(w.run).note(k, sim) for k in range(int(w.iter) + 1)
                          for sim in simulated(w.run, k, verification=True)],
@@ -32,7 +60,7 @@ rule verify:
     params:
         objective=objective,
         iterations=lambda w: len(iterations(w.run)),
-        total_simulations=lambda w: sum(len(sampled_sims(run_cfg(w)["sampling"])) + len(verification_sims(k))
+        total_simulations=lambda w: sum(len(sampled_sims(run_cfg(w)["sampling"])) + len(checked_sims(run_cfg(w), k))
                                         for k in iterations(w.run)),
     log:
         L.log("verify"),

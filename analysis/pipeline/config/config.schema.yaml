@@ -345,6 +345,20 @@ properties:
         minimum: 2
         maximum: 1000
         default: 4
+      acquisitions:
+        description: "Cycles verified per iteration after its optimum, one after the other: each is the point of the iteration's box with the highest expected improvement over the best verified F so far, on a Gaussian process of the verified F of every periodic verification run in the box (optimum, centre, earlier acquisitions) whose prior mean is set by acquisition_prior. Each costs warmup_cycles + verify_cycles. In [0, 1000]; 0: only the optimum (and the iteration-0 centre) is verified."
+        type: integer
+        minimum: 0
+        maximum: 1000
+        default: 0
+      acquisition_prior:
+        description: "Prior mean of the acquisitions' Gaussian process: model (the iteration's chained model predicts F; the process learns the model's error) or none (zero: the process learns F itself, as plain Bayesian optimisation)."
+        enum: [model, none]
+        default: model
+      box_centre:
+        description: "Where each later iteration's box is centred: optimum (the previous iteration's model optimum) or incumbent (the best verified cycle of all earlier iterations: optimum, centre or acquisition)."
+        enum: [optimum, incumbent]
+        default: optimum
       verify_cycles:
         description: "Cycles simulated after the warm-up to verify each optimum (and the iteration-0 box centre), in [1, 1000] (the schedule's duration is bounded too)."
         type: integer

@@ -9,7 +9,7 @@ import yaml
 
 from analysis.cycle.plan import schedule_from_samples
 from analysis.features.extract import extract_features, write_features
-from analysis.pipeline.layout import RunLayout, feature_options, limit_options
+from analysis.pipeline.layout import RunLayout, feature_options, is_periodic, limit_options
 from fea.core.atomic import read_json, write_json_atomic, write_text_atomic
 from fea.core.record import read_record
 
@@ -82,7 +82,7 @@ def simulate_in_layout(run: dict, layout: RunLayout, k: int, sim: str) -> int:
     int
         0, or the simulator's exit code.
     """
-    sampled = sim not in ("optimum", "centre")
+    sampled = not is_periodic(sim)
     for path in (layout.schedule(k, sim), layout.record(k, sim), layout.features(k, sim)):
         Path(path).parent.mkdir(parents=True, exist_ok=True)
     return simulation_job(layout.schedule(k, sim), plant=run["plant"], settings=layout.plant_settings,

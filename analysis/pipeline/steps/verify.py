@@ -11,7 +11,8 @@ from analysis.cycle.box import Box
 from analysis.cycle.waveforms import build_schedule
 from analysis.features.extract import Features, read_features
 from analysis.optimise.objective import Objective
-from analysis.report.results import MeasuredCycle, Optimum, Verification, VerifiedCentre, VerifiedOptimum
+from analysis.report.results import (Acquisition, MeasuredCycle, Optimum, Verification, VerifiedAcquisition,
+                                     VerifiedCentre, VerifiedOptimum)
 from fea.core.atomic import read_json, write_json_atomic
 
 __all__ = ["write_periodic_schedule", "write_cycle_schedule", "verified_objective", "write_verification",
@@ -53,19 +54,26 @@ def verified_objective(features: Features, objective: Objective) -> MeasuredCycl
 
 
 def write_verification(optimum_path: str, optimum_features: str, objective: Objective, out: str | Path,
-                       centre_features: str | None = None) -> Verification:
+                       centre_features: str | None = None,
+                       acquisitions: list[tuple[str, str]] = ()) -> Verification:
     """Put the simulated (verified) displacement beside the predicted one; write ``verify.json``.
 
-    ``objective`` scores the verified displacement (the run's lambda, from its config).
+    ``objective`` scores the verified displacement (the run's lambda, from its config);
+    ``acquisitions`` pairs each acquisition's proposal (``acquisitions/acqNN.json``) with its features.
     """
     opt = Optimum.read(optimum_path)
     o = VerifiedOptimum.of(opt, verified_objective(read_features(optimum_features), objective))
     centre = (None if centre_features is None else
               VerifiedCentre.of(opt.centre_F_pred, verified_objective(read_features(centre_features), objective)))
-    doc = Verification(o, centre)
+    acquired = [VerifiedAcquisition.of(Acquisition.read(proposal), verified_objective(read_features(f), objective))
+                for proposal, f in acquisitions]
+    doc = Verification(o, centre, acquired)
     doc.write(out)
     log.info("verified optimum: dx %.4f %%BL (predicted %.4f), F %.4f (predicted %.4f)", o.dx_verified_percent,
              o.dx_pred_percent, o.F_verified, o.F_pred)
+    for a in acquired:
+        log.info("verified acquisition %s: F %.4f (GP %.4f +- %.4f)", {k: round(v, 4) for k, v in a.params.items()},
+                 a.F_verified, a.F_mean, a.F_sd)
     return doc
 
 
@@ -95,7 +103,7 @@ def progress_line(run: str, iteration: int, iterations: int, notes: list[str], v
     hits = sum(bool(read_json(p)["cache_hit"]) for p in notes)
     best_F, best_k = -np.inf, None
     for path in verifications:
-        F = Verification.read(path).optimum.F_verified
+        F = Verification.read(path).best_F
         if F > best_F:
             best_F, best_k = F, int(Path(path).parent.name.removeprefix("iter"))
     best = f"best verified F {best_F:.4f} (iteration {best_k})" if best_k is not None else "no verified optimum yet"

@@ -5,6 +5,7 @@ import json
 import pytest
 
 from analysis.report.results import (
+    Acquisition,
     Gate,
     IterationMetrics,
     MeasuredCycle,
@@ -12,6 +13,7 @@ from analysis.report.results import (
     ResultFormatError,
     SampledCycles,
     Verification,
+    VerifiedAcquisition,
     VerifiedCentre,
     VerifiedOptimum,
 )
@@ -43,8 +45,8 @@ def test_a_verified_optimum_carries_its_relative_error():
     assert VerifiedOptimum.of(OPTIMUM, still).dx_rel_error is None
     v = Verification(o, VerifiedCentre.of(-0.09, MEASURED))
     doc = v.to_json()
-    assert set(doc) == {"format", "optimum", "centre"} and doc["centre"]["F_pred"] == -0.09
-    assert Verification.from_json(doc) == v
+    assert set(doc) == {"format", "optimum", "centre", "acquisitions"} and doc["centre"]["F_pred"] == -0.09
+    assert Verification.from_json(doc) == v and v.best_F == 0.5
     assert "centre" not in Verification(o).to_json() and Verification.from_json(Verification(o).to_json()).centre is None
 
 
@@ -78,3 +80,20 @@ def test_the_gate_opens_on_both_gammas_after_the_fewest_cycles():
     assert Gate.from_json(gate.to_json()) == gate and gate.to_json()["format"] == "gelcrawl-gate/1"
     never = Gate(threshold=None, min_cycles=1, planned=["train00"])
     assert not never.record("train00", 5, 1.0, 1.0) and not never.stopped_early
+
+
+def test_a_verification_reads_its_acquisitions_back_as_records():
+    proposal = Acquisition(names=["T_low", "T_high"], x=[21.0, 64.0], expected_improvement=0.01, F_mean=0.6,
+                           F_sd=0.05, F_prior=0.55, best_F=0.5, prior="model", points=2, kernel="k", wall_time_s=1.0)
+    better = MeasuredCycle(dx_verified_percent=0.9, dx_verified_per_cycle=[0.9], F_verified=0.62, t_cycle_h=5.0)
+    a = VerifiedAcquisition.of(proposal, better)
+    assert a.params == {"T_low": 21.0, "T_high": 64.0} and a.F_mean == 0.6 and a.F_verified == 0.62
+    v = Verification(VerifiedOptimum.of(OPTIMUM, MEASURED), None, [a])
+    back = Verification.from_json(json.loads(json.dumps(v.to_json())))
+    assert back == v and isinstance(back.acquisitions[0], VerifiedAcquisition) and back.best_F == 0.62
+    with pytest.raises(ResultFormatError, match=r"acquisitions\[0\]: no key 'F_sd'"):
+        doc = v.to_json()
+        del doc["acquisitions"][0]["F_sd"]
+        Verification.from_json(doc, "verify.json")
+    with pytest.raises(ResultFormatError, match="format 'gelcrawl-verification/1', expected 'gelcrawl-verification/2'"):
+        Verification.from_json({**v.to_json(), "format": "gelcrawl-verification/1"})

@@ -15,6 +15,7 @@ import pytest
 
 from analysis.study.bench import BudgetExhausted, load_bench, loop_settings
 from analysis.study.evaluator import PeriodicEvaluator, periodic_F, record_cycles
+from analysis.pipeline.layout import checked_sims, simulation_cycles
 from analysis.study.loop import loop_cost
 from analysis.study.peers import missing_packages
 from analysis.study.traces import METHODS, best_curve, run_method, summarise
@@ -172,3 +173,11 @@ def test_a_killed_loop_resumes_through_snakemake(bench):
     resumed = run_method(bench, "loop", seed=1, budget=BUDGET)
     assert resumed["events"] == full["events"]
     assert "Nothing to be done" in (folder / "snakemake.log").read_text()
+
+
+def test_the_loop_is_charged_for_its_acquisitions(bench):
+    """Each acquisition is one more periodic verification run: warm-up + verify_cycles, every iteration."""
+    run = {**bench.run, "optimisation": {**bench.run["optimisation"], "acquisitions": 2}}
+    assert loop_cost(run) == [c + 2 * (1 + 2) for c in LOOP_CYCLES]
+    assert checked_sims(run, 0) == ["optimum", "centre", "acq00", "acq01"] and checked_sims(run, 1)[0] == "optimum"
+    assert simulation_cycles(run, "acq01") == simulation_cycles(run, "optimum") == 3

@@ -1,0 +1,206 @@
+"""The next cycle to verify: expected improvement on a Gaussian process of the model's error (docs/design.md, section 8).
+
+The chained model predicts ``F`` everywhere in the box but with a bias; the verification runs measure ``F``
+exactly where they ran. :class:`ResidualGP` is a Gaussian process on the verified ``F`` whose prior mean is
+a given function (the model's prediction, or zero): it fits the residual ``F_verified - prior`` with a
+Matern 5/2 kernel, one length scale per parameter, and a small white-noise term (the measured ``F`` has
+a ripple: cycle boundaries fall between output samples). :func:`propose` maximises the expected
+improvement over the best verified ``F`` in the box's unit cube.
+
+Coordinates are box-normalised, ``z = (p - low) / width``, so the length scales are fractions of the box.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import minimize
+from scipy.stats import norm, qmc
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+
+LENGTH_SCALE_BOUNDS = (0.05, 20.0)
+"""Bounds of each length scale, unit-cube fractions: below a twentieth of the box a process only interpolates."""
+
+__all__ = ["Prior", "ResidualGP", "Proposal", "expected_improvement", "propose"]
+
+FD_STEP = 1e-3
+"""Finite-difference step of the expected improvement's gradient, in unit-cube coordinates."""
+
+Prior = Callable[[np.ndarray], np.ndarray]
+"""A prior mean: unit-cube points of shape (m, p) to ``F`` of shape (m,)."""
+
+
+def zero_prior(z: np.ndarray) -> np.ndarray:
+    """The prior mean of a plain GP: zero everywhere, shape (m,)."""
+    return np.zeros(np.atleast_2d(z).shape[0])
+
+
+def expected_improvement(mean: np.ndarray, sd: np.ndarray, best: float) -> np.ndarray:
+    """Expected improvement of a normal ``N(mean, sd^2)`` over ``best`` (maximisation), same shape as ``mean``.
+
+    ``E[max(Y - best, 0)] = sd (u Phi(u) + phi(u))`` with ``u = (mean - best) / sd``; where ``sd`` is 0 it is
+    ``max(mean - best, 0)``.
+    """
+    mean, sd = np.asarray(mean, dtype=float), np.asarray(sd, dtype=float)
+    out = np.maximum(mean - best, 0.0)
+    pos = sd > 0
+    u = (mean[pos] - best) / sd[pos]
+    out[pos] = sd[pos] * (u * norm.cdf(u) + norm.pdf(u))
+    return out
+
+
+class ResidualGP:
+    """A Gaussian process of ``F`` whose prior mean is ``prior``, fitted to verified cycles.
+
+    Parameters
+    ----------
+    prior : callable, optional
+        Prior mean ``F`` of unit-cube points (m, p) -> (m,); None: zero (a plain GP on ``F``).
+    length_scale : float
+        Initial length scale (unit-cube fraction) of every parameter. With fewer than ``p + 2`` points the
+        hyperparameters stay at their initial values (amplitude: the mean squared residual); from ``p + 2``
+        on they maximise the marginal likelihood.
+    noise_bounds : tuple of float
+        Bounds of the white-noise variance, (% body length per cycle)^2.
+    restarts : int
+        Restarts of the marginal-likelihood optimiser (scikit-learn's ``n_restarts_optimizer``).
+    seed : int
+        Seeds the restarts.
+
+    Attributes
+    ----------
+    gp_ : sklearn.gaussian_process.GaussianProcessRegressor
+        Fitted to the residuals minus their mean.
+    offset_ : float
+        Mean residual (the GP's constant mean on top of ``prior``).
+    z_, F_ : ndarray
+        The training points (n, p) and their verified ``F`` (n,).
+    """
+
+    def __init__(self, prior: Prior | None = None, length_scale: float = 0.3,
+                 noise_bounds: tuple[float, float] = (1e-12, 1e-2), restarts: int = 3, seed: int = 0):
+        self.prior = prior
+        self.length_scale = length_scale
+        self.noise_bounds = noise_bounds
+        self.restarts = restarts
+        self.seed = seed
+
+    def _prior(self, z: np.ndarray) -> np.ndarray:
+        return (self.prior or zero_prior)(np.atleast_2d(z))
+
+    def fit(self, z: np.ndarray, F: np.ndarray) -> ResidualGP:
+        """Fit to unit-cube points ``z`` (n, p) with verified ``F`` (n,), n >= 1.
+
+        Raises
+        ------
+        ValueError
+            If the shapes disagree, there is no point, or a value is not finite.
+        """
+        z, F = np.atleast_2d(np.asarray(z, dtype=float)), np.asarray(F, dtype=float).ravel()
+        if z.shape[0] != F.shape[0] or z.shape[0] == 0:
+            raise ValueError(f"need n >= 1 points and n values, got points of shape {z.shape} and {F.shape[0]} "
+                             "values")
+        if not (np.isfinite(z).all() and np.isfinite(F).all()):
+            raise ValueError("verified points and F must be finite")
+        n, p = z.shape
+        r = F - self._prior(z)
+        self.offset_ = float(r.mean())
+        # the amplitude: the residuals' spread, or with too few points for it their mean square
+        scale = max(float(np.var(r)) if n >= p + 2 else float(np.mean(r ** 2)), 1e-8)
+        kernel = (ConstantKernel(scale, (1e-10, 1e2))
+                  * Matern(np.full(p, self.length_scale), LENGTH_SCALE_BOUNDS, nu=2.5)
+                  + WhiteKernel(float(np.clip(1e-4 * scale, *self.noise_bounds)), self.noise_bounds))
+        # fewer than p + 2 points cannot pin p + 2 hyperparameters: keep the initial ones
+        fit_hyper = n >= p + 2
+        gp = GaussianProcessRegressor(kernel, normalize_y=False, optimizer="fmin_l_bfgs_b" if fit_hyper else None,
+                                      n_restarts_optimizer=self.restarts if fit_hyper else 0, random_state=self.seed)
+        with warnings.catch_warnings():
+            # a hyperparameter on its bound (a flat direction: a length scale of 20 boxes) is a fit, not a failure
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            self.gp_ = gp.fit(z, r - self.offset_)
+        self.z_, self.F_ = z, F
+        return self
+
+    def predict(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Posterior mean and standard deviation of ``F`` at unit-cube points (m, p): two arrays (m,)."""
+        z = np.atleast_2d(np.asarray(z, dtype=float))
+        mean, sd = self.gp_.predict(z, return_std=True)
+        return mean + self.offset_ + self._prior(z), sd
+
+
+@dataclass(frozen=True)
+class Proposal:
+    """The unit-cube point of highest expected improvement and what the GP says there.
+
+    Attributes
+    ----------
+    z : ndarray, shape (p,)
+    expected_improvement, mean, sd, prior : float
+        At ``z``: the expected improvement over ``best``, the posterior mean and standard deviation of
+        ``F``, and the prior mean.
+    best : float
+        The best verified ``F`` it improves on.
+    """
+
+    z: np.ndarray
+    expected_improvement: float
+    mean: float
+    sd: float
+    prior: float
+    best: float
+
+
+def propose(gp: ResidualGP, best: float, seed: int = 0, candidates: int = 256, local_starts: int = 3) -> Proposal:
+    """Maximise the expected improvement of ``gp`` over ``best`` in the unit cube.
+
+    ``candidates`` scrambled Sobol points and as many Gaussian perturbations (sd 0.05) of the best
+    training point are scored; L-BFGS-B refines the ``local_starts`` best of them (central differences of
+    step :data:`FD_STEP`, batched).
+
+    Parameters
+    ----------
+    gp : ResidualGP
+        Fitted.
+    best : float
+        The incumbent's verified ``F``.
+    seed : int
+        Seeds the Sobol points and the perturbations.
+    candidates, local_starts : int
+
+    Returns
+    -------
+    Proposal
+    """
+    p = gp.z_.shape[1]
+    rng = np.random.default_rng(seed)
+    incumbent = gp.z_[np.argmax(gp.F_)]
+    pool = np.vstack([qmc.Sobol(p, seed=rng).random(candidates),
+                      np.clip(incumbent + 0.05 * rng.standard_normal((candidates, p)), 0.0, 1.0)])
+
+    def ei(z):
+        mean, sd = gp.predict(z)
+        return expected_improvement(mean, sd, best)
+
+    def negative_ei_and_gradient(z):
+        # central differences (one-sided at a bound), all 2 p + 1 points in one batched prior call
+        lo, hi = np.clip(z - FD_STEP, 0.0, 1.0), np.clip(z + FD_STEP, 0.0, 1.0)
+        points = np.vstack([z, z + np.diag(hi - z), z + np.diag(lo - z)])
+        values = ei(points)
+        return -values[0], -(values[1:p + 1] - values[p + 1:]) / (hi - lo)
+
+    scores = ei(pool)
+    ends = []
+    for z0 in pool[np.argsort(-scores)[:local_starts]]:
+        res = minimize(negative_ei_and_gradient, z0, jac=True, method="L-BFGS-B", bounds=[(0.0, 1.0)] * p,
+                       options={"maxiter": 50})
+        ends.append((float(-res.fun), np.clip(res.x, 0.0, 1.0)))
+    ends.append((float(scores.max()), pool[np.argmax(scores)]))
+    value, z = max(ends, key=lambda e: e[0])
+    mean, sd = gp.predict(z)
+    return Proposal(z=z, expected_improvement=value, mean=float(mean[0]), sd=float(sd[0]),
+                    prior=float(gp._prior(z)[0]), best=float(best))

@@ -1,0 +1,91 @@
+"""The acquire rule's step: the next cycle to verify, by expected improvement on the verified cycles so far."""
+
+from __future__ import annotations
+
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+
+from analysis.cycle.box import Box
+from analysis.features.extract import read_features
+from analysis.model.io import load_model
+from analysis.optimise.acquisition import ResidualGP, propose
+from analysis.optimise.objective import Objective
+from analysis.optimise.slsqp import CycleObjective
+from analysis.pipeline.steps.verify import verified_objective, write_cycle_schedule
+from analysis.report.results import Acquisition
+
+__all__ = ["verified_points", "write_acquisition"]
+
+log = logging.getLogger(__name__)
+
+
+def verified_points(features: list[str], objective: Objective) -> tuple[np.ndarray, np.ndarray]:
+    """The cycle parameters (n, p) and verified ``F`` (n,) of periodic verification runs' features files."""
+    params, F = [], []
+    for path in features:
+        f = read_features(path)
+        params.append(f.cycle_params[0])
+        F.append(verified_objective(f, objective).F_verified)
+    return np.array(params, dtype=float), np.array(F, dtype=float)
+
+
+def write_acquisition(model_path: str, box_path: str, verified: list[str], objective: Objective, prior: str,
+                      prediction_cycles: int, waveform: dict, schedule_cycles: int, seed: int, out: str | Path,
+                      schedule_out: str | Path) -> Acquisition:
+    """Propose the next cycle of the iteration's box; write its proposal and its periodic schedule.
+
+    Parameters
+    ----------
+    model_path, box_path : str
+        The iteration's chained model and box.
+    verified : list of str
+        Features of every periodic verification run so far (any iteration); those inside the box are the
+        Gaussian process's data, and the best of all is the incumbent the expected improvement is over.
+    objective : Objective
+    prior : {"model", "none"}
+        The process's prior mean: the model's predicted ``F``, or zero.
+    prediction_cycles : int
+        Cycles the model predicts per candidate (the optimiser's setting).
+    waveform : dict
+        The config's ``waveform`` section (parameterisation, initial temperature).
+    schedule_cycles : int
+        Cycles of the verification schedule (warm-up included).
+    seed : int
+        Seeds the process's restarts and the candidate points.
+    out, schedule_out : str or Path
+        ``acquisitions/acqNN.json`` and ``schedules/acqNN.json``.
+
+    Raises
+    ------
+    ValueError
+        If ``prior`` is not one of the two, or no verified cycle lies in the box.
+    """
+    if prior not in ("model", "none"):
+        raise ValueError(f"acquisition_prior must be 'model' or 'none', got {prior!r}")
+    start = time.perf_counter()
+    box = Box.from_json(box_path)
+    params, F = verified_points(verified, objective)
+    z = (params - box.low) / box.width
+    inside = np.all((z >= -1e-9) & (z <= 1 + 1e-9), axis=1)
+    if not inside.any():
+        raise ValueError(f"none of the {len(F)} verified cycles lies in the box {box.to_mapping()}")
+    model_prior = None
+    if prior == "model":
+        cycle_F = CycleObjective(load_model(model_path), objective, prediction_cycles, waveform["initial_temperature_C"])
+        model_prior = lambda zz: cycle_F(box.low + np.atleast_2d(zz) * box.width)  # noqa: E731
+    gp = ResidualGP(model_prior, seed=seed).fit(np.clip(z[inside], 0.0, 1.0), F[inside])
+    proposal = propose(gp, float(F.max()), seed=seed)
+    x = box.low + proposal.z * box.width
+    write_cycle_schedule(x, waveform, schedule_cycles, schedule_out)
+    doc = Acquisition(names=list(box.names), x=x.tolist(), expected_improvement=proposal.expected_improvement,
+                      F_mean=proposal.mean, F_sd=proposal.sd, F_prior=proposal.prior, best_F=proposal.best,
+                      prior=prior, points=int(inside.sum()), kernel=str(gp.gp_.kernel_),
+                      wall_time_s=time.perf_counter() - start)
+    doc.write(out)
+    log.info("acquisition %s: expected improvement %.3g over F %.4f; GP F %.4f +- %.4f (prior %.4f) from %d "
+             "verified cycles; kernel %s", {k: round(v, 4) for k, v in doc.params.items()},
+             doc.expected_improvement, doc.best_F, doc.F_mean, doc.F_sd, doc.F_prior, doc.points, doc.kernel)
+    return doc

@@ -1,0 +1,67 @@
+"""Expected improvement and the Gaussian process of the verified F (analysis.optimise.acquisition)."""
+
+import numpy as np
+import pytest
+
+from analysis.optimise.acquisition import ResidualGP, expected_improvement, propose
+
+
+def test_expected_improvement_closed_form_and_monte_carlo():
+    # at mean == best it is sd * phi(0); with sd 0 it is the plain improvement
+    assert expected_improvement(np.array([1.0]), np.array([0.2]), 1.0)[0] == pytest.approx(0.2 / np.sqrt(2 * np.pi))
+    assert expected_improvement(np.array([1.3, 0.7]), np.array([0.0, 0.0]), 1.0) == pytest.approx([0.3, 0.0])
+    rng = np.random.default_rng(0)
+    for mean, sd, best in [(0.4, 0.3, 0.5), (0.9, 0.05, 0.5), (0.0, 2.0, 1.0)]:
+        y = rng.normal(mean, sd, 400_000)
+        mc = np.maximum(y - best, 0).mean()
+        assert expected_improvement(np.array([mean]), np.array([sd]), best)[0] == pytest.approx(mc, rel=0.02, abs=1e-4)
+
+
+def test_a_prior_equal_to_the_truth_leaves_nothing_to_learn():
+    truth = lambda z: 1.0 - np.sum((np.atleast_2d(z) - 0.3) ** 2, axis=1)  # noqa: E731
+    z = np.random.default_rng(1).uniform(size=(8, 2))
+    gp = ResidualGP(truth).fit(z, truth(z))
+    test = np.random.default_rng(2).uniform(size=(20, 2))
+    mean, sd = gp.predict(test)
+    assert mean == pytest.approx(truth(test), abs=1e-6)
+    assert gp.offset_ == pytest.approx(0.0, abs=1e-12)
+
+
+def test_the_process_corrects_a_biased_prior_where_it_has_data():
+    truth = lambda z: np.sin(3 * np.atleast_2d(z)[:, 0]) + 0.5 * np.atleast_2d(z)[:, 1]  # noqa: E731
+    biased = lambda z: truth(z) + 0.3 * np.atleast_2d(z)[:, 0]  # noqa: E731  # a smooth, systematic error
+    z = np.random.default_rng(3).uniform(size=(30, 2))
+    gp = ResidualGP(biased, seed=0).fit(z, truth(z))
+    test = np.random.default_rng(4).uniform(0.1, 0.9, size=(50, 2))
+    mean, sd = gp.predict(test)
+    assert np.max(np.abs(mean - truth(test))) < 0.02 < np.max(np.abs(biased(test) - truth(test)))
+    # at the data the posterior is sure; far from it (another corner, no data) it is not
+    assert gp.predict(z[:1])[1][0] < 0.01
+
+
+def test_propose_finds_the_maximum_of_a_well_sampled_function():
+    f = lambda z: -np.sum((np.atleast_2d(z) - np.array([0.7, 0.2])) ** 2, axis=1)  # noqa: E731
+    z = np.random.default_rng(5).uniform(size=(25, 2))
+    gp = ResidualGP().fit(z, f(z))
+    prop = propose(gp, best=float(f(z).max()), seed=0)
+    assert np.linalg.norm(prop.z - [0.7, 0.2]) < 0.08
+    assert prop.expected_improvement >= 0 and prop.best == pytest.approx(f(z).max())
+    assert 0 <= prop.z.min() and prop.z.max() <= 1
+    # the same inputs give the same proposal
+    again = propose(ResidualGP().fit(z, f(z)), best=float(f(z).max()), seed=0)
+    assert np.array_equal(again.z, prop.z)
+
+
+def test_few_points_keep_the_initial_hyperparameters():
+    z = np.array([[0.5, 0.5], [0.2, 0.9]])
+    gp = ResidualGP(length_scale=0.3).fit(z, np.array([1.0, 2.0]))
+    assert "length_scale=[0.3, 0.3]" in str(gp.gp_.kernel_)
+    mean, _ = gp.predict(z)
+    assert mean == pytest.approx([1.0, 2.0], abs=1e-3)
+
+
+def test_bad_input_is_named():
+    with pytest.raises(ValueError, match=r"points of shape \(3, 2\) and 2 values"):
+        ResidualGP().fit(np.zeros((3, 2)), np.zeros(2))
+    with pytest.raises(ValueError, match="finite"):
+        ResidualGP().fit(np.zeros((2, 2)), np.array([1.0, np.nan]))
