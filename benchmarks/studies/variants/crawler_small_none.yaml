@@ -1,0 +1,9 @@
+# A small first design (4 training + 1 test simulations: 55 cycles), its optimum and centre verified, then
+# acquisitions on a plain GP of the verified F, to the end of a 550-cycle budget (547 cycles).
+sampling:
+  train_simulations: 4
+  test_simulations: 1
+optimisation:
+  iterations: 1
+  acquisitions: 121
+  acquisition_prior: none
