@@ -7,3 +7,5 @@ optimisation:
   iterations: 1
   acquisitions: 121
   acquisition_prior: none
+model:
+  input_order_folds: 4  # folds of whole training simulations: at most 4 of them
