@@ -79,11 +79,13 @@ def final_table(summary: RunSummary) -> Table:
         Rows of (quantity, value), titled ``Final optimum of run <run>``.
     """
     f, order = summary.final, _param_order(summary)
+    acquired = f.source != "optimum"
     rows = [
-        ("iteration", str(f.iteration)),
+        ("iteration", f"{f.iteration}" + (f", acquisition {f.source}" if acquired else "")),
         ("cycle parameters", _fmt_params(f.params, order)),
-        ("F verified (predicted)", f"{f.F_verified:.4f} ({f.F_pred:.4f})"),
+        ("F verified (predicted)", f"{f.F_verified:.4f} ({f.F_pred:.4f}{', the Gaussian process' if acquired else ''})"),
         ("dx verified (predicted), %BL per cycle",
+         f"{f.dx_verified_percent:.4f} (not predicted: an acquisition)" if f.dx_pred_percent is None else
          f"{f.dx_verified_percent:.4f} ({f.dx_pred_percent:.4f}, {_percent(f.dx_rel_error)} apart)"),
         ("margin in F over the best iteration-0 sampled cycle", f"{f.margin_over_best_sampled_F:+.4f}"),
     ]
@@ -144,7 +146,8 @@ def checks_table(summary: RunSummary) -> Table:
     else:
         rows.append(("final verified F above the verified iteration-0 box centre's", "no verified centre", "n/a"))
     rows.append((f"final optimum: predicted dx within {100 * DX_AGREEMENT:.0f} % of the verified dx",
-                 f"{_percent(f.dx_rel_error)} apart (iteration {f.iteration})",
+                 f"{_percent(f.dx_rel_error)} apart (iteration {f.iteration})" if f.source == "optimum" else
+                 f"an acquisition (iteration {f.iteration}, {f.source}): no predicted dx",
                  "n/a" if f.dx_rel_error is None else verdict(f.dx_rel_error <= DX_AGREEMENT)))
     return Table(f"Checks of run {summary.run}", ("check", "value", "result"), tuple(rows))
 
@@ -161,7 +164,7 @@ def _extrapolation_note(summary: RunSummary) -> str | None:
     low, high = dx.min, dx.max
     width = high - low
     predicted = f.dx_pred_percent
-    if low - width <= predicted <= high + width:
+    if predicted is None or low - width <= predicted <= high + width:
         return None
     return (f"the predicted dx ({predicted:.4g} %BL per cycle) lies far outside the dx sampled in iteration "
             f"{f.iteration} ([{low:.4g}, {high:.4g}] %BL): the model extrapolates there; trust the verified value")
@@ -178,7 +181,8 @@ def run_tables(summary: RunSummary) -> list[Table]:
     Returns
     -------
     list of Table
-        The final optimum, then per iteration: model and optimum, box and optimum, execution.
+        The final optimum, the checks, then per iteration: verified F and cycles, model and optimum, box and
+        optimum, execution.
     """
     its, order = _iterations(summary), _param_order(summary)
     scores = []
@@ -192,9 +196,21 @@ def run_tables(summary: RunSummary) -> list[Table]:
               _fmt_params(it.results.optimum.params, order)) for k, it in its]
     execution = [(k, str(e.simulations), str(e.cache.hits), str(e.cache.misses), f"{e.wall_time_s:.1f}")
                  for k, e in ((k, it.execution) for k, it in its)]
+    progress, spent, incumbent = [], 0, -float("inf")
+    for k, it in its:
+        r = it.results
+        spent += it.execution.cycles
+        incumbent = max(incumbent, r.best_F)
+        runs = 1 + (r.centre is not None) + len(r.acquisitions)
+        progress.append((k, str(runs), f"{r.optimum.F_verified:.4f}",
+                         f"{max(a.F_verified for a in r.acquisitions):.4f}" if r.acquisitions else "-",
+                         f"{incumbent:.4f}", str(it.execution.cycles), str(spent)))
     return [
         final_table(summary),
         checks_table(summary),
+        Table("Verified F and cost per iteration",
+              ("iteration", "verified runs", "optimum F verified", "best acquisition F verified",
+               "best verified F so far", "cycles simulated", "cycles so far"), tuple(progress)),
         Table("Model and optimum per iteration",
               ("iteration", "fitted on (simulations)", "Gamma r_dot", "Gamma xi", "free-run dx error", "sampled dx mean", "best sampled F",
                "optimum dx pred", "optimum dx verified", "F pred", "F verified"), tuple(scores)),

@@ -10,6 +10,7 @@ renderings are in :mod:`analysis.report.render`.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -87,6 +88,19 @@ class CentreSummary:
 
 
 @dataclass(frozen=True)
+class AcquisitionSummary:
+    """An acquisition, verified: its parameters, the Gaussian process's mean and sd of F there, and F verified."""
+
+    sim: str
+    params: dict[str, float]
+    F_mean: float
+    F_sd: float
+    F_verified: float
+    dx_verified_percent: float
+    t_cycle_h: float
+
+
+@dataclass(frozen=True)
 class IterationResults:
     """What an iteration found; it depends on the config and the seed only."""
 
@@ -95,6 +109,13 @@ class IterationResults:
     sampled: SampledSummary
     optimum: OptimumSummary
     centre: CentreSummary | None = field(default=None, metadata=OMIT_NONE)
+    acquisitions: list[AcquisitionSummary] = field(default_factory=list)
+
+    @property
+    def best_F(self) -> float:
+        """The best verified F of the iteration (optimum, centre, acquisitions)."""
+        return max([self.optimum.F_verified] + ([self.centre.F_verified] if self.centre else [])
+                   + [a.F_verified for a in self.acquisitions])
 
 
 @dataclass(frozen=True)
@@ -105,9 +126,11 @@ class CacheCount:
 
 @dataclass(frozen=True)
 class Execution:
-    """How the iteration ran: its simulations, cache hits and summed wall time (s)."""
+    """How the iteration ran: its simulations, the cycles they simulated (warm-ups included), cache hits and
+    summed wall time (s)."""
 
     simulations: int
+    cycles: int
     cache: CacheCount
     wall_time_s: float
 
@@ -133,15 +156,18 @@ class LastOptimum:
 
 @dataclass(frozen=True)
 class FinalOptimum:
-    """The run's answer: the best verified optimum of any iteration, and its margins in F over the best
-    iteration-0 sampled cycle and (when verified) the iteration-0 box centre."""
+    """The run's answer: the best verified cycle of any iteration (a model optimum or an acquisition, ``source``),
+    and its margins in F over the best iteration-0 sampled cycle and (when verified) the iteration-0 box centre.
+
+    For an acquisition ``F_pred`` is the Gaussian process's mean, and there is no predicted dx (None)."""
 
     iteration: int
+    source: str
     params: dict[str, float]
     F_verified: float
     F_pred: float
     dx_verified_percent: float
-    dx_pred_percent: float
+    dx_pred_percent: float | None
     dx_rel_error: float | None
     margin_over_best_sampled_F: float
     margin_over_centre_F: float | None = field(default=None, metadata=OMIT_NONE)
@@ -166,6 +192,9 @@ def iteration_summary(features: list[Features], notes: list[dict], metrics: Iter
     dx = np.concatenate([f.dx_percent[f.warmup_cycles:] for f in features])
     hits = sum(bool(n["cache_hit"]) for n in notes)
     o = verify.optimum
+    periodic = [o] + ([verify.centre] if verify.centre else []) + list(verify.acquisitions)
+    cycles = (sum(f.cycle_params.shape[0] for f in features)
+              + sum(features[0].warmup_cycles + len(m.dx_verified_per_cycle) for m in periodic))
     results = IterationResults(
         box={n: [float(lo), float(hi)] for n, lo, hi in zip(box.names, box.low, box.high)},
         model=ModelScore(metrics.gamma_r_dot, metrics.gamma_xi, metrics.free_run_dx_rel_error,
@@ -177,29 +206,40 @@ def iteration_summary(features: list[Features], notes: list[dict], metrics: Iter
                                o.F_verified, o.t_cycle_h),
         centre=(None if verify.centre is None else
                 CentreSummary(verify.centre.F_pred, verify.centre.F_verified, verify.centre.dx_verified_percent)),
+        acquisitions=[AcquisitionSummary(f"acq{j:02d}", a.params, a.F_mean, a.F_sd, a.F_verified,
+                                         a.dx_verified_percent, a.t_cycle_h) for j, a in enumerate(verify.acquisitions)],
     )
     wall = float(sum(n.get("wall_time_s", 0.0) for n in notes) + (metrics.fit_time_s or 0.0) + optimum.wall_time_s)
-    return IterationSummary(results, Execution(len(notes), CacheCount(hits, len(notes) - hits), wall))
+    return IterationSummary(results, Execution(len(notes), int(cycles), CacheCount(hits, len(notes) - hits), wall))
 
 
 def final_optimum(iterations: dict[int, IterationSummary]) -> FinalOptimum:
-    """The run's answer, the best verified optimum of any iteration, against the iteration-0 baselines.
+    """The run's answer, the best verified cycle of any iteration, against the iteration-0 baselines.
 
-    Every iteration's optimum is simulated (verified), so the run's answer is the one that verified best
-    (the incumbent, as an optimiser reports its best point so far), not necessarily the last: an iteration
-    whose model optimum verifies below an earlier one has not improved on it. Ties go to the earlier
-    iteration. ``last`` keeps the last iteration's optimum for comparison.
+    Every iteration's optimum and acquisitions are simulated (verified), so the run's answer is the one that
+    verified best (the incumbent, as an optimiser reports its best point so far), not necessarily the last:
+    an iteration whose model optimum verifies below an earlier one has not improved on it. Ties go to the
+    earlier candidate (an iteration's optimum before its acquisitions). ``last`` keeps the last iteration's
+    optimum for comparison.
     """
     order = sorted(iterations)
     first = iterations[order[0]].results
-    best = max(order, key=lambda k: (iterations[k].results.optimum.F_verified, -k))
-    o, last = iterations[best].results.optimum, iterations[order[-1]].results.optimum
-    return FinalOptimum(
-        best, o.params, o.F_verified, o.F_pred, o.dx_verified_percent, o.dx_pred_percent, o.dx_rel_error,
-        o.F_verified - first.sampled.best_F,
-        None if first.centre is None else o.F_verified - first.centre.F_verified,
-        LastOptimum(order[-1], last.params, last.F_verified, last.F_pred, last.dx_verified_percent,
-                    last.dx_pred_percent, last.dx_rel_error))
+    # every verified candidate, in run order: each iteration's optimum, then its acquisitions
+    candidates = []
+    for k in order:
+        r = iterations[k].results
+        o = r.optimum
+        candidates.append(FinalOptimum(k, "optimum", o.params, o.F_verified, o.F_pred, o.dx_verified_percent,
+                                       o.dx_pred_percent, o.dx_rel_error, 0.0))
+        candidates += [FinalOptimum(k, a.sim, a.params, a.F_verified, a.F_mean, a.dx_verified_percent, None, None, 0.0)
+                       for a in r.acquisitions]
+    best = candidates[int(np.argmax([c.F_verified for c in candidates]))]  # ties: the earliest
+    last = iterations[order[-1]].results.optimum
+    return dataclasses.replace(
+        best, margin_over_best_sampled_F=best.F_verified - first.sampled.best_F,
+        margin_over_centre_F=None if first.centre is None else best.F_verified - first.centre.F_verified,
+        last=LastOptimum(order[-1], last.params, last.F_verified, last.F_pred, last.dx_verified_percent,
+                         last.dx_pred_percent, last.dx_rel_error))
 
 
 @dataclass(frozen=True)
@@ -209,7 +249,7 @@ class RunSummary(ResultFile):
     ``iterations`` maps the iteration number to its summary (JSON keys are the numbers as strings).
     """
 
-    FORMAT = "gelcrawl-summary/1"
+    FORMAT = "gelcrawl-summary/2"
     run: str
     plant: str
     seed: int

@@ -176,4 +176,5 @@ def summarise(traces: list[dict], F_star: float | None, budget: int, table_budge
             winners[str(b)] = {"winner": ranked[0], "F_median": cands[ranked[0]],
                                "runner_up": ranked[1] if len(ranked) > 1 else None,
                                "margin": cands[ranked[0]] - cands[ranked[1]] if len(ranked) > 1 else None}
-    return {"cycles": cycles, "curves": curves, "table": table, "winners": winners, "methods": methods}
+    return {"cycles": cycles, "curves": curves, "table": table, "winners": winners, "methods": methods,
+            "budgets": [b for b in table_budgets if b <= budget]}

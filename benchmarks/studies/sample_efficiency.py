@@ -88,9 +88,11 @@ def _task(args: tuple) -> dict:
     logging.basicConfig(filename=log_path, filemode="a", level=logging.INFO, force=True,
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     logging.captureWarnings(True)
-    console = logging.StreamHandler(sys.stderr)  # one progress line per evaluation on the console too
-    console.setFormatter(logging.Formatter("%(asctime)s %(message)s", "%H:%M:%S"))
-    progress.addHandler(console)
+    if not any(getattr(h, "study_console", False) for h in progress.handlers):  # once per worker process
+        console = logging.StreamHandler(sys.stderr)  # one progress line per evaluation on the console too
+        console.setFormatter(logging.Formatter("%(asctime)s %(message)s", "%H:%M:%S"))
+        console.study_console = True
+        progress.addHandler(console)
     return run_method(bench, method, seed, budget, rerun)
 
 
@@ -220,7 +222,7 @@ def plot(summary: dict, F_star: float | None, out: str | Path, title: str) -> No
         ax2.set_ylabel("regret F* - F (log scale)")
     for ax in [a for a in (ax1, ax2) if a is not None]:
         ax.set_xlabel("simulated cycles (warm-up, training, test and verification)")
-        for b in TABLE_BUDGETS:
+        for b in summary["budgets"]:
             ax.axvline(b, color="0.6", lw=0.6, ls="--")
         ax.grid(alpha=0.3)
     lo = np.nanmin([np.nanmin(summary["curves"][m]["q25"]) for m in summary["methods"]])
@@ -238,7 +240,7 @@ def render_table(summary: dict) -> str:
     """The Markdown table: per budget and method, median [IQR] best verified F and median regret."""
     lines = ["| budget (cycles) | method | cycles used (max over seeds) | best verified F, median [IQR] | "
              "median regret F* - F |", "|---|---|---|---|---|"]
-    for b in TABLE_BUDGETS:
+    for b in summary["budgets"]:
         for m in summary["methods"]:
             r = summary["table"][m].get(str(b))
             if r is None:
@@ -334,7 +336,9 @@ def main(argv: list[str] | None = None) -> int:
                   f"{tr['cycles_charged']} cycles, best verified F {best:.4f}, {tr['wall_time_s']:.1f} s, "
                   f"{tr['cache_hits']} cache hits ({len(traces)}/{len(tasks)})", flush=True)
     methods_wall = time.perf_counter() - t0
-    summary = summarise(traces, star["F_star"], budget)
+    # the table's budgets up to this run's, and the run's own budget
+    summary = summarise(traces, star["F_star"], budget,
+                        tuple(sorted({b for b in TABLE_BUDGETS if b <= budget} | {budget})))
     figure = args.figure or bench.out / "figure.png"
     plot(summary, star["F_star"], figure,
          f"{args.plant}: best verified F and regret vs simulated cycles; median and interquartile band, "

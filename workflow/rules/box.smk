@@ -11,7 +11,9 @@ rule box:
     params:
         waveform=lambda w: run_cfg(w)["waveform"],
         shrink_factor=lambda w: run_cfg(w)["optimisation"]["shrink_factor"],
-        objective=objective,
+        # only an incumbent-centred box depends on the objective (the best verified F)
+        objective=lambda w: (objective(w) if int(w.iter) > 0 and run_cfg(w)["optimisation"]["box_centre"] == "incumbent"
+                             else None),
     log:
         L.log("box"),
     script:

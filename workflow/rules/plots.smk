@@ -11,7 +11,8 @@ rule plots:
         models=per_iteration("model"),
         features=lambda w: [layout(w.run).features(k, sim) for k in iterations(w.run) for sim in trained(w.run, k)],
         first=lambda w: layout(w.run).schedule(0, sampled_sims(run_cfg(w)["sampling"])[0]),
-        optima=lambda w: [layout(w.run).schedule(k, "optimum") for k in iterations(w.run)],
+        optima=lambda w: [layout(w.run).schedule(k, sim) for k in iterations(w.run)
+                          for sim in ["optimum"] + acquisition_sims(run_cfg(w))],
     output:
         cycles=report(L.plot("cycles"), caption="../report/cycles.rst", category="Plots",
                       subcategory="{run}"),

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import logging
 
+from pathlib import Path
+
 import numpy as np
 
 from analysis.features.extract import read_features
@@ -23,16 +25,19 @@ def write_plots(summary_path: str, metrics: list[str], models: list[str], featur
                 optima: list[str], full_ranges: dict, out: dict[str, str]) -> None:
     """All figures of a run: ``out`` maps the names of :data:`analysis.report.plots.PLOT_NAMES` to PNG paths.
 
-    ``first`` is an iteration-0 training schedule, ``optima`` every iteration's periodic optimum schedule;
-    the cycles figure shows the run's final optimum (:attr:`analysis.report.summary.RunSummary.final`).
+    ``first`` is an iteration-0 training schedule, ``optima`` every iteration's periodic schedules of its
+    optimum and acquisitions (``schedules/{optimum,acqNN}.json``); the cycles figure shows the run's final
+    answer (:attr:`analysis.report.summary.RunSummary.final`).
     """
     missing = set(plots.PLOT_NAMES) - set(out)
     if missing:
         raise ValueError(f"write_plots needs an output path for every figure; missing {sorted(missing)}")
     summary = RunSummary.read(summary_path)
-    final = summary.final.iteration
+    final, source = summary.final.iteration, summary.final.source
+    label = (f"final optimum, iteration {final} (periodic)" if source == "optimum" else
+             f"final: acquisition {source}, iteration {final} (periodic)")
     schedules = {"iteration-0 training simulation (perturbed cycles)": first,
-                 f"final optimum, iteration {final} (periodic)": by_iteration(optima)[final][0]}
+                 label: next(p for p in by_iteration(optima)[final] if Path(p).stem == source)}
     plots.plot_cycles({label: load_schedule(p) for label, p in schedules.items()}, out["cycles"])
     feats = by_iteration(features)
     phase = np.linspace(0, 2 * np.pi, 200, endpoint=False)

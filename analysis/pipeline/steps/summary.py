@@ -45,8 +45,8 @@ def write_run_summary(run: dict, objective: Objective, features: list[str], note
     if out_html is not None:
         write_text_atomic(out_html, render_html(summary))
     fin = summary.final
-    log.info("run %s: final verified F %.4f, dx %.4f %%BL (predicted %.4f), the optimum of iteration %d",
-             summary.run, fin.F_verified, fin.dx_verified_percent, fin.dx_pred_percent, fin.iteration)
+    log.info("run %s: final verified F %.4f, dx %.4f %%BL, the %s of iteration %d", summary.run, fin.F_verified,
+             fin.dx_verified_percent, fin.source, fin.iteration)
     return summary
 
 

@@ -21,11 +21,12 @@ def _iteration(k: int, f_verified: float) -> dict:
                     "dx_percent_per_cycle": {"mean": 0.2 + 0.1 * k, "min": -0.1, "max": 0.5 + 0.1 * k},
                     "best_F": 0.3277, "best_params": optimum["params"]},
         "optimum": optimum,
+        "acquisitions": [],
     }
     if k == 0:
         results["centre"] = {"F_pred": -0.09, "F_verified": -0.0923, "dx_verified_percent": 0.1579}
-    return {"results": results, "execution": {"simulations": 14, "cache": {"hits": 3, "misses": 11},
-                                              "wall_time_s": 12.5}}
+    return {"results": results, "execution": {"simulations": 14, "cycles": 132 + (8 if k == 0 else 4),
+                                              "cache": {"hits": 3, "misses": 11}, "wall_time_s": 12.5}}
 
 
 def example_summary() -> dict:

@@ -91,6 +91,29 @@ def test_the_final_optimum_is_the_best_verified_of_any_iteration(doc):
     assert final_of(doc)["iteration"] == 1
 
 
+def test_an_acquisition_that_verifies_best_is_the_answer(doc):
+    """The run's answer is the best verified cycle, an acquisition included; it has no predicted dx."""
+    acq = {"sim": "acq01", "params": {"T_low": 20.0, "T_high": 64.0, "t_cycle": 6.0, "eta_ramp": 0.03125},
+           "F_mean": 0.47, "F_sd": 0.002, "F_verified": 0.4701, "dx_verified_percent": 0.77, "t_cycle_h": 6.0}
+    doc["iterations"]["1"]["results"]["acquisitions"] = [dict(acq, sim="acq00", F_verified=0.40), acq]
+    final = final_of(doc)
+    assert (final["iteration"], final["source"], final["F_verified"], final["F_pred"]) == (1, "acq01", 0.4701, 0.47)
+    assert final["dx_pred_percent"] is None and final["dx_rel_error"] is None
+    assert final["margin_over_best_sampled_F"] == pytest.approx(0.4701 - 0.3277)
+    summary = typed(doc)
+    cells = dict(final_table(summary).rows)
+    assert cells["iteration"] == "1, acquisition acq01"
+    assert cells["dx verified (predicted), %BL per cycle"] == "0.7700 (not predicted: an acquisition)"
+    rows = {row[0]: row[1:] for row in checks_table(summary).rows}
+    assert rows["final optimum: predicted dx within 15 % of the verified dx"] == (
+        "an acquisition (iteration 1, acq01): no predicted dx", "n/a")
+    # the per-iteration table: the incumbent so far and the cycles each iteration cost
+    table = next(t for t in run_tables(summary) if t.title == "Verified F and cost per iteration")
+    assert table.rows == (("0", "2", "0.4100", "-", "0.4100", "140", "140"),
+                          ("1", "3", "0.4500", "0.4701", "0.4701", "136", "276"),
+                          ("2", "1", "0.4667", "-", "0.4701", "136", "412"))
+
+
 def test_checks_pass_and_fail_on_the_targets(doc):
     rows = {row[0]: row[1:] for row in checks_table(typed(doc)).rows}
     assert rows["iteration 0: held-out Gamma r_dot and Gamma xi >= 0.5"] == ("0.910 and 0.870", "pass")
@@ -181,7 +204,7 @@ def test_the_summary_round_trips_and_checks_its_format_and_final(doc, tmp_path):
     assert summary.to_json() == doc and summary.final.iteration == 2
     summary.write(tmp_path / "summary.json")
     assert RunSummary.read(tmp_path / "summary.json") == summary
-    with pytest.raises(ResultFormatError, match=r"summary: format None, expected 'gelcrawl-summary/1'"):
+    with pytest.raises(ResultFormatError, match=r"summary: format None, expected 'gelcrawl-summary/2'"):
         RunSummary.from_json({k: v for k, v in doc.items() if k != "format"})
     with pytest.raises(ResultFormatError, match=r"its 'final' is not the best verified optimum"):
         RunSummary.from_json({**doc, "final": {**doc["final"], "iteration": 0}})
