@@ -68,7 +68,8 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
     start = time.perf_counter()
     box = Box.from_json(box_path)
     params, F = verified_points(verified, objective)
-    z = (params - box.low) / box.width
+    width = np.where(box.width > 0, box.width, 1.0)  # a fixed parameter (low == high) stays at z = 0
+    z = (params - box.low) / width
     inside = np.all((z >= -1e-9) & (z <= 1 + 1e-9), axis=1)
     if not inside.any():
         raise ValueError(f"none of the {len(F)} verified cycles lies in the box {box.to_mapping()}")
