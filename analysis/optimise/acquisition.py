@@ -71,27 +71,39 @@ class ResidualGP:
         Restarts of the marginal-likelihood optimiser (scikit-learn's ``n_restarts_optimizer``).
     seed : int
         Seeds the restarts.
+    scale_prior : bool
+        Fit the prior's level and scale to the data: the mean is ``a + b prior(z)`` with ``a`` and
+        ``b >= 0`` by least squares on the verified ``F`` (from 3 points on; before, ``a = 0, b = 1``).
+        A model whose landscape has the right shape but the wrong size (it predicts 3 times the
+        verified ``F``) then still places the process's mean.
 
     Attributes
     ----------
     gp_ : sklearn.gaussian_process.GaussianProcessRegressor
         Fitted to the residuals minus their mean.
     offset_ : float
-        Mean residual (the GP's constant mean on top of ``prior``).
+        Mean residual (the GP's constant mean on top of the prior).
+    prior_shift_, prior_scale_ : float
+        ``a`` and ``b`` of the prior's mean ``a + b prior(z)`` (0 and 1 unless ``scale_prior``).
     z_, F_ : ndarray
         The training points (n, p) and their verified ``F`` (n,).
     """
 
     def __init__(self, prior: Prior | None = None, length_scale: float = 0.3,
-                 noise_bounds: tuple[float, float] = (1e-12, 1e-2), restarts: int = 3, seed: int = 0):
+                 noise_bounds: tuple[float, float] = (1e-12, 1e-2), restarts: int = 3, seed: int = 0,
+                 scale_prior: bool = False):
         self.prior = prior
         self.length_scale = length_scale
         self.noise_bounds = noise_bounds
         self.restarts = restarts
         self.seed = seed
+        self.scale_prior = scale_prior
+
+    def _raw_prior(self, z: np.ndarray) -> np.ndarray:
+        return (self.prior or zero_prior)(np.atleast_2d(z))
 
     def _prior(self, z: np.ndarray) -> np.ndarray:
-        return (self.prior or zero_prior)(np.atleast_2d(z))
+        return self.prior_shift_ + self.prior_scale_ * self._raw_prior(z)
 
     def fit(self, z: np.ndarray, F: np.ndarray) -> ResidualGP:
         """Fit to unit-cube points ``z`` (n, p) with verified ``F`` (n,), n >= 1.
@@ -108,6 +120,13 @@ class ResidualGP:
         if not (np.isfinite(z).all() and np.isfinite(F).all()):
             raise ValueError("verified points and F must be finite")
         n, p = z.shape
+        m = self._raw_prior(z)
+        self.prior_shift_, self.prior_scale_ = 0.0, 1.0
+        if self.scale_prior and n >= 3 and np.ptp(m) > 0:
+            (b, a), *_ = np.linalg.lstsq(np.column_stack([m, np.ones(n)]), F, rcond=None)
+            if b < 0:  # a model that ranks the cycles backwards is no shape: keep only its level
+                b, a = 0.0, float(F.mean())
+            self.prior_shift_, self.prior_scale_ = float(a), float(b)
         r = F - self._prior(z)
         self.offset_ = float(r.mean())
         # the amplitude: the residuals' spread, or with too few points for it their mean square

@@ -352,8 +352,8 @@ properties:
         maximum: 1000
         default: 0
       acquisition_prior:
-        description: "Prior mean of the acquisitions' Gaussian process: model (the iteration's chained model predicts F; the process learns the model's error) or none (zero: the process learns F itself, as plain Bayesian optimisation)."
-        enum: [model, none]
+        description: "Prior mean of the acquisitions' Gaussian process: model (the iteration's chained model predicts F; the process learns the model's error), scaled_model (a + b times the model's F, a and b >= 0 fitted to the verified F by least squares from 3 verified cycles on: for a model with the right landscape at the wrong size) or none (zero: the process learns F itself, as plain Bayesian optimisation)."
+        enum: [model, scaled_model, none]
         default: model
       box_centre:
         description: "Where each later iteration's box is centred: optimum (the previous iteration's model optimum) or incumbent (the best verified cycle of all earlier iterations: optimum, centre or acquisition)."

@@ -17,7 +17,10 @@ from analysis.optimise.slsqp import CycleObjective
 from analysis.pipeline.steps.verify import verified_objective, write_cycle_schedule
 from analysis.report.results import Acquisition
 
-__all__ = ["verified_points", "write_acquisition"]
+__all__ = ["PRIORS", "verified_points", "write_acquisition"]
+
+#: the acquisitions' prior means: the model's F, the model's F scaled to the verified F, or zero
+PRIORS = ("model", "scaled_model", "none")
 
 log = logging.getLogger(__name__)
 
@@ -45,8 +48,9 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
         Features of every periodic verification run so far (any iteration); those inside the box are the
         Gaussian process's data, and the best of all is the incumbent the expected improvement is over.
     objective : Objective
-    prior : {"model", "none"}
-        The process's prior mean: the model's predicted ``F``, or zero.
+    prior : {"model", "scaled_model", "none"}
+        The process's prior mean: the model's predicted ``F``, that scaled and shifted to the verified
+        ``F`` (:class:`analysis.optimise.acquisition.ResidualGP`, ``scale_prior``), or zero.
     prediction_cycles : int
         Cycles the model predicts per candidate (the optimiser's setting).
     waveform : dict
@@ -63,8 +67,8 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
     ValueError
         If ``prior`` is not one of the two, or no verified cycle lies in the box.
     """
-    if prior not in ("model", "none"):
-        raise ValueError(f"acquisition_prior must be 'model' or 'none', got {prior!r}")
+    if prior not in PRIORS:
+        raise ValueError(f"acquisition_prior must be one of {list(PRIORS)}, got {prior!r}")
     start = time.perf_counter()
     box = Box.from_json(box_path)
     params, F = verified_points(verified, objective)
@@ -74,10 +78,11 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
     if not inside.any():
         raise ValueError(f"none of the {len(F)} verified cycles lies in the box {box.to_mapping()}")
     model_prior = None
-    if prior == "model":
+    if prior in ("model", "scaled_model"):
         cycle_F = CycleObjective(load_model(model_path), objective, prediction_cycles, waveform["initial_temperature_C"])
         model_prior = lambda zz: cycle_F(box.low + np.atleast_2d(zz) * box.width)  # noqa: E731
-    gp = ResidualGP(model_prior, seed=seed).fit(np.clip(z[inside], 0.0, 1.0), F[inside])
+    gp = ResidualGP(model_prior, seed=seed, scale_prior=prior == "scaled_model").fit(np.clip(z[inside], 0.0, 1.0),
+                                                                                      F[inside])
     proposal = propose(gp, float(F.max()), seed=seed)
     x = box.low + proposal.z * box.width
     write_cycle_schedule(x, waveform, schedule_cycles, schedule_out)

@@ -65,3 +65,19 @@ def test_bad_input_is_named():
         ResidualGP().fit(np.zeros((3, 2)), np.zeros(2))
     with pytest.raises(ValueError, match="finite"):
         ResidualGP().fit(np.zeros((2, 2)), np.array([1.0, np.nan]))
+
+
+def test_a_scaled_prior_recovers_a_model_of_the_wrong_size():
+    """A model that predicts 3 F + 5 has the right shape: scaled, it is the truth, and nothing is left to learn."""
+    truth = lambda z: np.cos(2 * np.atleast_2d(z)[:, 0]) - np.atleast_2d(z)[:, 1] ** 2  # noqa: E731
+    model = lambda z: 3 * truth(z) + 5  # noqa: E731
+    z = np.random.default_rng(6).uniform(size=(6, 2))
+    gp = ResidualGP(model, scale_prior=True).fit(z, truth(z))
+    assert (gp.prior_scale_, gp.prior_shift_) == (pytest.approx(1 / 3), pytest.approx(-5 / 3))
+    test = np.random.default_rng(7).uniform(size=(20, 2))
+    assert gp.predict(test)[0] == pytest.approx(truth(test), abs=1e-6)
+    # a model that ranks the cycles backwards keeps only its level; with 2 points it is taken as it is
+    backwards = ResidualGP(lambda z: -model(z), scale_prior=True).fit(z, truth(z))
+    assert backwards.prior_scale_ == 0.0 and backwards.prior_shift_ == pytest.approx(truth(z).mean())
+    two = ResidualGP(model, scale_prior=True).fit(z[:2], truth(z[:2]))
+    assert (two.prior_scale_, two.prior_shift_) == (1.0, 0.0)
