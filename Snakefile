@@ -31,6 +31,7 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/fit.smk"
 include: "workflow/rules/optimise.smk"
 include: "workflow/rules/verify.smk"
+include: "workflow/rules/acquire.smk"
 include: "workflow/rules/summary.smk"
 include: "workflow/rules/plots.smk"
 

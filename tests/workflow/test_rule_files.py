@@ -5,7 +5,7 @@ import re
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
-STEPS = ["box", "sample", "simulate", "fit", "optimise", "verify", "summary", "plots"]
+STEPS = ["box", "sample", "simulate", "fit", "optimise", "verify", "acquire", "summary", "plots"]
 
 
 def test_rule_files_are_the_steps():
@@ -32,7 +32,7 @@ def test_every_workflow_script_calls_the_steps_module_of_its_rule():
 def test_each_rule_lives_in_its_steps_file():
     rules = {p.stem: re.findall(r"^rule (\w+):", p.read_text(), re.M) for p in (REPO / "workflow/rules").glob("*.smk")}
     assert rules["box"] == ["box"] and rules["sample"] == ["sample"] and rules["optimise"] == ["optimise"]
-    assert rules["verify"] == ["periodic_schedule", "verify"]
+    assert rules["verify"] == ["periodic_schedule", "verify"] and rules["acquire"] == ["acquire"]
     assert rules["simulate"] == ["plant_settings", "simulate", "simulate_check"]
     assert rules["common"] == []
     assert rules["fit"] == ["fit"] and re.findall(r"^checkpoint (\w+):", (REPO / "workflow/rules/fit.smk").read_text(),

@@ -1,7 +1,6 @@
 # Verify each optimum (and, at iteration 0, the box centre) by simulating it periodically:
 # its schedule here, its simulation in simulate.smk (simulate_check), the comparison here.
-# Then optimisation.acquisitions more periodic runs, one after the other, each where the expected
-# improvement on the verified cycles so far is highest (acquire).
+# verify.json also holds the acquisitions of the iteration (acquire.smk).
 
 
 rule periodic_schedule:
@@ -18,30 +17,6 @@ rule periodic_schedule:
         L.log("schedule_{which}"),
     script:
         "../scripts/periodic_schedule.py"
-
-
-rule acquire:
-    input:
-        model=L.model(),
-        box=L.box(),
-        verified=verified_before,
-    output:
-        proposal=L.acquisition(),
-        schedule=L.schedule(),
-    wildcard_constraints:
-        sim="acq[0-9]+",
-    params:
-        objective=objective,
-        prior=lambda w: run_cfg(w)["optimisation"]["acquisition_prior"],
-        acquisitions=lambda w: run_cfg(w)["optimisation"]["acquisitions"],
-        prediction_cycles=lambda w: run_cfg(w)["optimisation"]["prediction_cycles"],
-        waveform=lambda w: run_cfg(w)["waveform"],
-        schedule_cycles=lambda w: run_cfg(w)["sampling"]["warmup_cycles"] + run_cfg(w)["optimisation"]["verify_cycles"],
-        seed=lambda w: run_cfg(w)["seed"] + 7919 * int(w.iter) + 104729 * (int(w.sim[3:]) + 1),
-    log:
-        L.log("acquire_{sim}"),
-    script:
-        "../scripts/acquire.py"
 
 
 rule verify:

@@ -51,6 +51,9 @@ set-resources:
   optimise:
     mem_mb: 1000
     runtime: 15
+  acquire:            # a Gaussian-process fit and the model's predictions: seconds
+    mem_mb: 1000
+    runtime: 15
   plots:
     mem_mb: 1500
     runtime: 15
