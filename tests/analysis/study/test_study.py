@@ -167,10 +167,10 @@ def test_a_killed_peer_resumes_from_its_last_evaluation(bench):
 
 def test_a_killed_loop_resumes_through_snakemake(bench):
     """The loop's unfinished task keeps its folder; Snakemake reruns nothing that finished."""
-    full = run_method(bench, "loop", seed=1, budget=BUDGET)
-    folder = bench.out / "loop" / "seed1"
+    full = run_method(bench, "loop", seed=2, budget=32)  # one iteration (the charging test runs it too)
+    folder = bench.out / "loop" / "seed2"
     (folder / "trace.json").unlink()
-    resumed = run_method(bench, "loop", seed=1, budget=BUDGET)
+    resumed = run_method(bench, "loop", seed=2, budget=32)
     assert resumed["events"] == full["events"]
     assert "Nothing to be done" in (folder / "snakemake.log").read_text()
 
