@@ -59,7 +59,7 @@ class PeriodicEvaluator:
     Notes
     -----
     Resumable: after each evaluation the events so far are written to ``<folder>/journal.json`` with
-    the study's key. A new evaluator on the same folder and key replays them: while the optimiser asks
+    the measurement's key (:meth:`analysis.study.bench.Bench.measure_key`). A new evaluator on the same folder and key replays them: while the optimiser asks
     for the journal's points in the journal's order (a seeded optimiser does), each is answered from the
     journal without a simulation; at the first other point the rest of the journal is dropped.
     """
@@ -76,12 +76,12 @@ class PeriodicEvaluator:
         if not path.exists():
             return []
         doc = read_json(path)
-        if doc.get("key") != self.bench.key() or doc.get("budget") != self.budget:
+        if doc.get("key") != self.bench.measure_key() or doc.get("budget") != self.budget:
             return []
         return list(doc["events"])
 
     def _write_journal(self) -> None:
-        write_json_atomic(self.folder / JOURNAL, {"key": self.bench.key(), "budget": self.budget,
+        write_json_atomic(self.folder / JOURNAL, {"key": self.bench.measure_key(), "budget": self.budget,
                                                   "events": self.events})
 
     def _replay(self, params: np.ndarray) -> dict | None:

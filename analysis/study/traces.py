@@ -58,7 +58,8 @@ def run_method(bench: Bench, method: str, seed: int, budget: int, rerun: bool = 
         raise ValueError(f"unknown method {method!r}; expected one of {list(METHODS)}")
     folder = bench.out / method / f"seed{seed}"
     trace = folder / "trace.json"
-    key = bench.key()
+    # a peer's trace depends on the measurement only; the loop's on its settings too
+    key = bench.key() if method == "loop" else bench.measure_key()
     if trace.exists() and not rerun:
         doc = read_json(trace)
         if doc.get("key") == key and doc.get("budget") == budget and doc.get("format") == FORMAT:

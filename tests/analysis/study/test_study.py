@@ -181,3 +181,13 @@ def test_the_loop_is_charged_for_its_acquisitions(bench):
     assert loop_cost(run) == [c + 2 * (1 + 2) for c in LOOP_CYCLES]
     assert checked_sims(run, 0) == ["optimum", "centre", "acq00", "acq01"] and checked_sims(run, 1)[0] == "optimum"
     assert simulation_cycles(run, "acq01") == simulation_cycles(run, "optimum") == 3
+
+
+def test_a_peer_trace_outlives_a_change_of_the_loop_settings(bench, tmp_path):
+    """The peers do not run the loop: another loop setting on the same measurement reuses their traces."""
+    first = run_method(bench, "random", seed=7, budget=6)
+    variant = tmp_path / "variant.yaml"
+    variant.write_text("optimisation:\n  shrink_factor: 0.5\n  acquisitions: 3\n")
+    other = load_bench("swimmer", bench.out.parent, bench.cache, (str(REPO / "config" / "test.yaml"), str(variant)))
+    assert other.key() != bench.key() and other.measure_key() == bench.measure_key()
+    assert run_method(other, "random", seed=7, budget=6)["wall_time_s"] == first["wall_time_s"]  # reused as it is
