@@ -102,8 +102,14 @@ class ResidualGP:
     def _raw_prior(self, z: np.ndarray) -> np.ndarray:
         return (self.prior or zero_prior)(np.atleast_2d(z))
 
-    def _prior(self, z: np.ndarray) -> np.ndarray:
+    def prior_mean(self, z: np.ndarray) -> np.ndarray:
+        """The fitted prior mean ``a + b prior(z)`` at unit-cube points (m, p): shape (m,)."""
         return self.prior_shift_ + self.prior_scale_ * self._raw_prior(z)
+
+    @property
+    def length_scales_(self) -> np.ndarray:
+        """The fitted kernel's length scales, unit-cube fractions, shape (p,)."""
+        return np.asarray(self.gp_.kernel_.k1.k2.length_scale, dtype=float)
 
     def fit(self, z: np.ndarray, F: np.ndarray) -> ResidualGP:
         """Fit to unit-cube points ``z`` (n, p) with verified ``F`` (n,), n >= 1.
@@ -127,7 +133,7 @@ class ResidualGP:
             if b < 0:  # a model that ranks the cycles backwards is no shape: keep only its level
                 b, a = 0.0, float(F.mean())
             self.prior_shift_, self.prior_scale_ = float(a), float(b)
-        r = F - self._prior(z)
+        r = F - self.prior_mean(z)
         self.offset_ = float(r.mean())
         # the amplitude: the residuals' spread, or with too few points for it their mean square
         scale = max(float(np.var(r)) if n >= p + 2 else float(np.mean(r ** 2)), 1e-8)
@@ -149,7 +155,7 @@ class ResidualGP:
         """Posterior mean and standard deviation of ``F`` at unit-cube points (m, p): two arrays (m,)."""
         z = np.atleast_2d(np.asarray(z, dtype=float))
         mean, sd = self.gp_.predict(z, return_std=True)
-        return mean + self.offset_ + self._prior(z), sd
+        return mean + self.offset_ + self.prior_mean(z), sd
 
 
 @dataclass(frozen=True)
@@ -174,12 +180,13 @@ class Proposal:
     best: float
 
 
-def propose(gp: ResidualGP, best: float, seed: int = 0, candidates: int = 256, local_starts: int = 3) -> Proposal:
-    """Maximise the expected improvement of ``gp`` over ``best`` in the unit cube.
+def propose(gp: ResidualGP, best: float, seed: int = 0, candidates: int = 256, local_starts: int = 3,
+            low: np.ndarray | None = None, high: np.ndarray | None = None) -> Proposal:
+    """Maximise the expected improvement of ``gp`` over ``best`` in the rectangle ``[low, high]`` of the unit cube.
 
-    ``candidates`` scrambled Sobol points and as many Gaussian perturbations (sd 0.05) of the best
-    training point are scored; L-BFGS-B refines the ``local_starts`` best of them (central differences of
-    step :data:`FD_STEP`, batched).
+    ``candidates`` scrambled Sobol points of the rectangle and as many Gaussian perturbations (sd 0.05 of
+    its edges) of the best training point are scored; L-BFGS-B refines the ``local_starts`` best of them
+    (central differences of step :data:`FD_STEP`, batched).
 
     Parameters
     ----------
@@ -190,16 +197,23 @@ def propose(gp: ResidualGP, best: float, seed: int = 0, candidates: int = 256, l
     seed : int
         Seeds the Sobol points and the perturbations.
     candidates, local_starts : int
+    low, high : ndarray, shape (p,), optional
+        The rectangle searched (a trust region, :func:`analysis.optimise.trust_region.trust_bounds`);
+        None: the whole unit cube.
 
     Returns
     -------
     Proposal
     """
     p = gp.z_.shape[1]
+    low = np.zeros(p) if low is None else np.asarray(low, dtype=float)
+    high = np.ones(p) if high is None else np.asarray(high, dtype=float)
+    if low.shape != (p,) or high.shape != (p,) or np.any(low < 0) or np.any(high > 1) or np.any(low > high):
+        raise ValueError(f"need 0 <= low <= high <= 1 of shape ({p},), got low {low.tolist()} and high {high.tolist()}")
     rng = np.random.default_rng(seed)
-    incumbent = gp.z_[np.argmax(gp.F_)]
-    pool = np.vstack([qmc.Sobol(p, seed=rng).random(candidates),
-                      np.clip(incumbent + 0.05 * rng.standard_normal((candidates, p)), 0.0, 1.0)])
+    incumbent = np.clip(gp.z_[np.argmax(gp.F_)], low, high)
+    pool = np.vstack([low + (high - low) * qmc.Sobol(p, seed=rng).random(candidates),
+                      np.clip(incumbent + 0.05 * (high - low) * rng.standard_normal((candidates, p)), low, high)])
 
     def ei(z):
         mean, sd = gp.predict(z)
@@ -207,19 +221,20 @@ def propose(gp: ResidualGP, best: float, seed: int = 0, candidates: int = 256, l
 
     def negative_ei_and_gradient(z):
         # central differences (one-sided at a bound), all 2 p + 1 points in one batched prior call
-        lo, hi = np.clip(z - FD_STEP, 0.0, 1.0), np.clip(z + FD_STEP, 0.0, 1.0)
+        lo, hi = np.clip(z - FD_STEP, low, high), np.clip(z + FD_STEP, low, high)
         points = np.vstack([z, z + np.diag(hi - z), z + np.diag(lo - z)])
         values = ei(points)
-        return -values[0], -(values[1:p + 1] - values[p + 1:]) / (hi - lo)
+        span = hi - lo
+        return -values[0], np.where(span > 0, -(values[1:p + 1] - values[p + 1:]) / np.where(span > 0, span, 1.0), 0.0)
 
     scores = ei(pool)
     ends = []
     for z0 in pool[np.argsort(-scores)[:local_starts]]:
-        res = minimize(negative_ei_and_gradient, z0, jac=True, method="L-BFGS-B", bounds=[(0.0, 1.0)] * p,
+        res = minimize(negative_ei_and_gradient, z0, jac=True, method="L-BFGS-B", bounds=list(zip(low, high)),
                        options={"maxiter": 50})
-        ends.append((float(-res.fun), np.clip(res.x, 0.0, 1.0)))
+        ends.append((float(-res.fun), np.clip(res.x, low, high)))
     ends.append((float(scores.max()), pool[np.argmax(scores)]))
     value, z = max(ends, key=lambda e: e[0])
     mean, sd = gp.predict(z)
     return Proposal(z=z, expected_improvement=value, mean=float(mean[0]), sd=float(sd[0]),
-                    prior=float(gp._prior(z)[0]), best=float(best))
+                    prior=float(gp.prior_mean(z)[0]), best=float(best))

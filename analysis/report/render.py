@@ -260,11 +260,12 @@ def render_html(summary: RunSummary) -> str:
 
 
 def sweep_table(summaries: list[RunSummary]) -> Table:
-    """The final optimum of each run, one row per run."""
+    """The final optimum of each run, one row per run (an acquisition has no model prediction: "-")."""
     rows = tuple((s.run, str(s.lambda_percent_per_h), f"{s.final.F_verified:.4f}", f"{s.final.dx_verified_percent:.4f}",
-                  f"{s.final.dx_pred_percent:.4f}", _fmt_params(s.final.params, _param_order(s))) for s in summaries)
+                  "-" if s.final.dx_pred_percent is None else f"{s.final.dx_pred_percent:.4f}", s.final.source,
+                  _fmt_params(s.final.params, _param_order(s))) for s in summaries)
     return Table("Final optimum per run", ("run", "lambda", "final F verified", "dx verified (%BL)", "dx predicted",
-                                           "optimum"), rows)
+                                           "source", "optimum"), rows)
 
 
 def render_sweep(summaries: list[RunSummary]) -> tuple[dict, str]:

@@ -159,7 +159,8 @@ class VerifiedOptimum(MeasuredCycle):
 @dataclass(frozen=True)
 class Acquisition(ResultFile):
     """``acquisitions/acqNN.json``: the next cycle to verify, where the expected improvement over the best
-    verified ``F`` is highest, and what the Gaussian process says there (``F`` in % body length per cycle)."""
+    verified ``F`` is highest, and what the Gaussian process says there (``F`` in % body length per cycle).
+    ``trust_length`` is the trust region's edge (box fractions), None when the whole box was searched."""
 
     FORMAT: ClassVar[str] = "gelcrawl-acquisition/1"
     names: list[str]
@@ -173,6 +174,7 @@ class Acquisition(ResultFile):
     points: int
     kernel: str
     wall_time_s: float
+    trust_length: float | None = field(default=None, metadata=OMIT_NONE)
 
     @property
     def params(self) -> dict[str, float]:

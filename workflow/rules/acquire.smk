@@ -17,6 +17,7 @@ rule acquire:
     params:
         objective=objective,
         prior=lambda w: run_cfg(w)["optimisation"]["acquisition_prior"],
+        region=lambda w: run_cfg(w)["optimisation"]["acquisition_region"],
         acquisitions=lambda w: run_cfg(w)["optimisation"]["acquisitions"],
         prediction_cycles=lambda w: run_cfg(w)["optimisation"]["prediction_cycles"],
         waveform=lambda w: run_cfg(w)["waveform"],

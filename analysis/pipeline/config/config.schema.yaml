@@ -355,6 +355,10 @@ properties:
         description: "Prior mean of the acquisitions' Gaussian process: model (the iteration's chained model predicts F; the process learns the model's error), scaled_model (a + b times the model's F, a and b >= 0 fitted to the verified F by least squares from 3 verified cycles on: for a model with the right landscape at the wrong size) or none (zero: the process learns F itself, as plain Bayesian optimisation)."
         enum: [model, scaled_model, none]
         default: model
+      acquisition_region:
+        description: "Where each acquisition is looked for: box (anywhere in the iteration's box) or trust_region (a rectangle of the box around the best verified cycle, its edge doubled after 3 successive improvements and halved after max(4, parameters) successive failures, each edge in proportion to the process's length scale; a pure function of the verified F in the order they ran)."
+        enum: [box, trust_region]
+        default: box
       box_centre:
         description: "Where each later iteration's box is centred: optimum (the previous iteration's model optimum) or incumbent (the best verified cycle of all earlier iterations: optimum, centre or acquisition)."
         enum: [optimum, incumbent]

@@ -14,13 +14,17 @@ from analysis.model.io import load_model
 from analysis.optimise.acquisition import ResidualGP, propose
 from analysis.optimise.objective import Objective
 from analysis.optimise.slsqp import CycleObjective
+from analysis.optimise.trust_region import trust_bounds, trust_length
 from analysis.pipeline.steps.verify import verified_objective, write_cycle_schedule
 from analysis.report.results import Acquisition
 
-__all__ = ["PRIORS", "verified_points", "write_acquisition"]
+__all__ = ["PRIORS", "REGIONS", "verified_points", "write_acquisition"]
 
 #: the acquisitions' prior means: the model's F, the model's F scaled to the verified F, or zero
 PRIORS = ("model", "scaled_model", "none")
+
+#: where an acquisition is looked for: the whole box, or a trust region around the incumbent
+REGIONS = ("box", "trust_region")
 
 log = logging.getLogger(__name__)
 
@@ -37,7 +41,7 @@ def verified_points(features: list[str], objective: Objective) -> tuple[np.ndarr
 
 def write_acquisition(model_path: str, box_path: str, verified: list[str], objective: Objective, prior: str,
                       prediction_cycles: int, waveform: dict, schedule_cycles: int, seed: int, out: str | Path,
-                      schedule_out: str | Path) -> Acquisition:
+                      schedule_out: str | Path, region: str = "box") -> Acquisition:
     """Propose the next cycle of the iteration's box; write its proposal and its periodic schedule.
 
     Parameters
@@ -61,14 +65,19 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
         Seeds the process's restarts and the candidate points.
     out, schedule_out : str or Path
         ``acquisitions/acqNN.json`` and ``schedules/acqNN.json``.
+    region : {"box", "trust_region"}
+        Search the whole box, or the trust region around the best verified cycle in the box
+        (:mod:`analysis.optimise.trust_region`; its edge follows every verified ``F`` in ``verified``'s order).
 
     Raises
     ------
     ValueError
-        If ``prior`` is not one of the two, or no verified cycle lies in the box.
+        If ``prior`` or ``region`` is not one of its choices, or no verified cycle lies in the box.
     """
     if prior not in PRIORS:
         raise ValueError(f"acquisition_prior must be one of {list(PRIORS)}, got {prior!r}")
+    if region not in REGIONS:
+        raise ValueError(f"acquisition_region must be one of {list(REGIONS)}, got {region!r}")
     start = time.perf_counter()
     box = Box.from_json(box_path)
     params, F = verified_points(verified, objective)
@@ -83,15 +92,21 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
         model_prior = lambda zz: cycle_F(box.low + np.atleast_2d(zz) * box.width)  # noqa: E731
     gp = ResidualGP(model_prior, seed=seed, scale_prior=prior == "scaled_model").fit(np.clip(z[inside], 0.0, 1.0),
                                                                                       F[inside])
-    proposal = propose(gp, float(F.max()), seed=seed)
+    low = high = length = None
+    if region == "trust_region":
+        free = box.width > 0
+        length = trust_length(F, int(free.sum()))
+        fitted = gp.gp_.optimizer is not None  # below p + 2 points the length scales are the initial guess
+        low, high = trust_bounds(gp.z_[np.argmax(gp.F_)], length, gp.length_scales_ if fitted else None, free)
+    proposal = propose(gp, float(F.max()), seed=seed, low=low, high=high)
     x = box.low + proposal.z * box.width
     write_cycle_schedule(x, waveform, schedule_cycles, schedule_out)
     doc = Acquisition(names=list(box.names), x=x.tolist(), expected_improvement=proposal.expected_improvement,
                       F_mean=proposal.mean, F_sd=proposal.sd, F_prior=proposal.prior, best_F=proposal.best,
                       prior=prior, points=int(inside.sum()), kernel=str(gp.gp_.kernel_),
-                      wall_time_s=time.perf_counter() - start)
+                      wall_time_s=time.perf_counter() - start, trust_length=length)
     doc.write(out)
     log.info("acquisition %s: expected improvement %.3g over F %.4f; GP F %.4f +- %.4f (prior %.4f) from %d "
-             "verified cycles; kernel %s", {k: round(v, 4) for k, v in doc.params.items()},
-             doc.expected_improvement, doc.best_F, doc.F_mean, doc.F_sd, doc.F_prior, doc.points, doc.kernel)
+             "verified cycles; kernel %s; trust region edge %s", {k: round(v, 4) for k, v in doc.params.items()},
+             doc.expected_improvement, doc.best_F, doc.F_mean, doc.F_sd, doc.F_prior, doc.points, doc.kernel, "none (the box)" if length is None else f"{length:.4g}")
     return doc

@@ -81,3 +81,25 @@ def test_a_scaled_prior_recovers_a_model_of_the_wrong_size():
     assert backwards.prior_scale_ == 0.0 and backwards.prior_shift_ == pytest.approx(truth(z).mean())
     two = ResidualGP(model, scale_prior=True).fit(z[:2], truth(z[:2]))
     assert (two.prior_scale_, two.prior_shift_) == (1.0, 0.0)
+
+
+def test_propose_stays_in_its_rectangle_and_finds_the_maximum_there():
+    # the maximum (0.7, 0.2) lies outside the rectangle: the best point inside is its nearest corner
+    f = lambda z: -np.sum((np.atleast_2d(z) - np.array([0.7, 0.2])) ** 2, axis=1)  # noqa: E731
+    z = np.random.default_rng(5).uniform(size=(25, 2))
+    gp = ResidualGP().fit(z, f(z))
+    low, high = np.array([0.1, 0.4]), np.array([0.5, 0.8])
+    inside = np.all((z >= low) & (z <= high), axis=1)
+    prop = propose(gp, best=float(f(z[inside]).max()), seed=0, low=low, high=high)
+    assert np.all(prop.z >= low) and np.all(prop.z <= high)
+    assert np.linalg.norm(prop.z - [0.5, 0.4]) < 0.05
+    with pytest.raises(ValueError, match=r"need 0 <= low <= high <= 1 of shape \(2,\), got low \[0.6, 0.0\]"):
+        propose(gp, best=0.0, low=np.array([0.6, 0.0]), high=np.array([0.5, 1.0]))
+
+
+def test_the_length_scales_and_the_prior_mean_are_public():
+    z = np.random.default_rng(6).uniform(size=(12, 2))
+    F = np.sin(4 * z[:, 0])  # no dependence on the second parameter
+    gp = ResidualGP(lambda zz: 2.0 * np.atleast_2d(zz)[:, 0]).fit(z, F)
+    assert gp.length_scales_.shape == (2,) and gp.length_scales_[1] > 3 * gp.length_scales_[0]
+    assert gp.prior_mean(np.array([[0.25, 0.9]])) == pytest.approx([0.5])

@@ -112,6 +112,9 @@ def test_an_acquisition_that_verifies_best_is_the_answer(doc):
     assert table.rows == (("0", "2", "0.4100", "-", "0.4100", "140", "140"),
                           ("1", "3", "0.4500", "0.4701", "0.4701", "136", "276"),
                           ("2", "1", "0.4667", "-", "0.4701", "136", "412"))
+    # a sweep of such runs states the source and no prediction
+    _, text = render_sweep([summary])
+    assert "| main | " in text and "| 0.4701 | 0.7700 | - | acq01 |" in text
 
 
 def test_checks_pass_and_fail_on_the_targets(doc):
