@@ -34,7 +34,8 @@ Run from the repository root (2 worker processes; the peers need ``pip install -
 
 (outputs in ``results/sample_efficiency/swimmer/``, the cache in ``results/sample_efficiency/cache``).
 ``--plant crawler`` selects the FE crawler with 3 seeds, a budget of 300 cycles and no true optimum
-(no dense grid of FE simulations; no regret).
+(no dense grid of FE simulations): its regret is against a reference, the best verified cycle of the
+study refined by Nelder-Mead (:mod:`benchmarks.studies.reference`), passed as ``--true-optimum``.
 """
 
 from __future__ import annotations
@@ -69,6 +70,7 @@ from analysis.pipeline.workdir import REPO  # noqa: E402
 from analysis.study.bench import Bench, load_bench  # noqa: E402
 from analysis.study.evaluator import periodic_F, progress, to_box  # noqa: E402
 from analysis.study.peers import missing_packages  # noqa: E402
+from analysis.study.reference import REFERENCE_FORMAT  # noqa: E402
 from analysis.study.traces import FORMAT, LABELS, METHODS, TABLE_BUDGETS, run_method, summarise  # noqa: E402
 from fea.core.atomic import atomic_path, read_json, write_json_atomic, write_text_atomic  # noqa: E402
 
@@ -313,7 +315,9 @@ def main(argv: list[str] | None = None) -> int:
         if star.get("measure_key") != bench.measure_key():
             raise SystemExit(f"--true-optimum {args.true_optimum}: it was searched for another plant, waveform, "
                              "features, verification or objective than this run's")
-        log.info("F* = %.6f from %s", star["F_star"], args.true_optimum)
+        log.info("F* = %.6f from %s%s", star["F_star"], args.true_optimum,
+                 " (a reference: the best verified cycle of the study, refined locally)"
+                 if star.get("format") == REFERENCE_FORMAT else "")
     elif grid_points:
         star = true_optimum(bench, configfiles, grid_points, args.refine, args.jobs)
         log.info("F* = %.6f at %s", star["F_star"], np.round(star["x_star"], 4).tolist())
@@ -355,6 +359,8 @@ def main(argv: list[str] | None = None) -> int:
     results = {"format": FORMAT, "plant": args.plant, "budget": budget, "seeds": list(seeds),
                "command": " ".join([Path(sys.executable).name, *sys.argv]), "machine": machine,
                "load_average_end": list(os.getloadavg()), "F_star": star["F_star"], "x_star": star["x_star"],
+               "F_star_kind": ("reference" if star.get("format") == REFERENCE_FORMAT
+                               else None if star["F_star"] is None else "true optimum"),
                "true_optimum_wall_time_s": star_wall, "methods_wall_time_s": methods_wall,
                "total_wall_time_s": time.perf_counter() - wall0, "jobs": args.jobs, "per_method": per_method,
                "table": summary["table"], "winners": summary["winners"],
