@@ -85,8 +85,8 @@ def final_table(summary: RunSummary) -> Table:
         ("cycle parameters", _fmt_params(f.params, order)),
         ("F verified (predicted)", f"{f.F_verified:.4f} ({f.F_pred:.4f}{', the Gaussian process' if acquired else ''})"),
         ("dx verified (predicted), %BL per cycle",
-         f"{f.dx_verified_percent:.4f} (not predicted: an acquisition)" if f.dx_pred_percent is None else
-         f"{f.dx_verified_percent:.4f} ({f.dx_pred_percent:.4f}, {_percent(f.dx_rel_error)} apart)"),
+         f"{f.dx_verified_percent:.4f} ({f.dx_pred_percent:.4f}, {_percent(f.dx_rel_error)} apart"
+         + (", the Gaussian process)" if acquired else ")")),
         ("margin in F over the best iteration-0 sampled cycle", f"{f.margin_over_best_sampled_F:+.4f}"),
     ]
     if f.margin_over_centre_F is not None:
@@ -146,8 +146,8 @@ def checks_table(summary: RunSummary) -> Table:
     else:
         rows.append(("final verified F above the verified iteration-0 box centre's", "no verified centre", "n/a"))
     rows.append((f"final optimum: predicted dx within {100 * DX_AGREEMENT:.0f} % of the verified dx",
-                 f"{_percent(f.dx_rel_error)} apart (iteration {f.iteration})" if f.source == "optimum" else
-                 f"an acquisition (iteration {f.iteration}, {f.source}): no predicted dx",
+                 f"{_percent(f.dx_rel_error)} apart (iteration {f.iteration}" +
+                 (")" if f.source == "optimum" else f", acquisition {f.source}: the Gaussian process's prediction)"),
                  "n/a" if f.dx_rel_error is None else verdict(f.dx_rel_error <= DX_AGREEMENT)))
     return Table(f"Checks of run {summary.run}", ("check", "value", "result"), tuple(rows))
 
@@ -164,7 +164,7 @@ def _extrapolation_note(summary: RunSummary) -> str | None:
     low, high = dx.min, dx.max
     width = high - low
     predicted = f.dx_pred_percent
-    if predicted is None or low - width <= predicted <= high + width:
+    if f.source != "optimum" or predicted is None or low - width <= predicted <= high + width:
         return None
     return (f"the predicted dx ({predicted:.4g} %BL per cycle) lies far outside the dx sampled in iteration "
             f"{f.iteration} ([{low:.4g}, {high:.4g}] %BL): the model extrapolates there; trust the verified value")
@@ -260,9 +260,9 @@ def render_html(summary: RunSummary) -> str:
 
 
 def sweep_table(summaries: list[RunSummary]) -> Table:
-    """The final optimum of each run, one row per run (an acquisition has no model prediction: "-")."""
+    """The final optimum of each run, one row per run (an acquisition's prediction is its Gaussian process's)."""
     rows = tuple((s.run, str(s.lambda_percent_per_h), f"{s.final.F_verified:.4f}", f"{s.final.dx_verified_percent:.4f}",
-                  "-" if s.final.dx_pred_percent is None else f"{s.final.dx_pred_percent:.4f}", s.final.source,
+                  f"{s.final.dx_pred_percent:.4f}", s.final.source,
                   _fmt_params(s.final.params, _param_order(s))) for s in summaries)
     return Table("Final optimum per run", ("run", "lambda", "final F verified", "dx verified (%BL)", "dx predicted",
                                            "source", "optimum"), rows)

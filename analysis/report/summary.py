@@ -159,7 +159,8 @@ class FinalOptimum:
     """The run's answer: the best verified cycle of any iteration (a model optimum or an acquisition, ``source``),
     and its margins in F over the best iteration-0 sampled cycle and (when verified) the iteration-0 box centre.
 
-    For an acquisition ``F_pred`` is the Gaussian process's mean, and there is no predicted dx (None)."""
+    For an acquisition the prediction is the Gaussian process's, made before it was simulated: ``F_pred`` is
+    its mean ``F`` and ``dx_pred_percent`` that mean as a displacement (``F_pred + lambda t_cycle``)."""
 
     iteration: int
     source: str
@@ -231,8 +232,12 @@ def final_optimum(iterations: dict[int, IterationSummary]) -> FinalOptimum:
         o = r.optimum
         candidates.append(FinalOptimum(k, "optimum", o.params, o.F_verified, o.F_pred, o.dx_verified_percent,
                                        o.dx_pred_percent, o.dx_rel_error, 0.0))
-        candidates += [FinalOptimum(k, a.sim, a.params, a.F_verified, a.F_mean, a.dx_verified_percent, None, None, 0.0)
-                       for a in r.acquisitions]
+        for a in r.acquisitions:
+            # F = dx - lambda t_cycle at the same cycle: the process's mean F as a displacement
+            dx_pred = a.F_mean + (a.dx_verified_percent - a.F_verified)
+            error = abs(dx_pred / a.dx_verified_percent - 1) if a.dx_verified_percent else None
+            candidates.append(FinalOptimum(k, a.sim, a.params, a.F_verified, a.F_mean, a.dx_verified_percent,
+                                           dx_pred, error, 0.0))
     best = candidates[int(np.argmax([c.F_verified for c in candidates]))]  # ties: the earliest
     last = iterations[order[-1]].results.optimum
     return dataclasses.replace(

@@ -98,15 +98,17 @@ def test_an_acquisition_that_verifies_best_is_the_answer(doc):
     doc["iterations"]["1"]["results"]["acquisitions"] = [dict(acq, sim="acq00", F_verified=0.40), acq]
     final = final_of(doc)
     assert (final["iteration"], final["source"], final["F_verified"], final["F_pred"]) == (1, "acq01", 0.4701, 0.47)
-    assert final["dx_pred_percent"] is None and final["dx_rel_error"] is None
+    # the process's prediction as a displacement: F_mean + lambda t_cycle, lambda t_cycle = 0.77 - 0.4701
+    assert final["dx_pred_percent"] == pytest.approx(0.47 + 0.77 - 0.4701)
+    assert final["dx_rel_error"] == pytest.approx(0.0001 / 0.77)
     assert final["margin_over_best_sampled_F"] == pytest.approx(0.4701 - 0.3277)
     summary = typed(doc)
     cells = dict(final_table(summary).rows)
     assert cells["iteration"] == "1, acquisition acq01"
-    assert cells["dx verified (predicted), %BL per cycle"] == "0.7700 (not predicted: an acquisition)"
+    assert cells["dx verified (predicted), %BL per cycle"] == "0.7700 (0.7699, 0.0 % apart, the Gaussian process)"
     rows = {row[0]: row[1:] for row in checks_table(summary).rows}
     assert rows["final optimum: predicted dx within 15 % of the verified dx"] == (
-        "an acquisition (iteration 1, acq01): no predicted dx", "n/a")
+        "0.0 % apart (iteration 1, acquisition acq01: the Gaussian process's prediction)", "pass")
     # the per-iteration table: the incumbent so far and the cycles each iteration cost
     table = next(t for t in run_tables(summary) if t.title == "Verified F and cost per iteration")
     assert table.rows == (("0", "2", "0.4100", "-", "0.4100", "140", "140"),
@@ -114,7 +116,7 @@ def test_an_acquisition_that_verifies_best_is_the_answer(doc):
                           ("2", "1", "0.4667", "-", "0.4701", "136", "412"))
     # a sweep of such runs states the source and no prediction
     _, text = render_sweep([summary])
-    assert "| main | " in text and "| 0.4701 | 0.7700 | - | acq01 |" in text
+    assert "| main | " in text and "| 0.4701 | 0.7700 | 0.7699 | acq01 |" in text
 
 
 def test_checks_pass_and_fail_on_the_targets(doc):
