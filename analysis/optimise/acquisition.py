@@ -3,9 +3,10 @@
 The chained model predicts ``F`` everywhere in the box but with a bias; the verification runs measure ``F``
 exactly where they ran. :class:`ResidualGP` is a Gaussian process on the verified ``F`` whose prior mean is
 a given function (the model's prediction, or zero): it fits the residual ``F_verified - prior`` with a
-Matern 5/2 kernel, one length scale per parameter, and a small white-noise term (the measured ``F`` has
-a ripple: cycle boundaries fall between output samples). :func:`propose` maximises the expected
-improvement over the best verified ``F`` in the box's unit cube.
+Matern 5/2 kernel, one length scale per parameter from ``10 p`` points on and one shared length scale
+below, and a small white-noise term (the measured ``F`` has a ripple: cycle boundaries fall between
+output samples). :func:`propose` maximises the expected improvement over the best verified ``F`` in the
+box's unit cube or a rectangle of it.
 
 Coordinates are box-normalised, ``z = (p - low) / width``, so the length scales are fractions of the box.
 """
@@ -71,6 +72,12 @@ class ResidualGP:
         Restarts of the marginal-likelihood optimiser (scikit-learn's ``n_restarts_optimizer``).
     seed : int
         Seeds the restarts.
+    isotropic_below : int
+        Points per parameter below which the kernel has one length scale for every parameter (from
+        ``isotropic_below * p`` points on, one per parameter). With few points the marginal likelihood of
+        an ARD kernel swings its length scales between their bounds and the process becomes sure where it
+        has no data; on the crawler's verified cycles one shared length scale predicts held-out cycles
+        better up to about 80 points (``benchmarks/tools/gp_calibration.py``).
     scale_prior : bool
         Fit the prior's level and scale to the data: the mean is ``a + b prior(z)`` with ``a`` and
         ``b >= 0`` by least squares on the verified ``F`` (from 3 points on; before, ``a = 0, b = 1``).
@@ -91,9 +98,10 @@ class ResidualGP:
 
     def __init__(self, prior: Prior | None = None, length_scale: float = 0.3,
                  noise_bounds: tuple[float, float] = (1e-12, 1e-2), restarts: int = 3, seed: int = 0,
-                 scale_prior: bool = False):
+                 scale_prior: bool = False, isotropic_below: int = 10):
         self.prior = prior
         self.length_scale = length_scale
+        self.isotropic_below = isotropic_below
         self.noise_bounds = noise_bounds
         self.restarts = restarts
         self.seed = seed
@@ -108,8 +116,10 @@ class ResidualGP:
 
     @property
     def length_scales_(self) -> np.ndarray:
-        """The fitted kernel's length scales, unit-cube fractions, shape (p,)."""
-        return np.asarray(self.gp_.kernel_.k1.k2.length_scale, dtype=float)
+        """The fitted kernel's length scales, unit-cube fractions, shape (p,) (all equal below
+        ``isotropic_below * p`` points)."""
+        return np.broadcast_to(np.asarray(self.gp_.kernel_.k1.k2.length_scale, dtype=float),
+                               (self.z_.shape[1],)).copy()
 
     def fit(self, z: np.ndarray, F: np.ndarray) -> ResidualGP:
         """Fit to unit-cube points ``z`` (n, p) with verified ``F`` (n,), n >= 1.
@@ -137,8 +147,9 @@ class ResidualGP:
         self.offset_ = float(r.mean())
         # the amplitude: the residuals' spread, or with too few points for it their mean square
         scale = max(float(np.var(r)) if n >= p + 2 else float(np.mean(r ** 2)), 1e-8)
+        ard = n >= self.isotropic_below * p
         kernel = (ConstantKernel(scale, (1e-10, 1e2))
-                  * Matern(np.full(p, self.length_scale), LENGTH_SCALE_BOUNDS, nu=2.5)
+                  * Matern(np.full(p, self.length_scale) if ard else self.length_scale, LENGTH_SCALE_BOUNDS, nu=2.5)
                   + WhiteKernel(float(np.clip(1e-4 * scale, *self.noise_bounds)), self.noise_bounds))
         # fewer than p + 2 points cannot pin p + 2 hyperparameters: keep the initial ones
         fit_hyper = n >= p + 2

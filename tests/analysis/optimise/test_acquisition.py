@@ -55,7 +55,7 @@ def test_propose_finds_the_maximum_of_a_well_sampled_function():
 def test_few_points_keep_the_initial_hyperparameters():
     z = np.array([[0.5, 0.5], [0.2, 0.9]])
     gp = ResidualGP(length_scale=0.3).fit(z, np.array([1.0, 2.0]))
-    assert "length_scale=[0.3, 0.3]" in str(gp.gp_.kernel_)
+    assert "length_scale=0.3," in str(gp.gp_.kernel_)
     mean, _ = gp.predict(z)
     assert mean == pytest.approx([1.0, 2.0], abs=1e-3)
 
@@ -100,6 +100,17 @@ def test_propose_stays_in_its_rectangle_and_finds_the_maximum_there():
 def test_the_length_scales_and_the_prior_mean_are_public():
     z = np.random.default_rng(6).uniform(size=(12, 2))
     F = np.sin(4 * z[:, 0])  # no dependence on the second parameter
-    gp = ResidualGP(lambda zz: 2.0 * np.atleast_2d(zz)[:, 0]).fit(z, F)
+    gp = ResidualGP(lambda zz: 2.0 * np.atleast_2d(zz)[:, 0], isotropic_below=1).fit(z, F)
     assert gp.length_scales_.shape == (2,) and gp.length_scales_[1] > 3 * gp.length_scales_[0]
     assert gp.prior_mean(np.array([[0.25, 0.9]])) == pytest.approx([0.5])
+
+
+def test_below_ten_points_per_parameter_the_length_scale_is_shared():
+    rng = np.random.default_rng(7)
+    f = lambda z: np.sin(4 * z[:, 0])  # noqa: E731
+    z = rng.uniform(size=(19, 2))
+    shared = ResidualGP().fit(z, f(z)).length_scales_
+    assert shared.shape == (2,) and shared[0] == shared[1]
+    z = rng.uniform(size=(20, 2))  # 10 per parameter: one length scale each, the flat one long
+    own = ResidualGP().fit(z, f(z)).length_scales_
+    assert own[1] > 3 * own[0]
