@@ -280,6 +280,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--plant", default="swimmer", help="swimmer (default) or crawler")
     parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     parser.add_argument("--seeds", type=int, default=None, help="seeds per method (default: 10 swimmer, 3 crawler)")
+    parser.add_argument("--method-seeds", nargs="*", default=[], metavar="METHOD=N",
+                        help="seeds of single methods, overriding --seeds (e.g. tpe=3 cmaes=3 random=3)")
     parser.add_argument("--first-seed", type=int, default=1)
     parser.add_argument("--budget", type=int, default=None, help="cycles per method and seed (550 swimmer, "
                         "300 crawler)")
@@ -303,6 +305,12 @@ def main(argv: list[str] | None = None) -> int:
     bench = load_bench(args.plant, args.out, cache, configfiles)
     defaults = PLANT_DEFAULTS.get(args.plant, PLANT_DEFAULTS["crawler"])
     seeds = range(args.first_seed, args.first_seed + (args.seeds or defaults["seeds"]))
+    seeds_of = {m: seeds for m in METHODS}
+    for item in args.method_seeds:
+        name, _, count = item.partition("=")
+        if name not in METHODS or not count.isdigit() or int(count) < 1:
+            raise SystemExit(f"--method-seeds {item!r}: expected METHOD=N with METHOD one of {list(METHODS)} and N >= 1")
+        seeds_of[name] = range(args.first_seed, args.first_seed + int(count))
     budget = args.budget or defaults["budget"]
     methods = [m for m in args.methods if not missing_packages(m)]
     for m in sorted(set(args.methods) - set(methods)):
@@ -327,7 +335,7 @@ def main(argv: list[str] | None = None) -> int:
     star_wall = time.perf_counter() - t0
     # the slowest methods first, so that the two workers finish together
     order = sorted(methods, key=("bo", "loop", "tpe", "cmaes", "random").index)
-    tasks = [(args.plant, args.out, cache, configfiles, m, s, budget, args.rerun) for m in order for s in seeds]
+    tasks = [(args.plant, args.out, cache, configfiles, m, s, budget, args.rerun) for m in order for s in seeds_of[m]]
     traces = []
     t0 = time.perf_counter()
     with ProcessPoolExecutor(args.jobs, mp_context=get_context("fork")) as pool:
@@ -344,9 +352,11 @@ def main(argv: list[str] | None = None) -> int:
     summary = summarise(traces, star["F_star"], budget,
                         tuple(sorted({b for b in TABLE_BUDGETS if b <= budget} | {budget})))
     figure = args.figure or bench.out / "figure.png"
+    counts = (f"{len(seeds)} seeds per method" if all(len(seeds_of[m]) == len(seeds) for m in methods)
+              else "seeds: " + ", ".join(f"{LABELS[m]} {len(seeds_of[m])}" for m in methods))
     plot(summary, star["F_star"], figure,
-         f"{args.plant}: best verified F and regret vs simulated cycles; median and interquartile band, "
-         f"{len(seeds)} seeds per method" + (f"; F* = {star['F_star']:.4f}" if star["F_star"] is not None else ""))
+         f"{args.plant}: best verified F and regret vs simulated cycles; median and interquartile band, {counts}"
+         + (f"; F* = {star['F_star']:.4f}" if star["F_star"] is not None else ""))
     table = render_table(summary)
     write_text_atomic(bench.out / "table.md", table)
     per_method = {m: {"wall_time_s_per_seed_median": float(np.median([t["wall_time_s"] for t in traces
@@ -357,6 +367,7 @@ def main(argv: list[str] | None = None) -> int:
                       "simulations": int(sum(t["simulations"] for t in traces if t["method"] == m))}
                   for m in summary["methods"]}
     results = {"format": FORMAT, "plant": args.plant, "budget": budget, "seeds": list(seeds),
+               "seeds_per_method": {m: list(seeds_of[m]) for m in methods},
                "command": " ".join([Path(sys.executable).name, *sys.argv]), "machine": machine,
                "load_average_end": list(os.getloadavg()), "F_star": star["F_star"], "x_star": star["x_star"],
                "F_star_kind": ("reference" if star.get("format") == REFERENCE_FORMAT
