@@ -94,6 +94,9 @@ class ResidualGP:
         ``a`` and ``b`` of the prior's mean ``a + b prior(z)`` (0 and 1 unless ``scale_prior``).
     z_, F_ : ndarray
         The training points (n, p) and their verified ``F`` (n,).
+    hyperparameters_fitted_ : bool
+        Whether the kernel's hyperparameters maximise the marginal likelihood (from ``p + 2`` points) or
+        are the initial ones.
     """
 
     def __init__(self, prior: Prior | None = None, length_scale: float = 0.3,
@@ -153,6 +156,7 @@ class ResidualGP:
                   + WhiteKernel(float(np.clip(1e-4 * scale, *self.noise_bounds)), self.noise_bounds))
         # fewer than p + 2 points cannot pin p + 2 hyperparameters: keep the initial ones
         fit_hyper = n >= p + 2
+        self.hyperparameters_fitted_ = fit_hyper
         gp = GaussianProcessRegressor(kernel, normalize_y=False, optimizer="fmin_l_bfgs_b" if fit_hyper else None,
                                       n_restarts_optimizer=self.restarts if fit_hyper else 0, random_state=self.seed)
         with warnings.catch_warnings():

@@ -96,8 +96,8 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
     if region == "trust_region":
         free = box.width > 0
         length = trust_length(F, int(free.sum()))
-        fitted = gp.gp_.optimizer is not None  # below p + 2 points the length scales are the initial guess
-        low, high = trust_bounds(gp.z_[np.argmax(gp.F_)], length, gp.length_scales_ if fitted else None, free)
+        scales = gp.length_scales_ if gp.hyperparameters_fitted_ else None  # else only the initial guess
+        low, high = trust_bounds(gp.z_[np.argmax(gp.F_)], length, scales, free)
     proposal = propose(gp, float(F.max()), seed=seed, low=low, high=high)
     x = box.low + proposal.z * box.width
     write_cycle_schedule(x, waveform, schedule_cycles, schedule_out)
@@ -108,5 +108,6 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
     doc.write(out)
     log.info("acquisition %s: expected improvement %.3g over F %.4f; GP F %.4f +- %.4f (prior %.4f) from %d "
              "verified cycles; kernel %s; trust region edge %s", {k: round(v, 4) for k, v in doc.params.items()},
-             doc.expected_improvement, doc.best_F, doc.F_mean, doc.F_sd, doc.F_prior, doc.points, doc.kernel, "none (the box)" if length is None else f"{length:.4g}")
+             doc.expected_improvement, doc.best_F, doc.F_mean, doc.F_sd, doc.F_prior, doc.points, doc.kernel,
+             "none (the box)" if length is None else f"{length:.4g}")
     return doc
