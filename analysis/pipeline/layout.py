@@ -29,7 +29,8 @@ from pathlib import Path
 from analysis.cycle.plan import simulation_ids
 from analysis.report.results import Gate
 
-__all__ = ["RunLayout", "sweep_summary", "report_front", "verification_sims", "acquisition_sims", "checked_sims",
+__all__ = ["RunLayout", "sweep_summary", "report_front", "verification_sims", "acquisition_sims", "batch_start",
+           "checked_sims",
            "is_periodic", "sampled_sims", "training_sims", "test_sims", "is_adaptive",
            "feature_options", "limit_options", "simulation_cycles", "trained_sims"]
 
@@ -136,6 +137,13 @@ def acquisition_sims(run: dict) -> list[str]:
     """The acquisitions of every iteration, in the order they run: ``acq00, acq01, ...``
     (``optimisation.acquisitions`` of them)."""
     return [f"acq{j:02d}" for j in range(run["optimisation"]["acquisitions"])]
+
+
+def batch_start(run: dict, j: int) -> int:
+    """The first acquisition of acquisition ``j``'s batch (``optimisation.acquisition_batch`` per batch): the
+    batch's proposals see the verified runs before it, and each the proposals of the batch before it."""
+    q = run["optimisation"]["acquisition_batch"]
+    return j - j % q
 
 
 def checked_sims(run: dict, k: int | str) -> list[str]:

@@ -160,7 +160,8 @@ class VerifiedOptimum(MeasuredCycle):
 class Acquisition(ResultFile):
     """``acquisitions/acqNN.json``: the next cycle to verify, where the expected improvement over the best
     verified ``F`` is highest, and what the Gaussian process says there (``F`` in % body length per cycle).
-    ``trust_length`` is the trust region's edge (box fractions), None when the whole box was searched."""
+    ``trust_length`` is the trust region's edge (box fractions), None when the whole box was searched;
+    ``believed`` the earlier proposals of its batch in the process's data, None outside a batch."""
 
     FORMAT: ClassVar[str] = "gelcrawl-acquisition/1"
     names: list[str]
@@ -175,6 +176,7 @@ class Acquisition(ResultFile):
     kernel: str
     wall_time_s: float
     trust_length: float | None = field(default=None, metadata=OMIT_NONE)
+    believed: int | None = field(default=None, metadata=OMIT_NONE)
 
     @property
     def params(self) -> dict[str, float]:

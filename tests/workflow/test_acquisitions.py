@@ -1,6 +1,6 @@
 """Acquisitions in the workflow: each iteration verifies its optimum, then the expected-improvement maximisers one
-after the other (here in a trust region around the best verified cycle), and with box_centre: incumbent the next
-box is centred on the best verified cycle."""
+after the other or (here) in batches, in a trust region around the best verified cycle, and with box_centre:
+incumbent the next box is centred on the best verified cycle."""
 
 import json
 import subprocess
@@ -17,7 +17,8 @@ from fea.core.record import read_record
 
 pytestmark = pytest.mark.workflow
 
-SETTINGS = {"optimisation": {"acquisitions": 2, "box_centre": "incumbent", "acquisition_region": "trust_region"}}
+SETTINGS = {"optimisation": {"acquisitions": 2, "box_centre": "incumbent", "acquisition_region": "trust_region",
+                             "acquisition_batch": 2}}
 
 
 @pytest.fixture(scope="module")
@@ -70,17 +71,20 @@ def test_the_next_box_is_centred_on_the_incumbent(acquired):
     assert box1.low == pytest.approx(expected.low, abs=1e-9) and box1.high == pytest.approx(expected.high, abs=1e-9)
 
 
-def test_iteration_0_looks_within_its_first_trust_region(acquired):
-    # optimum, centre, then 2 acquisitions: under 3 successes and under 4 failures, so the edge stays at
-    # its initial 0.8 of the box, and with under p + 2 points the region is a cube around the incumbent
+def test_iteration_0_proposes_one_batch_within_its_first_trust_region(acquired):
+    # optimum and centre, then one batch of 2: the edge stays at its initial 0.8 of the box (under 3
+    # successes, under 4 failures), and with under p + 2 points the region is a cube around the incumbent
     it0 = acquired / "results/main/iter0"
     verify, box = _read(it0 / "verify.json"), Box.from_json(it0 / "box.json")
     seen = [(verify["optimum"]["F_verified"], [verify["optimum"]["params"][n] for n in box.names]),
             (verify["centre"]["F_verified"], box.centre.tolist())]
-    for j, a in enumerate(verify["acquisitions"]):
-        proposal = _read(it0 / "acquisitions" / f"acq0{j}.json")
-        assert proposal["trust_length"] == 0.8
-        incumbent = (np.array(max(seen, key=lambda c: c[0])[1]) - box.low) / box.width
+    incumbent = (np.array(max(seen, key=lambda c: c[0])[1]) - box.low) / box.width
+    first, second = (_read(it0 / "acquisitions" / f"acq0{j}.json") for j in (0, 1))
+    for proposal in (first, second):
+        assert proposal["trust_length"] == 0.8 and proposal["points"] == 2
         z = (np.array(proposal["x"]) - box.low) / box.width
         assert np.all(np.abs(z - incumbent) <= 0.4 + 1e-9), (z, incumbent)
-        seen.append((a["F_verified"], [a["params"][n] for n in box.names]))
+    # the second sees the first at its believed F, not its verified one, and goes elsewhere
+    assert "believed" not in first and second["believed"] == 1
+    assert np.max(np.abs(np.array(second["x"]) - np.array(first["x"])) / box.width) > 0.01
+    assert [a["F_mean"] for a in verify["acquisitions"]] == [first["F_mean"], second["F_mean"]]

@@ -1,6 +1,7 @@
-# After each iteration's optimum: optimisation.acquisitions more periodic runs, one after the other,
-# each where the expected improvement over the best verified F so far is highest, on a Gaussian
-# process of the verified cycles (docs/design.md, section 8). Its schedule here, its simulation in
+# After each iteration's optimum: optimisation.acquisitions more periodic runs, in batches of
+# optimisation.acquisition_batch, each where the expected improvement over the best verified F so far is
+# highest, on a Gaussian process of the verified cycles and (within a batch) the earlier proposals at
+# their believed F (docs/design.md, section 8). Its schedule here, its simulation in
 # simulate.smk (simulate_check), its result in the iteration's verify.json (verify.smk).
 
 
@@ -9,6 +10,7 @@ rule acquire:
         model=L.model(),
         box=L.box(),
         verified=verified_before,
+        pending=pending_before,
     output:
         proposal=L.acquisition(),
         schedule=L.schedule(),

@@ -4,7 +4,8 @@ import re
 from pathlib import Path
 
 from analysis.optimise.objective import Objective
-from analysis.pipeline.layout import (RunLayout, acquisition_sims, checked_sims, feature_options, is_adaptive,
+from analysis.pipeline.layout import (RunLayout, acquisition_sims, batch_start, checked_sims, feature_options,
+                                      is_adaptive,
                                       limit_options, report_front, sampled_sims, sweep_summary, test_sims,
                                       trained_sims, training_sims, verification_sims)
 from snakemake_interface_logger_plugins.common import LogEvent
@@ -106,12 +107,18 @@ def previous_iteration(wildcards):
 
 
 def verified_before(wildcards):
-    """Features of every verification run before acquisition ``acqJ`` of iteration k: those of iterations
-    0..k-1, iteration k's optimum (and centre) and its acquisitions 0..J-1."""
+    """Features of every verification run before the batch of acquisition ``acqJ`` of iteration k: those of
+    iterations 0..k-1, iteration k's optimum (and centre) and its acquisitions before the batch."""
     k, j, lay, cfg = int(wildcards.iter), int(wildcards.sim[3:]), layout(wildcards.run), run_cfg(wildcards)
     sims = [(i, sim) for i in range(k) for sim in checked_sims(cfg, i)]
-    sims += [(k, sim) for sim in verification_sims(k) + acquisition_sims(cfg)[:j]]
+    sims += [(k, sim) for sim in verification_sims(k) + acquisition_sims(cfg)[:batch_start(cfg, j)]]
     return [lay.features(i, sim) for i, sim in sims]
+
+
+def pending_before(wildcards):
+    """Proposals of acquisition ``acqJ``'s batch before it (not simulated yet: their believed F stands in)."""
+    k, j, lay, cfg = int(wildcards.iter), int(wildcards.sim[3:]), layout(wildcards.run), run_cfg(wildcards)
+    return [lay.acquisition(k, sim) for sim in acquisition_sims(cfg)[batch_start(cfg, j):j]]
 
 
 def trained(run, k):

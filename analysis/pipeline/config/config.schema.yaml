@@ -359,6 +359,12 @@ properties:
         description: "Where each acquisition is looked for: box (anywhere in the iteration's box) or trust_region (a rectangle of the box around the best verified cycle, its edge doubled after 3 successive improvements and halved after max(4, parameters) successive failures, each edge in proportion to the process's length scale; a pure function of the verified F in the order they ran)."
         enum: [box, trust_region]
         default: box
+      acquisition_batch:
+        description: "Acquisitions proposed together, whose simulations then run side by side (on as many cores): within a batch each proposal treats the earlier ones as verified at the Gaussian process's mean there (the kriging believer), so they spread out. In [1, 16]; 1: one after the other."
+        type: integer
+        minimum: 1
+        maximum: 16
+        default: 1
       box_centre:
         description: "Where each later iteration's box is centred: optimum (the previous iteration's model optimum) or incumbent (the best verified cycle of all earlier iterations: optimum, centre or acquisition)."
         enum: [optimum, incumbent]

@@ -41,7 +41,7 @@ def verified_points(features: list[str], objective: Objective) -> tuple[np.ndarr
 
 def write_acquisition(model_path: str, box_path: str, verified: list[str], objective: Objective, prior: str,
                       prediction_cycles: int, waveform: dict, schedule_cycles: int, seed: int, out: str | Path,
-                      schedule_out: str | Path, region: str = "box") -> Acquisition:
+                      schedule_out: str | Path, region: str = "box", pending: list[str] = ()) -> Acquisition:
     """Propose the next cycle of the iteration's box; write its proposal and its periodic schedule.
 
     Parameters
@@ -68,6 +68,10 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
     region : {"box", "trust_region"}
         Search the whole box, or the trust region around the best verified cycle in the box
         (:mod:`analysis.optimise.trust_region`; its edge follows every verified ``F`` in ``verified``'s order).
+    pending : list of str
+        Proposals (``acqNN.json``) of this acquisition's batch that are not simulated yet: each joins the
+        process's data at its own predicted mean ``F`` (the kriging believer), so that this proposal goes
+        elsewhere. They change neither the incumbent nor the trust region.
 
     Raises
     ------
@@ -90,21 +94,26 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
     if prior in ("model", "scaled_model"):
         cycle_F = CycleObjective(load_model(model_path), objective, prediction_cycles, waveform["initial_temperature_C"])
         model_prior = lambda zz: cycle_F(box.low + np.atleast_2d(zz) * box.width)  # noqa: E731
-    gp = ResidualGP(model_prior, seed=seed, scale_prior=prior == "scaled_model").fit(np.clip(z[inside], 0.0, 1.0),
-                                                                                      F[inside])
+    believed = [Acquisition.read(path) for path in pending]
+    z_data = np.vstack([np.clip(z[inside], 0.0, 1.0)]
+                       + [np.clip((np.asarray(a.x) - box.low) / width, 0.0, 1.0)[None] for a in believed])
+    F_data = np.concatenate([F[inside], [a.F_mean for a in believed]])
+    gp = ResidualGP(model_prior, seed=seed, scale_prior=prior == "scaled_model").fit(z_data, F_data)
     low = high = length = None
     if region == "trust_region":
         free = box.width > 0
         length = trust_length(F, int(free.sum()))
         scales = gp.length_scales_ if gp.hyperparameters_fitted_ else None  # else only the initial guess
-        low, high = trust_bounds(gp.z_[np.argmax(gp.F_)], length, scales, free)
+        incumbent = np.clip(z[inside][np.argmax(F[inside])], 0.0, 1.0)
+        low, high = trust_bounds(incumbent, length, scales, free)
     proposal = propose(gp, float(F.max()), seed=seed, low=low, high=high)
     x = box.low + proposal.z * box.width
     write_cycle_schedule(x, waveform, schedule_cycles, schedule_out)
     doc = Acquisition(names=list(box.names), x=x.tolist(), expected_improvement=proposal.expected_improvement,
                       F_mean=proposal.mean, F_sd=proposal.sd, F_prior=proposal.prior, best_F=proposal.best,
                       prior=prior, points=int(inside.sum()), kernel=str(gp.gp_.kernel_),
-                      wall_time_s=time.perf_counter() - start, trust_length=length)
+                      wall_time_s=time.perf_counter() - start, trust_length=length,
+                      believed=len(believed) if believed else None)
     doc.write(out)
     log.info("acquisition %s: expected improvement %.3g over F %.4f; GP F %.4f +- %.4f (prior %.4f) from %d "
              "verified cycles; kernel %s; trust region edge %s", {k: round(v, 4) for k, v in doc.params.items()},
