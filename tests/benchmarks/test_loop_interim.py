@@ -1,11 +1,13 @@
-"""benchmarks.tools.loop_interim: an unfinished loop's curve is the finished trace's, run for run."""
+"""benchmarks.tools.loop_interim and export_study: an unfinished loop's curve is the finished trace's, run for run."""
 
+import json
 from pathlib import Path
 
 import pytest
 
 from analysis.study.bench import load_bench
 from analysis.study.traces import run_method
+from benchmarks.tools.export_study import export_study
 from benchmarks.tools.loop_interim import interim_events
 
 REPO = Path(__file__).resolve().parents[2]
@@ -20,3 +22,16 @@ def test_the_interim_curve_of_a_finished_loop_is_its_trace(tmp_path):
     interim = interim_events(bench.out / "loop" / "seed2", "swimmer", config)
     assert [(e["cumulative_cycles"], e["F"]) for e in interim] == [(e["cumulative_cycles"], e["F"]) for e in verified]
     assert interim[-1]["best_F"] == max(e["F"] for e in verified)
+    # a loop seed without a finished trace is exported as its interim curve, beside the copied study files
+    (bench.out / "bo_seed1_journal.json").write_text('{"events": []}')
+    written = export_study(tmp_path / "out", tmp_path / "docs", "variant", config)
+    target = tmp_path / "docs" / "swimmer" / "variant"
+    assert sorted(p.name for p in written) == ["bo_seed1_journal.json", "loop_seed2_interim.json"]
+    assert (target / "bo_seed1_journal.json").read_text() == '{"events": []}'
+    exported = json.loads((target / "loop_seed2_interim.json").read_text())["events"]
+    assert [e["F"] for e in exported] == [e["F"] for e in interim]
+
+
+def test_exporting_a_folder_without_plants_names_it(tmp_path):
+    with pytest.raises(FileNotFoundError, match=f"no swimmer/ or crawler/ folder under {tmp_path}"):
+        export_study(tmp_path, tmp_path / "docs", "variant", ())
