@@ -48,6 +48,8 @@ rule all:
     input:
         [layout(run).summary(ext) for run in RUNS for ext in ("json", "md", "html")],
         [layout(run).plot(plot) for run in RUNS for plot in PLOTS],
+        [layout(run).plot(name) for run in RUNS if RUNS[run]["plant"] == "crawler" for name in CRAWLER_FIGURES],
+        [layout(run).plot("crawler_animation", "gif") for run in RUNS if RUNS[run]["plant"] == "crawler"],
         sweep_summary("json"),
         sweep_summary("html"),
         REPORT_FRONT,

@@ -68,6 +68,10 @@ def _parser() -> argparse.ArgumentParser:
     fig.add_argument("record", type=Path, help="a crawler record (HDF5)")
     fig.add_argument("--out-dir", type=Path, required=True, help="folder for the PNG files")
     fig.add_argument("--cycle", type=int, default=None, help="cycle of the snapshots (default: the last)")
+    gait = sub.add_parser("gait", help="crawler record: each segment's contact, weight and sliding per half-cycle")
+    gait.add_argument("record", type=Path, help="a crawler record (HDF5)")
+    gait.add_argument("--cycle", type=int, default=None, help="which cycle (default: the last)")
+    gait.add_argument("--json", type=Path, default=None, help="also write the table as JSON")
     ani = sub.add_parser("animate", help="crawler record: an animation of one cycle (.gif, or .mp4 with ffmpeg)")
     ani.add_argument("record", type=Path, help="a crawler record (HDF5)")
     ani.add_argument("--out", type=Path, required=True, help="animation file (.gif or .mp4)")
@@ -163,6 +167,21 @@ def _figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _gait(args: argparse.Namespace) -> int:
+    from fea.core.record import read_record  # deferred: with fea.viz
+    from fea.gait import gait_table, half_cycle_gait
+    from fea.viz import cycle_frames
+
+    if args.json is not None:
+        check_output_file(args.json, "--json")
+    record = read_record(args.record)
+    halves = half_cycle_gait(record, cycle_frames(record, args.cycle))
+    print(gait_table(halves))
+    if args.json is not None:
+        write_json_atomic(args.json, {"record": str(args.record), "cycle": args.cycle, "halves": halves})
+    return 0
+
+
 def _animate(args: argparse.Namespace) -> int:
     from fea.core.record import read_record  # deferred: with fea.viz
     from fea.viz import animate_record  # deferred: the plotting command only (docs/design.md, section 10)
@@ -177,7 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     configure_logging(args.verbose)
     try:
         commands = {"check-cache": _check_cache, "verify": _verify, "simulate": _simulate, "figures": _figures,
-                    "animate": _animate}
+                    "gait": _gait, "animate": _animate}
         return commands[args.command](args)
     except ConvergenceError as exc:
         log.error("simulation failed: %s", exc)

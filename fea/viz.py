@@ -1,6 +1,7 @@
-"""Pictures of a crawler record: deformed snapshots coloured by swelling, the area loop, displacement, animation.
+"""Pictures of a crawler record: deformed snapshots coloured by swelling, the area loop, displacement, the gait
+diagram, animation.
 
-``python -m fea figures R.h5 --out-dir D`` writes the three figures and
+``python -m fea figures R.h5 --out-dir D`` writes the four figures and
 ``python -m fea animate R.h5 --out crawler.gif`` an animation of one cycle
 (GIF through Pillow; MP4 where ffmpeg exists). Everything here reads a
 :class:`fea.core.record.Record` of the crawler plant: the layer contours
@@ -23,7 +24,7 @@ from fea.core.record import Record
 from fea.fem.mesh import polygon_area
 
 __all__ = ["REGIONS", "region_swelling", "cycle_frames", "snapshots_figure", "area_loop_figure",
-           "displacement_figure", "animate_record", "write_figures"]
+           "displacement_figure", "gait_figure", "animate_record", "save_figure", "write_figures"]
 
 #: Regions drawn, with the settings that give their cured (length, thickness).
 REGIONS = {"A_passive": ("length_A_m", "passive_A_m"), "A_active": ("length_A_m", "active_A_m"),
@@ -145,7 +146,48 @@ def displacement_figure(record: Record):
     return fig
 
 
-def _save(fig, path: Path) -> None:
+def gait_figure(record: Record, cycle: int | None = None):
+    """The footfall diagram of one cycle (default the last): which segment touches, sticks or slips, and carries
+    the weight, above the bath temperature and the body's move (:mod:`fea.gait`)."""
+    import matplotlib.pyplot as plt  # deferred: ~1.1 s (docs/design.md, section 10)
+
+    from fea.gait import SEGMENT_NAMES, half_cycle_gait, segment_contact, temperature_trend
+
+    frames = cycle_frames(record, cycle)
+    contact = segment_contact(record)
+    t = (record.time_s[frames] - record.time_s[frames[0]]) / 3600
+    fig, axes = plt.subplots(4, 1, figsize=(7, 6.2), sharex=True, height_ratios=(1, 1.3, 1.3, 1.3),
+                             constrained_layout=True)
+    temp, feet, weight, move = axes
+    temp.plot(t, record.temperature_C[frames], color="C3")
+    temp.set_ylabel("bath, C")
+    heating = temperature_trend(record.temperature_C[frames]) > 0
+    for ax in axes:
+        ax.fill_between(t, 0, 1, where=heating, step="pre", color="C3", alpha=0.07, lw=0,
+                        transform=ax.get_xaxis_transform())
+    # one band per segment: grey where it is off the floor, coloured by its sliding fraction where it touches
+    state = np.where(contact.touching[frames], contact.sliding_fraction[frames], np.nan).T  # (segments, m)
+    edges_t = np.concatenate([t[:1], 0.5 * (t[1:] + t[:-1]), t[-1:]])
+    feet.pcolormesh(edges_t, np.arange(len(SEGMENT_NAMES) + 1), np.zeros_like(state), cmap="Greys", vmin=0, vmax=8)
+    mesh = feet.pcolormesh(edges_t, np.arange(len(SEGMENT_NAMES) + 1), state, cmap="viridis", vmin=0, vmax=1)
+    feet.set_yticks(np.arange(len(SEGMENT_NAMES)) + 0.5, SEGMENT_NAMES)
+    feet.set_ylabel("on the floor\n(white: off it)")
+    fig.colorbar(mesh, ax=feet, label="sliding\nfraction", shrink=0.9)
+    for k, name in enumerate(SEGMENT_NAMES):
+        weight.plot(t, 100 * contact.weight_share[frames, k], label=name, color=f"C{k}")
+    weight.set_ylabel("weight carried, %")
+    weight.legend(fontsize=7, ncol=3, loc="upper right")
+    move.plot(t, 1e6 * (record.pose[frames, 0] - record.pose[frames[0], 0]), color="k")
+    move.set_ylabel("centroid x, um")
+    move.set_xlabel("t in the cycle, h (shaded: heating)")
+    dx = ", ".join(f"{h['half']} {h['dx_um']:+.1f} um" for h in half_cycle_gait(record, frames))
+    temp.set_title(f"gait of cycle {cycle if cycle is not None else len(record.cycle_start_s) - 1}: {dx}",
+                   fontsize=8)
+    return fig
+
+
+def save_figure(fig, path: Path) -> None:
+    """Write ``fig`` to ``path`` atomically (its format from the suffix, 150 dpi) and close it."""
     import matplotlib.pyplot as plt  # deferred: ~1.1 s (docs/design.md, section 10)
 
     with atomic_path(path) as tmp:
@@ -154,12 +196,13 @@ def _save(fig, path: Path) -> None:
 
 
 def write_figures(record: Record, out_dir: str | Path, cycle: int | None = None) -> list[Path]:
-    """Write ``snapshots.png``, ``area_loop.png`` and ``displacement.png`` into ``out_dir``; return the paths."""
+    """Write ``snapshots.png``, ``area_loop.png``, ``displacement.png`` and ``gait.png`` into ``out_dir``; return
+    the paths."""
     out_dir = Path(out_dir)
     paths = []
     for name, fig in (("snapshots.png", snapshots_figure(record, cycle)), ("area_loop.png", area_loop_figure(record)),
-                      ("displacement.png", displacement_figure(record))):
-        _save(fig, out_dir / name)
+                      ("displacement.png", displacement_figure(record)), ("gait.png", gait_figure(record, cycle))):
+        save_figure(fig, out_dir / name)
         paths.append(out_dir / name)
     return paths
 

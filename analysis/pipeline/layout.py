@@ -67,8 +67,9 @@ class RunLayout:
         """``summary.json``, ``summary.md`` or ``summary.html``."""
         return f"{self.root}/summary.{ext}"
 
-    def plot(self, name: str = "{plot}") -> str:
-        return f"{self.root}/plots/{name}.png"
+    def plot(self, name: str = "{plot}", ext: str = "png") -> str:
+        """A figure, ``plots/{name}.png`` (or ``.gif`` for an animation)."""
+        return f"{self.root}/plots/{name}.{ext}"
 
     # iteration files
     def iteration(self, k: int | str = "{iter}") -> str:

@@ -207,9 +207,20 @@ class FloorKernel:
         V[0: 2 * self.mesh.n_nodes: 2] += shift
         return V
 
-    def statistics(self, U: np.ndarray, dt_s: float) -> dict:
+    def statistics(self, U: np.ndarray, dt_s: float, edge_groups: np.ndarray | None = None,
+                   n_groups: int = 0) -> dict:
         """Contact length, sliding fraction and net floor forces of the step of ``dt_s`` ending at ``U``
         (call before :meth:`accept`).
+
+        Parameters
+        ----------
+        U : (n_dof,) array
+        dt_s : float
+            The step's length (s).
+        edge_groups : (m,) int array, optional
+            A label in ``[0, n_groups)`` per outer edge (``self.edges``), e.g. the body segment of
+            its element: the statistics are then given per group as well.
+        n_groups : int
 
         Returns
         -------
@@ -217,19 +228,35 @@ class FloorKernel:
             ``contact_length_m`` (reference length where ``p`` exceeds 1 % of its
             largest value), ``sliding_fraction`` (the part of it at the friction
             limit, where the return mapping slips), ``normal_force_N_per_m`` and
-            ``friction_force_N_per_m`` (on the body, per unit width).
+            ``friction_force_N_per_m`` (on the body, per unit width). With
+            ``edge_groups``, ``groups`` holds one such dict per group (the 1 %
+            threshold is the whole floor's).
         """
         y, ux = self._points(U)
         p, _ = normal_traction(self.contact, y)
         tau, _, _, move = friction_resistance(self.contact, p, self._elastic_slip(ux, dt_s), dt_s)
         touching = p > 0.01 * max(float(p.max()), 1e-300)
         sliding = touching & (move != 0)
-        dS = self.edges.dS
-        length = float((dS * touching).sum())
-        return {"contact_length_m": length,
-                "sliding_fraction": float((dS * sliding).sum()) / length if length else 0.0,
-                "normal_force_N_per_m": float((p * dS).sum()),
-                "friction_force_N_per_m": -float((tau * dS).sum())}
+        stats = _contact_summary(self.edges.dS, p, tau, touching, sliding)
+        if edge_groups is not None:
+            edge_groups = np.asarray(edge_groups)
+            if edge_groups.shape != (len(self.edges.dS),):
+                raise ValueError(f"edge_groups has shape {edge_groups.shape}; expected ({len(self.edges.dS)},), "
+                                 "one label per outer edge")
+            stats["groups"] = [_contact_summary(self.edges.dS, p, tau, touching & (edge_groups == g)[:, None],
+                                                sliding & (edge_groups == g)[:, None], (edge_groups == g)[:, None])
+                               for g in range(n_groups)]
+        return stats
+
+
+def _contact_summary(dS: np.ndarray, p: np.ndarray, tau: np.ndarray, touching: np.ndarray, sliding: np.ndarray,
+                     within: np.ndarray | bool = True) -> dict:
+    """:meth:`FloorKernel.statistics`'s figures over the points ``within`` (all (m, g) arrays, or a mask)."""
+    length = float((dS * touching).sum())
+    return {"contact_length_m": length,
+            "sliding_fraction": float((dS * sliding).sum()) / length if length else 0.0,
+            "normal_force_N_per_m": float((p * dS * within).sum()),
+            "friction_force_N_per_m": -float((tau * dS * within).sum())}
 
 
 def floor_kernel(mesh: Mesh, contact: FloorContact, n_element_dofs: int) -> FloorKernel:

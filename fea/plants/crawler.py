@@ -21,7 +21,9 @@ layers (``A_passive``, ``A_active``, ``B_passive``, ``B_active``); solver statis
 output, the contact length, the sliding fraction and the floor's net normal
 force (N per m of width; it carries the weight) of the time step that ends
 there (outputs interpolate the state between steps, contact forces do not
-interpolate).
+interpolate), for the whole floor and per segment (``segment_contact_length_m``,
+``segment_sliding_fraction``, ``segment_normal_force_N_per_m``: one row per output,
+A, linker, B): the gait's footfall diagram (:func:`fea.viz.gait_figure`).
 """
 
 from __future__ import annotations
@@ -149,12 +151,41 @@ def _first_step(settings: CrawlerSettings, layers) -> float:
     return settings.min_dt_fraction * h**2 / max(collective_diffusivity(T_CURE_K, layer) for layer in layers)
 
 
+#: the step log's contact figures, for the whole floor and then per segment (SEGMENTS order)
+_CONTACT_KEYS = ("contact_length_m", "sliding_fraction", "normal_force_N_per_m")
+
+
+def _contact_row(stats: dict) -> tuple:
+    """One step's contact figures: the whole floor's, then each segment's (:data:`_CONTACT_KEYS` each)."""
+    return (tuple(stats[key] for key in _CONTACT_KEYS)
+            + tuple(group[key] for group in stats["groups"] for key in _CONTACT_KEYS))
+
+
 def _contact_on_grid(step_log: list[tuple], grid: np.ndarray) -> dict:
-    """Contact statistics of the step that ends at or after each output time (not of interpolated states)."""
+    """Contact statistics of the step that ends at or after each output time (not of interpolated states).
+
+    ``segment_<key>`` holds one row per output of the segments' figures, in :data:`SEGMENTS` order.
+    """
     times = np.array([row[0] for row in step_log])
     index = np.minimum(np.searchsorted(times, grid - 1e-9 * np.maximum(1.0, np.abs(grid))), len(times) - 1)
-    keys = ("contact_length_m", "sliding_fraction", "floor_normal_force_N_per_m")
-    return {key: [float(step_log[i][k + 1]) for i in index] for k, key in enumerate(keys)}
+    rows = np.array([step_log[i][1:] for i in index], dtype=float)  # (outputs, 3 + 3 x segments)
+    n, out = len(_CONTACT_KEYS), {}
+    for k, key in enumerate(_CONTACT_KEYS):
+        out["floor_normal_force_N_per_m" if key == "normal_force_N_per_m" else key] = rows[:, k].tolist()
+        out[f"segment_{key}"] = rows[:, n + k::n].tolist()
+    return out
+
+
+def _segment_centroids(x: np.ndarray, dA: np.ndarray, segment_of: list[np.ndarray], elements: np.ndarray,
+                       N2: np.ndarray) -> tuple[list[float], list[np.ndarray]]:
+    """Each segment's area (m^2) and area centroid (m) from the nodes ``x`` (n, 2) and the current
+    quadrature weights ``dA`` (e, q): ``det F dV`` deformed, ``dV`` as cured."""
+    areas, centroids = [], []
+    for sel in segment_of:
+        points = np.einsum("qa,eai->eqi", N2, x[elements[sel]])
+        areas.append(float(dA[sel].sum()))
+        centroids.append(np.einsum("eq,eqi->i", dA[sel], points) / dA[sel].sum())
+    return areas, centroids
 
 
 def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: str | Path | None = None) -> Record:
@@ -188,24 +219,21 @@ def simulate_crawler(schedule: Schedule, settings: CrawlerSettings, checkpoint: 
             loops[f"{SEGMENTS[k]}_{layer}"] = boundary_loop_of(mesh, np.flatnonzero((mesh.segment == k)
                                                                                     & (mesh.layer == tag)))
     segment_of = [mesh.segment == k for k in range(len(SEGMENTS))]
-    centre = [np.einsum("qa,eai->eqi", disc.N2, mesh.nodes[mesh.elements[sel]]) for sel in segment_of]
-    mean_centre = np.array([c.mean(axis=(0, 1)) for c in centre])
-    cured_axis = float(np.arctan2(*(mean_centre[0] - mean_centre[2])[::-1]))  # the B -> A line, as cured
-    step_log: list[tuple] = []  # (t_s, contact length, sliding fraction, normal force) after every step
+    # the B -> A line as cured, measured as observe() measures it (area centroids), so theta = 0 there
+    cured = _segment_centroids(mesh.nodes, disc.dV, segment_of, mesh.elements, disc.N2)[1]
+    cured_axis = float(np.arctan2(*(cured[0] - cured[2])[::-1]))
+    edge_segment = mesh.segment[floor.edges.element]  # the segment of each outer edge, for the gait's statistics
+    step_log: list[tuple] = []  # (t_s, the whole floor's contact figures, each segment's) after every step
 
     def on_step(U: np.ndarray, U_prev: np.ndarray, dt_s: float, t_s: float) -> None:
-        stats = floor.statistics(U, dt_s)
+        stats = floor.statistics(U, dt_s, edge_groups=edge_segment, n_groups=len(SEGMENTS))
         floor.accept(U, dt_s)  # the friction anchors follow the accepted step
-        step_log.append((t_s, stats["contact_length_m"], stats["sliding_fraction"], stats["normal_force_N_per_m"]))
+        step_log.append((t_s, *_contact_row(stats)))
 
     def observe(U: np.ndarray, T_K: float) -> tuple:
         x = mesh.nodes + U[: 2 * n].reshape(n, 2)
         dA = inverse_2x2(deformation_gradient(disc, U))[1] * disc.dV
-        areas, centroids = [], []
-        for k, sel in enumerate(segment_of):
-            points = np.einsum("qa,eai->eqi", disc.N2, x[mesh.elements[sel]])
-            areas.append(float(dA[sel].sum()))
-            centroids.append(np.einsum("eq,eqi->i", dA[sel], points) / dA[sel].sum())
+        areas, centroids = _segment_centroids(x, dA, segment_of, mesh.elements, disc.N2)
         total = sum(areas)
         body = sum(a * c for a, c in zip(areas, centroids)) / total
         axis = centroids[0] - centroids[2]

@@ -109,8 +109,9 @@ PLANTS: dict[str, Plant] = {
     # revision 5: the default mesh 100 um along x, one element through each layer, 5 contact points per edge;
     # revision 6: the floor's terms and the rigid balance compiled (records change in the last bits);
     # revision 7: the whole rigid balance in one compiled call (its sums in point order), and the LU's
-    # scales as one factor (Newton's iterates change at the solver's tolerances)
-    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=7,
+    # scales as one factor (Newton's iterates change at the solver's tolerances); revision 8: theta is zero in
+    # the cured state (the cured axis from area centroids, as observed), per-segment contact statistics
+    "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=8,
                      resources_function="crawler_resources"),
 }
 

@@ -1,3 +1,5 @@
+import json
+
 import numpy as np
 import pytest
 
@@ -38,7 +40,7 @@ def test_figures_and_animation_commands_write_their_files(record, tmp_path):
     path = tmp_path / "R.h5"
     write_record(path, record)
     assert main(["figures", str(path), "--out-dir", str(tmp_path / "figs")]) == 0
-    for name in ("snapshots.png", "area_loop.png", "displacement.png"):
+    for name in ("snapshots.png", "area_loop.png", "displacement.png", "gait.png"):
         with Image.open(tmp_path / "figs" / name) as image:
             assert image.format == "PNG" and image.size[0] > 300
     assert main(["animate", str(path), "--out", str(tmp_path / "crawler.gif"), "--cycle", "0"]) == 0
@@ -46,3 +48,13 @@ def test_figures_and_animation_commands_write_their_files(record, tmp_path):
         assert gif.format == "GIF" and gif.n_frames == len(cycle_frames(record, 0))
     assert main(["animate", str(path), "--out", str(tmp_path / "crawler.avi")]) == 2  # named bad input
     assert not (tmp_path / "crawler.avi").exists()
+
+
+def test_the_gait_command_prints_and_writes_the_half_cycles(record, tmp_path, capsys):
+    path = tmp_path / "R.h5"
+    write_record(path, record)
+    assert main(["gait", str(path), "--cycle", "0", "--json", str(tmp_path / "gait.json")]) == 0
+    printed = capsys.readouterr().out.splitlines()
+    assert printed[0].startswith("| half | h | body dx, um | segment |") and len(printed) == 2 + 2 * 3
+    doc = json.loads((tmp_path / "gait.json").read_text())
+    assert doc["cycle"] == 0 and [h["half"] for h in doc["halves"]] == ["cooling", "heating"]

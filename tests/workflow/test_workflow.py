@@ -178,8 +178,9 @@ def test_the_crawler_main_job_plans_the_dissertation_budget(workdir):
     out = snakemake(workdir, "-n", "--quiet", "host", configs=())
     assert out.returncode == 0, out.stderr
     counts = dict(line.split() for line in (out.stdout + out.stderr).splitlines()
-                  if line.split()[:1] in (["simulate"], ["simulate_check"]) and len(line.split()) == 2)
-    assert counts == {"simulate": "48", "simulate_check": "5"}, counts
+                  if line.split()[:1] in (["simulate"], ["simulate_check"], ["crawler_figures"])
+                  and len(line.split()) == 2)
+    assert counts == {"simulate": "48", "simulate_check": "5", "crawler_figures": "1"}, counts
 
 
 def test_hydrogel_plant_runs_the_tiny_config(workdir):

@@ -30,3 +30,30 @@ rule plots:
         L.log("plots", None),
     script:
         "../scripts/plots.py"
+
+
+# The crawler's pictures of its final answer (the same names as analysis.pipeline.steps.plots.CRAWLER_FIGURES),
+# and an animation of its last cycle: crawler runs only (rule all asks for them).
+CRAWLER_FIGURES = ["crawler_snapshots", "crawler_area_loop", "crawler_displacement", "crawler_gait"]
+
+
+rule crawler_figures:
+    input:
+        summary=L.summary("json"),
+        records=lambda w: [layout(w.run).record(k, sim) for k in iterations(w.run)
+                           for sim in ["optimum"] + acquisition_sims(run_cfg(w))],
+    output:
+        crawler_snapshots=report(L.plot("crawler_snapshots"), caption="../report/crawler_snapshots.rst",
+                                 category="Crawler", subcategory="{run}"),
+        crawler_area_loop=report(L.plot("crawler_area_loop"), caption="../report/crawler_area_loop.rst",
+                                 category="Crawler", subcategory="{run}"),
+        crawler_displacement=report(L.plot("crawler_displacement"), caption="../report/crawler_displacement.rst",
+                                    category="Crawler", subcategory="{run}"),
+        crawler_gait=report(L.plot("crawler_gait"), caption="../report/crawler_gait.rst",
+                            category="Crawler", subcategory="{run}"),
+        crawler_animation=report(L.plot("crawler_animation", "gif"), caption="../report/crawler_animation.rst",
+                                 category="Crawler", subcategory="{run}"),
+    log:
+        L.log("crawler_figures", None),
+    script:
+        "../scripts/crawler_figures.py"

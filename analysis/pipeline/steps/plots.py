@@ -52,3 +52,34 @@ def write_plots(summary_path: str, metrics: list[str], models: list[str], featur
                            out["phase_error"], shape_units=units)
     plots.plot_displacement(summary, out["displacement"])
     plots.plot_box_and_optimum(summary, full_ranges, out["box_and_optimum"])
+
+
+#: The crawler's figures of its final answer, in report order (file stems under ``results/{run}/plots/``).
+CRAWLER_FIGURES = ("crawler_snapshots", "crawler_area_loop", "crawler_displacement", "crawler_gait")
+
+
+def write_crawler_figures(summary_path: str, records: list[str], out: dict[str, str]) -> None:
+    """The crawler's pictures of the run's final answer: snapshots, area loop, displacement, gait, animation.
+
+    ``records`` holds every iteration's periodic records of its optimum and acquisitions
+    (``records/{optimum,acqNN}.h5``); ``out`` maps each name of :data:`CRAWLER_FIGURES` to a PNG path and
+    ``crawler_animation`` to a GIF path.
+    """
+    from fea.core.record import read_record  # deferred: the figures only
+    from fea.viz import animate_record, area_loop_figure, displacement_figure, gait_figure, save_figure, \
+        snapshots_figure
+
+    missing = (set(CRAWLER_FIGURES) | {"crawler_animation"}) - set(out)
+    if missing:
+        raise ValueError(f"write_crawler_figures needs an output path for every figure; missing {sorted(missing)}")
+    final = RunSummary.read(summary_path).final
+    path = next((p for p in by_iteration(records).get(final.iteration, []) if Path(p).stem == final.source), None)
+    if path is None:
+        raise FileNotFoundError(f"no record {final.source}.h5 of iteration {final.iteration} (the run's final "
+                                f"answer) among the {len(records)} verification records given")
+    record = read_record(path)
+    for name, fig in (("crawler_snapshots", snapshots_figure(record)), ("crawler_area_loop", area_loop_figure(record)),
+                      ("crawler_displacement", displacement_figure(record)), ("crawler_gait", gait_figure(record))):
+        save_figure(fig, Path(out[name]))
+    animate_record(record, out["crawler_animation"])
+    log.info("crawler figures of %s (iteration %d's %s) written", path, final.iteration, final.source)

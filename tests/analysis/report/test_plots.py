@@ -117,3 +117,13 @@ def test_the_workflow_draws_the_same_figures():
     assert tuple(re.findall(r'"(\w+)"', listed)) == plots.PLOT_NAMES
     for name in plots.PLOT_NAMES:
         assert f'{name}=report(L.plot("{name}")' in text and (REPO / f"workflow/report/{name}.rst").exists()
+
+
+def test_the_workflow_draws_the_crawler_figures_the_step_writes():
+    from analysis.pipeline.steps.plots import CRAWLER_FIGURES
+
+    text = (REPO / "workflow/rules/plots.smk").read_text()
+    listed = re.search(r"^CRAWLER_FIGURES = \[(.*)\]$", text, flags=re.M).group(1)
+    assert tuple(re.findall(r'"(\w+)"', listed)) == CRAWLER_FIGURES
+    for name in CRAWLER_FIGURES + ("crawler_animation",):
+        assert f'{name}=report(L.plot("{name}"' in text and (REPO / f"workflow/report/{name}.rst").exists()

@@ -32,6 +32,15 @@ def test_floor_tangent_matches_finite_differences(rng, bath_drag, points):
     dt = 100.0
     stats = kernel.statistics(U, dt)
     assert 0 < stats["sliding_fraction"] < 1  # elastic slips of both signs, some at the limit, some below
+    # per group of edges, the figures partition the whole floor's
+    groups = rng.integers(0, 3, size=len(kernel.edges.dS))
+    parts = kernel.statistics(U, dt, edge_groups=groups, n_groups=3)["groups"]
+    for key in ("contact_length_m", "normal_force_N_per_m", "friction_force_N_per_m"):
+        assert sum(part[key] for part in parts) == pytest.approx(stats[key], rel=1e-12)
+    slid = sum(part["sliding_fraction"] * part["contact_length_m"] for part in parts)
+    assert slid == pytest.approx(stats["sliding_fraction"] * stats["contact_length_m"], rel=1e-12)
+    with pytest.raises(ValueError, match=r"edge_groups has shape \(2,\); expected \(\d+,\)"):
+        kernel.statistics(U, dt, edge_groups=np.zeros(2, dtype=int), n_groups=1)
 
     def floor_part(V, tangent=False):  # the floor's share of the assembled residual and tangent
         R1, K1 = assemble(disc, V, U_prev, T_CURE_K, dt, kernels=(kernel,), tangent=tangent)

@@ -3,6 +3,7 @@ import pytest
 
 from fea.core.errors import SettingsError
 from fea.core.schedule import Schedule
+from fea.fem.material import T_CURE_K
 from fea.fem.mesh import polygon_area
 from fea.plants.crawler import CrawlerSettings, simulate_crawler
 from fea.plants.registry import get_plant
@@ -46,6 +47,35 @@ def test_crawler_record_has_segment_areas_pose_and_contours(short_run):
                              + g.linker_length_m * g.linker_thickness_m)
     # at every step, to Newton's force tolerance (1e-8 G L per node, 2e-4 of the weight summed over the nodes)
     np.testing.assert_allclose(rec.solver_stats["floor_normal_force_N_per_m"], weight, rtol=1e-3)
+
+
+def test_the_orientation_is_zero_in_the_cured_state():
+    # drained at the cure temperature without weight, the body is its cured shape (U = 0 to the solver's
+    # tolerance): the B -> A line of the area centroids is the cured one, theta = 0 to round-off
+    cured = Schedule([0.0, 600.0], [T_CURE_K - 273.15] * 2)
+    weightless = simulate_crawler(cured, CrawlerSettings(**COARSE, net_density_kg_m3=1e-9))
+    assert abs(weightless.pose[0, 2]) < 1e-12
+    # its weight sags it by a fraction of a micrometre: a tilt of tens of nanoradians (it was -16.9 mrad
+    # when the cured axis came from unweighted quadrature points and the pose from area centroids)
+    resting = simulate_crawler(cured, CrawlerSettings(**COARSE))
+    assert abs(resting.pose[0, 2]) < 1e-6
+
+
+def test_the_floor_statistics_per_segment_add_up_to_the_whole_floor(short_run):
+    stats = short_run.solver_stats
+    force = np.array(stats["segment_normal_force_N_per_m"])  # (outputs, segments A, linker, B)
+    length = np.array(stats["segment_contact_length_m"])
+    assert force.shape == length.shape == (len(short_run.time_s), 3)
+    np.testing.assert_allclose(force.sum(axis=1), stats["floor_normal_force_N_per_m"], rtol=1e-12)
+    np.testing.assert_allclose(length.sum(axis=1), stats["contact_length_m"], rtol=1e-12)
+    assert np.all(length[:, 1] == 0) and np.all(force[:, 1] == 0)  # the linker hangs between the bilayers
+    # both bilayers rest on the floor at the start; as they curl on cooling, B (the smaller) lifts off and A
+    # carries the whole weight
+    assert np.all(force[0, [0, 2]] > 0) and np.all(force[:, 0] > 0)
+    assert force[-1, 2] == 0 and force[-1, 0] == pytest.approx(stats["floor_normal_force_N_per_m"][-1], rel=1e-12)
+    sliding = np.array(stats["segment_sliding_fraction"])
+    np.testing.assert_allclose((sliding * length).sum(axis=1),
+                               np.array(stats["sliding_fraction"]) * stats["contact_length_m"], rtol=1e-10, atol=1e-15)
 
 
 def test_crawler_is_a_plant_with_named_setting_errors():
