@@ -9,9 +9,10 @@ reports the centroid's displacement in every cycle (um and % of the cured
 body length; positive towards +x, i.e. from A towards B), the swing of the
 two segment areas, the loop they trace (the signed area enclosed by the
 (A, B) area curve, normalised by the swings: 0 for a line), the contact
-length range, the mechanism (how far each bilayer's centroid moves in the
-cooling and in the heating half of the last cycle; the one that moves less
-anchors) and the solver cost. The material, friction and gravity values are
+length range, the mechanism read from the contact state of the last cycle
+(:func:`fea.gait.half_cycle_gait`: per half-cycle, each segment's share of the
+time on the floor, of the weight and of its contact that slides; the segment
+that carries the most sticking weight holds the body) and the solver cost. The material, friction and gravity values are
 never changed.
 """
 
@@ -29,7 +30,9 @@ from fea.core.atomic import write_json_atomic
 from fea.core.errors import ConvergenceError
 from fea.core.schedule import Schedule
 from fea.fem.mesh import polygon_area
+from fea.gait import half_cycle_gait
 from fea.plants.crawler import CrawlerSettings, simulate_crawler
+from fea.viz import cycle_frames
 
 HOUR = 3600.0
 UM = 1e-6
@@ -59,13 +62,6 @@ def parse_value(text: str):
         return text
 
 
-def _centroid_x(contour: np.ndarray) -> float:
-    """x of the centroid of a closed polygon (m), shape (q, 2)."""
-    x, y = contour[:, 0], contour[:, 1]
-    cross = x * np.roll(y, -1) - np.roll(x, -1) * y
-    return float(((x + np.roll(x, -1)) * cross).sum() / (3.0 * cross.sum()))
-
-
 def nominal_schedule(cycles: int) -> Schedule:
     times, temps = [0.0], [50.0]
     for k in range(cycles):
@@ -93,20 +89,20 @@ def study(name: str, cycles: int, common: dict | None = None) -> dict:
     last = slice(ends[-2], ends[-1] + 1)
     swing_a, swing_b = float(np.ptp(a[last])), float(np.ptp(b[last]))
     loop = polygon_area(np.column_stack([a[last], b[last]])) / max(swing_a * swing_b, 1e-30)
-    # mechanism, last cycle: how far each bilayer's centroid moves in the cooling and the heating half
-    half = ends[-2] + per_cycle // 2
-    moves = {}
-    for seg in ("A", "B"):
-        cx = [_centroid_x(rec.contours[seg][i]) for i in (ends[-2], half, ends[-1])]
-        moves[seg] = [1e6 * (cx[1] - cx[0]), 1e6 * (cx[2] - cx[1])]
-    anchors = ["A" if abs(moves["A"][k]) < abs(moves["B"][k]) else "B" for k in range(2)]
+    # mechanism, last cycle, from the contact state: per half-cycle, which segment carries the weight and
+    # how much of its contact sticks (fea.gait); the holding segment carries the most sticking weight
+    halves = half_cycle_gait(rec, cycle_frames(rec))
+    gait = {h["half"]: {seg: {k: round(v, 3) for k, v in state.items()} for seg, state in h["segments"].items()}
+            for h in halves}
+    holds = {h["half"]: max(h["segments"], key=lambda seg: h["segments"][seg]["weight_share"]
+                            * (1 - h["segments"][seg]["sliding_while_touching"])) for h in halves}
+    half_dx = {h["half"]: h["dx_um"] for h in halves}
     return {"variant": name, "changes": VARIANTS[name], "body_length_m": settings.body_length_m,
             "dx_per_cycle_um": (dx * 1e6).tolist(), "dx_per_cycle_percent": (100 * dx / settings.body_length_m).tolist(),
             "area_swing_A": swing_a, "area_swing_B": swing_b, "loop": float(loop),
             "contact_length_mm": [1e3 * min(rec.solver_stats["contact_length_m"]),
                                   1e3 * max(rec.solver_stats["contact_length_m"])],
-            "segment_moves_um": {"A": moves["A"], "B": moves["B"]}, "anchor_cooling": anchors[0],
-            "anchor_heating": anchors[1],
+            "gait": gait, "holds": holds, "half_cycle_dx_um": half_dx,
             "steps": rec.solver_stats["steps"], "newton_iterations": rec.solver_stats["newton_iterations"],
             "cpu_s": cpu}
 
@@ -136,8 +132,10 @@ def main() -> int:
             print(f"{name:>20}: dx per cycle {', '.join(f'{v:+.2f}' for v in row['dx_per_cycle_um'])} um "
                   f"({row['dx_per_cycle_percent'][-1]:+.3f} % of L in the last), area swing A "
                   f"{row['area_swing_A']:.3f} B {row['area_swing_B']:.3f}, loop {row['loop']:+.3f}, contact "
-                  f"{row['contact_length_mm'][0]:.3f}-{row['contact_length_mm'][1]:.3f} mm, anchors "
-                  f"{row['anchor_cooling']} (cooling) / {row['anchor_heating']} (heating), {row['steps']} steps, "
+                  f"{row['contact_length_mm'][0]:.3f}-{row['contact_length_mm'][1]:.3f} mm, held by "
+                  + ", ".join(f"{seg} in {half} ({row['half_cycle_dx_um'][half]:+.1f} um)"
+                              for half, seg in row["holds"].items())
+                  + f", {row['steps']} steps, "
                   f"{row['cpu_s']:.0f} s CPU", flush=True)
             if args.json:
                 write_json_atomic(args.json, {"cycles": args.cycles, "common_settings": common, "variants": rows})
