@@ -32,6 +32,7 @@ include: "workflow/rules/fit.smk"
 include: "workflow/rules/optimise.smk"
 include: "workflow/rules/verify.smk"
 include: "workflow/rules/acquire.smk"
+include: "workflow/rules/fine_check.smk"
 include: "workflow/rules/summary.smk"
 include: "workflow/rules/plots.smk"
 

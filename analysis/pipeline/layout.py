@@ -114,6 +114,28 @@ class RunLayout:
     def features(self, k: int | str = "{iter}", sim: str = "{sim}") -> str:
         return f"{self.iteration(k)}/features/{sim}.h5"
 
+    # the fine check of the run's answer (optional: fine_check.settings)
+    @property
+    def fine_settings(self) -> str:
+        """The plant settings of the fine check (the run's, with ``fine_check.settings`` merged on)."""
+        return f"{self.root}/fine_check/plant_settings.yaml"
+
+    @property
+    def fine_choice(self) -> str:
+        """Which cycle the fine check re-simulates as the run's answer: iteration, source, params."""
+        return f"{self.root}/fine_check/choice.json"
+
+    @property
+    def fine_check(self) -> str:
+        return f"{self.root}/fine_check/fine_check.json"
+
+    def fine_file(self, kind: str, sim: str = "{sim}") -> str:
+        """A fine-check simulation's ``schedules/{sim}.json``, ``records/{sim}.h5`` (and ``.json`` note) or
+        ``features/{sim}.h5``; ``sim`` is ``final`` or ``centre``."""
+        ext = {"schedules": "json", "records": "h5", "notes": "json", "features": "h5"}[kind]
+        folder = "records" if kind == "notes" else kind
+        return f"{self.root}/fine_check/{folder}/{sim}.{ext}"
+
     def log(self, name: str, k: int | str | None = "{iter}") -> str:
         """A step's log: ``logs/{run}/iter{k}/{name}.log``, or ``logs/{run}/{name}.log`` with ``k=None``."""
         return f"{self.logs}/{name}.log" if k is None else f"{self.logs}/iter{k}/{name}.log"

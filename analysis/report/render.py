@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from html import escape
 
 from analysis.cycle.waveforms import PARAMETERISATIONS
-from analysis.report.results import to_mapping
+from analysis.report.results import FineCheck, to_mapping
 from analysis.report.summary import IterationSummary, RunSummary
 
 __all__ = ["Table", "final_table", "checks_table", "run_tables", "render_markdown", "render_html", "sweep_table",
@@ -170,6 +170,18 @@ def _extrapolation_note(summary: RunSummary) -> str | None:
             f"{f.iteration} ([{low:.4g}, {high:.4g}] %BL): the model extrapolates there; trust the verified value")
 
 
+def fine_check_table(check: FineCheck) -> Table:
+    """The run's answer and the iteration-0 centre on the run's plant settings and on the fine check's."""
+    changed = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in check.settings.items())
+    rows = tuple((c.label, f"{c.dx_verified_percent:.4f}", f"{c.dx_fine_percent:.4f}",
+                  _percent(c.discretisation_error) if c.discretisation_error is None
+                  else f"{100 * c.discretisation_error:+.2f} %", f"{c.F_verified:.4f}", f"{c.F_fine:.4f}")
+                 for c in (check.final, check.centre) if c is not None)
+    return Table(f"Fine check: the answer again with {changed}",
+                 ("cycle", "dx verified (%BL)", "dx on the finer settings (%BL)",
+                  "discretisation error of the run's dx", "F verified", "F on the finer settings"), rows)
+
+
 def run_tables(summary: RunSummary) -> list[Table]:
     """Every table of a run summary, the final optimum first.
 
@@ -208,6 +220,7 @@ def run_tables(summary: RunSummary) -> list[Table]:
     return [
         final_table(summary),
         checks_table(summary),
+        *([] if summary.fine_check is None else [fine_check_table(summary.fine_check)]),
         Table("Verified F and cost per iteration",
               ("iteration", "verified runs", "optimum F verified", "best acquisition F verified",
                "best verified F so far", "cycles simulated", "cycles so far"), tuple(progress)),

@@ -19,7 +19,8 @@ from typing import Any, ClassVar
 from fea.core.atomic import read_json, write_json_atomic
 
 __all__ = ["ResultFormatError", "to_mapping", "from_mapping", "ResultFile", "MeasuredCycle", "VerifiedCentre",
-           "VerifiedOptimum", "Acquisition", "VerifiedAcquisition", "Verification", "SampledCycles", "Optimum", "IterationMetrics", "Gate"]
+           "VerifiedOptimum", "Acquisition", "VerifiedAcquisition", "Verification", "FineCycle", "FineCheck",
+           "SampledCycles", "Optimum", "IterationMetrics", "Gate"]
 
 #: A field with this metadata is left out of the mapping when it is None (and may be absent when read).
 OMIT_NONE = {"omit_none": True}
@@ -214,6 +215,36 @@ class Verification(ResultFile):
         """The best verified ``F`` of the iteration's runs (optimum, centre, acquisitions)."""
         return max([self.optimum.F_verified] + ([self.centre.F_verified] if self.centre else [])
                    + [a.F_verified for a in self.acquisitions])
+
+
+@dataclass(frozen=True, kw_only=True)
+class FineCycle:
+    """One cycle of the fine check: its verified measurement on the run's settings and on the finer ones.
+
+    ``discretisation_error`` is ``dx_verified_percent / dx_fine_percent - 1``, the relative error of the
+    run's displacement against the finer settings' (None when the finer one is 0)."""
+
+    label: str
+    params: dict[str, float]
+    dx_verified_percent: float
+    F_verified: float
+    dx_fine_percent: float
+    dx_fine_per_cycle: list[float]
+    F_fine: float
+    discretisation_error: float | None
+
+
+@dataclass(frozen=True)
+class FineCheck(ResultFile):
+    """``fine_check/fine_check.json``: the run's answer (``final``, iteration ``iteration``'s ``source``) and
+    the iteration-0 box centre simulated again with the plant settings ``settings`` changed."""
+
+    FORMAT: ClassVar[str] = "gelcrawl-fine-check/1"
+    settings: dict
+    iteration: int
+    source: str
+    final: FineCycle
+    centre: FineCycle | None = field(default=None, metadata=OMIT_NONE)
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ from analysis.features.extract import Features
 from analysis.optimise.objective import Objective
 from analysis.report.results import (
     OMIT_NONE,
+    FineCheck,
     IterationMetrics,
     Optimum,
     ResultFile,
@@ -261,14 +262,32 @@ class RunSummary(ResultFile):
     lambda_percent_per_h: float
     parameterisation: str
     iterations: dict[int, IterationSummary]
+    fine_check: FineCheck | None = None
 
     @classmethod
-    def of(cls, run: dict, objective: Objective, iterations: dict[int, IterationSummary]) -> RunSummary:
-        """The summary of ``run`` (its ``run``, ``plant`` and ``seed``) scored by ``objective``."""
+    def of(cls, run: dict, objective: Objective, iterations: dict[int, IterationSummary],
+           fine_check: FineCheck | None = None) -> RunSummary:
+        """The summary of ``run`` (its ``run``, ``plant`` and ``seed``) scored by ``objective``, with the fine
+        check of its answer if it has one.
+
+        Raises
+        ------
+        ValueError
+            Without iterations, or if ``fine_check`` checked another cycle than the run's answer.
+        """
         if not iterations:
             raise ValueError(f"run {run['run']}: a summary needs at least one iteration")
         return cls(run["run"], run["plant"], int(run["seed"]), objective.lambda_percent_per_h,
-                   objective.parameterisation, dict(sorted(iterations.items())))
+                   objective.parameterisation, dict(sorted(iterations.items())), fine_check)
+
+    def __post_init__(self) -> None:
+        check = self.fine_check
+        if check is not None and self.iterations:
+            final = self.final
+            if (check.iteration, check.source) != (final.iteration, final.source):
+                raise ValueError(f"run {self.run}: the fine check re-simulated iteration {check.iteration}'s "
+                                 f"{check.source}, but the run's answer is iteration {final.iteration}'s "
+                                 f"{final.source}")
 
     @property
     def final(self) -> FinalOptimum:
@@ -279,7 +298,8 @@ class RunSummary(ResultFile):
         return {"format": self.FORMAT, "run": self.run, "plant": self.plant, "seed": self.seed,
                 "lambda_percent_per_h": self.lambda_percent_per_h, "parameterisation": self.parameterisation,
                 "iterations": {str(k): to_mapping(v) for k, v in self.iterations.items()},
-                "final": to_mapping(self.final)}
+                "final": to_mapping(self.final),
+                **({} if self.fine_check is None else {"fine_check": self.fine_check.to_json()})}
 
     @classmethod
     def from_json(cls, doc: dict, source: str = "summary") -> RunSummary:
@@ -287,8 +307,10 @@ class RunSummary(ResultFile):
         try:
             iterations = {int(k): from_mapping(IterationSummary, v, f"{source}.iterations.{k}")
                           for k, v in doc["iterations"].items()}
+            fine = (None if doc.get("fine_check") is None else
+                    FineCheck.from_json(doc["fine_check"], f"{source}.fine_check"))
             out = cls(doc["run"], doc["plant"], doc["seed"], doc["lambda_percent_per_h"], doc["parameterisation"],
-                      dict(sorted(iterations.items())))
+                      dict(sorted(iterations.items())), fine)
         except KeyError as exc:
             raise ResultFormatError(f"{source}: no key {exc.args[0]!r}") from None
         if "final" in doc and doc["final"] != to_mapping(out.final):

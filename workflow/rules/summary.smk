@@ -11,6 +11,7 @@ rule summary:
         boxes=per_iteration("box"),
         optima=per_iteration("optimum"),
         verifications=per_iteration("verify"),
+        fine_check=fine_check_input,
     output:
         json=L.summary("json"),
         md=L.summary("md"),

@@ -405,6 +405,21 @@ properties:
         minimum: 1.0e-3
         maximum: 10
         default: 0.2
+  fine_check:
+    description: >
+      A check of the run's answer on finer plant settings (for the crawler a converged mesh: docs/crawler.md,
+      "Mesh convergence"): after the last iteration the final answer and the iteration-0 box centre are
+      simulated again, periodically as they were verified, with `settings` merged onto the plant's section,
+      and summary.md shows both displacements and the estimated discretisation error. It costs two
+      verification runs on the finer settings and does not change the answer.
+    type: object
+    additionalProperties: false
+    default: {settings: {}}
+    properties:
+      settings:
+        description: "Plant settings of the check, merged onto the run's plant section (e.g. {element_length_m: 5.0e-5, elements_per_layer: 2}); each is validated like the plant's own and the finer simulation must fit `limits`. Empty (the default): no check."
+        type: object
+        default: {}
 $defs:
   half_cycle_range:
     description: "[low, high] of a half-cycle in hours, low < high (checked in analysis/pipeline/config/checks.py), each in [0.025, 100] h (analysis.cycle.waveforms.HALF_CYCLE_RANGE_H): a stirred bath follows a set-point change no faster than about a minute, so a half-cycle under 90 s is not a temperature the body sees; 100 h is far beyond every gel's swelling time."

@@ -17,7 +17,7 @@ from analysis.pipeline.config.schema import resolve_ref
 __all__ = ["SECTIONS", "config_blocks", "describe_range", "format_value", "update_readme"]
 
 #: The sections rendered as tables, in page order (``top`` is every key that is not a section).
-SECTIONS = ("top", "defs", "waveform", "sampling", "features", "model", "optimisation", "limits", "swimmer",
+SECTIONS = ("top", "defs", "waveform", "sampling", "features", "model", "optimisation", "fine_check", "limits", "swimmer",
             "hydrogel", "crawler")
 _BLOCK = re.compile(r"<!-- generated: (\w+) -->\n.*?<!-- end generated: \1 -->", re.S)
 

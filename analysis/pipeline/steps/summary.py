@@ -16,7 +16,7 @@ from analysis.report.render import (
     render_sweep,
     render_sweep_html,
 )
-from analysis.report.results import IterationMetrics, Optimum, Verification
+from analysis.report.results import FineCheck, IterationMetrics, Optimum, Verification
 from analysis.report.summary import RunSummary, iteration_summary
 from fea.core.atomic import read_json, write_json_atomic, write_text_atomic
 
@@ -27,19 +27,21 @@ log = logging.getLogger(__name__)
 
 def write_run_summary(run: dict, objective: Objective, features: list[str], notes: list[str], metrics: list[str],
                       boxes: list[str], optima: list[str], verifications: list[str], out_json: str | Path,
-                      out_md: str | Path, out_html: str | Path | None = None) -> RunSummary:
+                      out_md: str | Path, out_html: str | Path | None = None,
+                      fine_check: str | Path | None = None) -> RunSummary:
     """Summarise every iteration of a run into ``summary.json``, ``summary.md`` and (if given) ``summary.html``.
 
     ``run`` holds the run's ``run`` (name), ``plant`` and ``seed``; ``objective`` its lambda and
     parameterisation. Every list holds paths inside ``iter<k>/`` folders; ``features`` are the
-    sampled simulations, ``notes`` the provenance of all simulations.
+    sampled simulations, ``notes`` the provenance of all simulations. ``fine_check`` is the run's
+    ``fine_check.json``, if it has one.
     """
     f, n, m, b, o, v = (by_iteration(x) for x in (features, notes, metrics, boxes, optima, verifications))
     iterations = {k: iteration_summary([read_features(p) for p in f[k]], [read_json(p) for p in n[k]],
                                        IterationMetrics.read(m[k][0]), Box.from_json(b[k][0]), Optimum.read(o[k][0]),
                                        Verification.read(v[k][0]))
                   for k in sorted(f)}
-    summary = RunSummary.of(run, objective, iterations)
+    summary = RunSummary.of(run, objective, iterations, None if fine_check is None else FineCheck.read(fine_check))
     summary.write(out_json, indent=2)
     write_text_atomic(out_md, render_markdown(summary))
     if out_html is not None:

@@ -216,3 +216,25 @@ def test_the_summary_round_trips_and_checks_its_format_and_final(doc, tmp_path):
     del doc["iterations"]["1"]["results"]["sampled"]["best_F"]
     with pytest.raises(ResultFormatError, match=r"summary.iterations.1.results.sampled: no key 'best_F'"):
         typed(doc)
+
+
+def _fine_check(iteration, source, dx, dx_fine):
+    cycle = {"label": "final answer", "params": {"T_low": 20.0}, "dx_verified_percent": dx, "F_verified": dx - 0.3,
+             "dx_fine_percent": dx_fine, "dx_fine_per_cycle": [dx_fine], "F_fine": dx_fine - 0.3,
+             "discretisation_error": dx / dx_fine - 1}
+    return {"format": "gelcrawl-fine-check/1", "settings": {"substeps": 16}, "iteration": iteration,
+            "source": source, "final": cycle}
+
+
+def test_the_fine_check_is_a_table_and_must_be_of_the_answer(doc):
+    final = typed(doc).final
+    doc["fine_check"] = _fine_check(final.iteration, final.source, 0.80, 0.75)
+    summary = typed(doc)
+    table = next(t for t in run_tables(summary) if t.title.startswith("Fine check"))
+    assert table.title == "Fine check: the answer again with substeps = 16"
+    assert table.rows == (("final answer", "0.8000", "0.7500", "+6.67 %", "0.5000", "0.4500"),)
+    assert RunSummary.from_json(json.loads(json.dumps(summary.to_json()))).fine_check == summary.fine_check
+    doc["fine_check"] = _fine_check(final.iteration + 7, "optimum", 0.80, 0.75)
+    with pytest.raises(ValueError, match=rf"the fine check re-simulated iteration {final.iteration + 7}'s optimum, "
+                                         rf"but the run's answer is iteration {final.iteration}'s {final.source}"):
+        typed(doc)

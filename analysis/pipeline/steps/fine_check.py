@@ -1,0 +1,90 @@
+"""The fine check's steps: the run's answer and the iteration-0 centre simulated again on finer plant settings.
+
+The run's answer is its best verified cycle of any iteration (:func:`final_answer`, the same choice as
+:func:`analysis.report.summary.final_optimum`, which the summary checks against it); both it and the
+iteration-0 box centre get the verification's periodic schedule, are simulated with the finer settings by
+the simulation job (rule ``simulate_fine``), and :func:`write_fine_check` puts the two measurements side
+by side.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+
+from analysis.cycle.box import Box
+from analysis.features.extract import read_features
+from analysis.optimise.objective import Objective
+from analysis.pipeline.steps import by_iteration
+from analysis.pipeline.steps.verify import verified_objective, write_cycle_schedule
+from analysis.report.results import FineCheck, FineCycle, MeasuredCycle, Verification
+from fea.core.atomic import write_json_atomic
+
+__all__ = ["final_answer", "write_fine_schedules", "write_fine_check"]
+
+log = logging.getLogger(__name__)
+
+
+def final_answer(verifications: dict[int, Verification]) -> tuple[int, str, dict[str, float], MeasuredCycle]:
+    """The best verified cycle of any iteration: ``(iteration, source, params, measurement)``.
+
+    Candidates in run order (each iteration's optimum, then its acquisitions ``acq00, acq01, ...``); ties
+    go to the earliest, as in :func:`analysis.report.summary.final_optimum`.
+    """
+    if not verifications:
+        raise ValueError("the run's answer needs at least one iteration's verify.json")
+    candidates = []
+    for k in sorted(verifications):
+        v = verifications[k]
+        candidates.append((k, "optimum", v.optimum.params, v.optimum))
+        candidates += [(k, f"acq{j:02d}", a.params, a) for j, a in enumerate(v.acquisitions)]
+    return candidates[int(np.argmax([c[3].F_verified for c in candidates]))]
+
+
+def write_fine_schedules(verifications: list[str], first_box: str, waveform: dict, warmup_cycles: int,
+                         cycles: int, out_final: str | Path, out_centre: str | Path, out_choice: str | Path) -> None:
+    """The periodic schedules of the run's answer and of the iteration-0 box centre, and which answer it is.
+
+    ``verifications`` holds every iteration's ``verify.json`` and ``first_box`` iteration 0's ``box.json``;
+    ``out_choice`` gets ``{"iteration", "source", "params"}`` of the answer.
+    """
+    k, source, params, _ = final_answer({i: Verification.read(p[0]) for i, p in by_iteration(verifications).items()})
+    box = Box.from_json(first_box)
+    write_cycle_schedule(np.array([params[n] for n in box.names]), waveform, warmup_cycles + cycles, out_final)
+    write_cycle_schedule(box.centre, waveform, warmup_cycles + cycles, out_centre)
+    write_json_atomic(out_choice, {"iteration": k, "source": source, "params": params})
+    log.info("fine check of iteration %d's %s and of the iteration-0 centre", k, source)
+
+
+def _fine_cycle(label: str, params: dict[str, float], coarse: MeasuredCycle, fine: MeasuredCycle) -> FineCycle:
+    dx, dx_fine = coarse.dx_verified_percent, fine.dx_verified_percent
+    return FineCycle(label=label, params=params, dx_verified_percent=dx, F_verified=coarse.F_verified,
+                     dx_fine_percent=dx_fine, dx_fine_per_cycle=fine.dx_verified_per_cycle, F_fine=fine.F_verified,
+                     discretisation_error=dx / dx_fine - 1 if dx_fine else None)
+
+
+def write_fine_check(verifications: list[str], first_box: str, final_features: str, centre_features: str,
+                     objective: Objective, settings: dict, out: str | Path) -> FineCheck:
+    """``fine_check.json``: the answer's and the centre's verified ``dx`` and ``F`` on both settings.
+
+    ``settings`` are the plant settings the check changed; the features are the fine simulations'.
+    """
+    verified = {i: Verification.read(p[0]) for i, p in by_iteration(verifications).items()}
+    k, source, params, coarse = final_answer(verified)
+    centre = verified[min(verified)].centre
+    box = Box.from_json(first_box)
+    doc = FineCheck(
+        settings=dict(settings), iteration=k, source=source,
+        final=_fine_cycle("final answer", params, coarse,
+                          verified_objective(read_features(final_features), objective)),
+        centre=None if centre is None else _fine_cycle(
+            "iteration-0 box centre", dict(zip(box.names, box.centre.tolist())), centre,
+            verified_objective(read_features(centre_features), objective)))
+    doc.write(out)
+    for c in (doc.final, doc.centre):
+        if c is not None:
+            log.info("fine check, %s: dx %.4f %%BL (%.4f on the run's settings), error %s", c.label, c.dx_fine_percent,
+                     c.dx_verified_percent, "n/a" if c.discretisation_error is None else f"{c.discretisation_error:+.2%}")
+    return doc

@@ -1,0 +1,85 @@
+# The fine check (fine_check.settings, off when empty): after the last iteration, the run's answer and the
+# iteration-0 box centre simulated again, periodically, on finer plant settings; the summary shows both.
+
+
+def fine_check_on(run):
+    return bool(RUNS[run]["fine_check"]["settings"])
+
+
+def fine_check_input(wildcards):
+    """The summary's input: the fine check's result when the run has one."""
+    return [layout(wildcards.run).fine_check] if fine_check_on(wildcards.run) else []
+
+
+rule fine_check_settings:
+    localrule: True  # cheap: on a cluster, run it in the main Snakemake process
+    output:
+        L.fine_settings,
+    params:
+        settings=lambda w: {**run_cfg(w)[run_cfg(w)["plant"]], **run_cfg(w)["fine_check"]["settings"]},
+    log:
+        L.log("fine_check_settings", None),
+    script:
+        "../scripts/plant_settings.py"
+
+
+rule fine_check_schedules:
+    localrule: True  # cheap: on a cluster, run it in the main Snakemake process
+    input:
+        verifications=per_iteration("verify"),
+        first_box=lambda w: layout(w.run).box(0),
+    output:
+        final=L.fine_file("schedules", "final"),
+        centre=L.fine_file("schedules", "centre"),
+        choice=L.fine_choice,
+    params:
+        waveform=lambda w: run_cfg(w)["waveform"],
+        warmup=lambda w: run_cfg(w)["sampling"]["warmup_cycles"],
+        cycles=lambda w: run_cfg(w)["optimisation"]["verify_cycles"],
+    log:
+        L.log("fine_check_schedules", None),
+    script:
+        "../scripts/fine_check_schedules.py"
+
+
+rule simulate_fine:
+    input:
+        schedule=L.fine_file("schedules"),
+        settings=L.fine_settings,
+    output:
+        record=L.fine_file("records"),
+        note=L.fine_file("notes"),
+        features=L.fine_file("features"),
+    wildcard_constraints:
+        sim="final|centre",
+    params:
+        python=PYTHON,
+        plant=lambda w: run_cfg(w)["plant"],
+        cache=lambda w: run_cfg(w)["cache_dir"],
+        features=_features_cmd,
+        limits=_limits_cmd,
+    log:
+        L.log("simulate_fine_{sim}", None),
+    threads: 1
+    resources:
+        mem_mb=1000,
+    shell:
+        _simulate_cmd("{input.schedule:q}")
+
+
+rule fine_check:
+    localrule: True  # cheap: on a cluster, run it in the main Snakemake process
+    input:
+        verifications=per_iteration("verify"),
+        first_box=lambda w: layout(w.run).box(0),
+        final=L.fine_file("features", "final"),
+        centre=L.fine_file("features", "centre"),
+    output:
+        L.fine_check,
+    params:
+        objective=objective,
+        settings=lambda w: run_cfg(w)["fine_check"]["settings"],
+    log:
+        L.log("fine_check", None),
+    script:
+        "../scripts/fine_check.py"
