@@ -11,6 +11,9 @@ them, and every mesh's error against it::
     python -m benchmarks.studies.mesh_convergence --cycles nominal random:1 random:2 random:3 --jobs 2 \\
         --out results/mesh_convergence
 
+``--set KEY=VALUE`` changes other crawler settings for every case of the run (its cases are filed apart:
+``<out>/<cycle>/<mesh>_<KEY>=<VALUE>.json``), e.g. ``--set time_rtol=1.25e-3`` for the time error.
+
 Resumable: each case is its own JSON file under ``<out>/<cycle>/``, written when it has finished; a
 rerun skips finished cases. ``<out>/table.md`` and ``<out>/results.json`` are rewritten from all of
 them at the end. One failed case is recorded with its error and does not stop the others.
@@ -57,8 +60,9 @@ def cycle_params(name: str, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     return low + np.random.default_rng(int(seed)).random(len(low)) * (high - low)
 
 
-def mesh_name(mesh: tuple[int, int, int]) -> str:
-    return f"h{mesh[0]}um_n{mesh[1]}_c{mesh[2]}"
+def mesh_name(mesh: tuple[int, int, int], extra: dict | None = None) -> str:
+    """``h<um>um_n<layers>_c<points>``, with ``_<key>=<value>`` for every other setting changed."""
+    return f"h{mesh[0]}um_n{mesh[1]}_c{mesh[2]}" + "".join(f"_{k}={v}" for k, v in sorted((extra or {}).items()))
 
 
 def run_case(params: list[float], mesh: tuple[int, int, int], eval_cycles: int, parameterisation: str,
@@ -138,6 +142,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--meshes", nargs="*", default=None, metavar="H,N[,C]",
                         help="element length in um, elements per layer, contact points per edge (default 5); "
                              "default: a 200-25 um x 1-4 grid")
+    parser.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                        help="other crawler settings for every case (filed apart)")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("results/mesh_convergence"))
     args = parser.parse_args(argv)
@@ -151,10 +157,16 @@ def main(argv: list[str] | None = None) -> int:
             meshes = tuple(tuple(int(v) for v in (m.split(",") + ["5"])[:3]) for m in args.meshes)
         except ValueError:
             parser.error(f"--meshes {args.meshes}: expected H,N or H,N,C integers, e.g. 50,2")
+    from benchmarks.studies.crawler_design import parse_value
+
+    bad = [item for item in args.set if "=" not in item]
+    if bad:
+        parser.error(f"--set {bad[0]!r}: expected KEY=VALUE")
+    extra = {k: parse_value(v) for k, v in (item.split("=", 1) for item in args.set)}
     bench = load_bench("crawler", args.out / "bench", args.out / "bench" / "cache")
     box = bench.box
     wave = bench.run["waveform"]
-    base = dict(bench.run["crawler"])
+    base = {**bench.run["crawler"], **extra}
     todo = []
     for cycle in args.cycles:
         try:
@@ -162,7 +174,7 @@ def main(argv: list[str] | None = None) -> int:
         except ValueError as exc:
             parser.error(str(exc))
         for mesh in meshes:
-            path = args.out / cycle.replace(":", "_") / f"{mesh_name(mesh)}.json"
+            path = args.out / cycle.replace(":", "_") / f"{mesh_name(mesh, extra)}.json"
             if not path.exists():
                 todo.append((cycle, params, mesh, path))
     log.info("%d cases to run (%d finished), %d jobs", len(todo),
