@@ -9,8 +9,9 @@ for every loop seed without a finished trace, its verified runs so far as ``loop
     python -m benchmarks.tools.export_study results/se/acquire_trust --variant acquire_trust \\
         --configfile benchmarks/studies/variants/acquire_trust.yaml
 
-A peer resumes from its copied journal (copy it back into the study's folder); a loop's interim file is
-its curve so far, read by :func:`analysis.study.reference.best_verified`.
+A peer resumes from its copied journal (copy ``<method>_seed<k>_journal.json`` back to
+``<out>/<plant>/<method>/seed<k>/journal.json``); a loop's interim file is its curve so far, read by
+:func:`analysis.study.reference.best_verified`.
 """
 
 from __future__ import annotations
@@ -27,12 +28,15 @@ from fea.core.atomic import atomic_path, write_json_atomic
 
 log = logging.getLogger("export_study")
 
-#: the study's small files, by name
-STUDY_FILES = ("*_trace.json", "*_journal.json", "results.json", "true_optimum.json", "reference.json")
+#: the study's small files of a plant, by name
+PLANT_FILES = ("results.json", "true_optimum.json", "reference.json")
 
 
 def export_study(study: Path, to: Path, variant: str, configfiles: tuple[str, ...]) -> list[Path]:
     """Copy the small files of every plant under ``study`` to ``to/<plant>/<variant>``; return the written paths.
+
+    A task's ``<method>/seed<k>/trace.json`` and ``journal.json`` become ``<method>_seed<k>_trace.json`` and
+    ``<method>_seed<k>_journal.json``; a loop task without a trace gets ``loop_seed<k>_interim.json``.
 
     Parameters
     ----------
@@ -49,23 +53,32 @@ def export_study(study: Path, to: Path, variant: str, configfiles: tuple[str, ..
     plants = [p for p in sorted(study.iterdir()) if p.is_dir() and p.name in ("swimmer", "crawler")]
     if not plants:
         raise FileNotFoundError(f"no swimmer/ or crawler/ folder under {study}: is it a study's --out folder?")
+
+    def copy(source: Path, target: Path) -> None:
+        with atomic_path(target) as tmp:
+            shutil.copyfile(source, tmp)
+        written.append(target)
+
     for plant in plants:
         target = to / plant.name / variant
         target.mkdir(parents=True, exist_ok=True)
-        for pattern in STUDY_FILES:
-            for path in sorted(plant.glob(pattern)):
-                with atomic_path(target / path.name) as tmp:
-                    shutil.copyfile(path, tmp)
-                written.append(target / path.name)
-        for seed_dir in sorted((plant / "loop").glob("seed*")):
+        for name in PLANT_FILES:
+            if (plant / name).exists():
+                copy(plant / name, target / name)
+        for seed_dir in sorted(plant.glob("*/seed*")):
             seed = re.fullmatch(r"seed(\d+)", seed_dir.name)
-            if seed is None or (plant / f"loop_seed{seed.group(1)}_trace.json").exists():
+            if seed is None:
                 continue
-            events = interim_events(seed_dir, plant.name, configfiles)
-            if events:
-                out = target / f"loop_seed{seed.group(1)}_interim.json"
-                write_json_atomic(out, {"folder": str(seed_dir), "events": events}, indent=1)
-                written.append(out)
+            stem = f"{seed_dir.parent.name}_seed{seed.group(1)}"
+            for name in ("trace.json", "journal.json"):
+                if (seed_dir / name).exists():
+                    copy(seed_dir / name, target / f"{stem}_{name}")
+            if seed_dir.parent.name == "loop" and not (seed_dir / "trace.json").exists():
+                events = interim_events(seed_dir, plant.name, configfiles)
+                if events:
+                    out = target / f"{stem}_interim.json"
+                    write_json_atomic(out, {"folder": str(seed_dir), "events": events}, indent=1)
+                    written.append(out)
     return written
 
 

@@ -22,12 +22,18 @@ def test_the_interim_curve_of_a_finished_loop_is_its_trace(tmp_path):
     interim = interim_events(bench.out / "loop" / "seed2", "swimmer", config)
     assert [(e["cumulative_cycles"], e["F"]) for e in interim] == [(e["cumulative_cycles"], e["F"]) for e in verified]
     assert interim[-1]["best_F"] == max(e["F"] for e in verified)
-    # a loop seed without a finished trace is exported as its interim curve, beside the copied study files
-    (bench.out / "bo_seed1_journal.json").write_text('{"events": []}')
+    # a finished task's trace and journal are copied under flat names
+    (bench.out / "bo" / "seed1").mkdir(parents=True)
+    (bench.out / "bo" / "seed1" / "journal.json").write_text('{"events": []}')
     written = export_study(tmp_path / "out", tmp_path / "docs", "variant", config)
     target = tmp_path / "docs" / "swimmer" / "variant"
-    assert sorted(p.name for p in written) == ["bo_seed1_journal.json", "loop_seed2_interim.json"]
+    assert sorted(p.name for p in written) == ["bo_seed1_journal.json", "loop_seed2_trace.json"]
     assert (target / "bo_seed1_journal.json").read_text() == '{"events": []}'
+    assert json.loads((target / "loop_seed2_trace.json").read_text())["events"] == trace["events"]
+    # a loop task without a finished trace is exported as its interim curve
+    (bench.out / "loop" / "seed2" / "trace.json").unlink()
+    written = export_study(tmp_path / "out", tmp_path / "docs", "variant", config)
+    assert "loop_seed2_interim.json" in [p.name for p in written]
     exported = json.loads((target / "loop_seed2_interim.json").read_text())["events"]
     assert [e["F"] for e in exported] == [e["F"] for e in interim]
 
