@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
@@ -41,6 +41,9 @@ class Plant:
     #: ``resources(settings, output_points) -> ResourceEstimate`` in ``module``: the simulation's DOFs and peak
     #: memory estimated from the settings alone (:mod:`fea.core.resources`); None: no estimate, no check
     resources_function: str | None = None
+    #: settings of the workflow's fine check of a run's answer when the config leaves it to the plant
+    #: (``fine_check.settings: null``): a converged discretisation; empty: no check
+    fine_settings: dict = field(default_factory=dict, hash=False)
 
     @property
     def settings_type(self) -> type:
@@ -94,6 +97,9 @@ class Plant:
         return self.simulate(schedule, self.settings_from_mapping(settings))
 
 
+#: the crawler's converged mesh (docs/crawler.md, "Mesh convergence"): its answer's fine check
+CRAWLER_FINE_SETTINGS = {"element_length_m": 2.5e-5, "elements_per_layer": 4}
+
 PLANTS: dict[str, Plant] = {
     "swimmer": Plant("swimmer", "fea.plants.swimmer", "SwimmerSettings", "simulate_swimmer"),
     # hydrogel revision 2 and crawler revision 4: Newton's LU is fea.fem.sparse_lu's (refactorised on the
@@ -112,7 +118,7 @@ PLANTS: dict[str, Plant] = {
     # scales as one factor (Newton's iterates change at the solver's tolerances); revision 8: theta is zero in
     # the cured state (the cured axis from area centroids, as observed), per-segment contact statistics
     "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=8,
-                     resources_function="crawler_resources"),
+                     resources_function="crawler_resources", fine_settings=CRAWLER_FINE_SETTINGS),
 }
 
 

@@ -414,12 +414,12 @@ properties:
       verification runs on the finer settings and does not change the answer.
     type: object
     additionalProperties: false
-    default: {settings: {}}
+    default: {settings: null}
     properties:
       settings:
-        description: "Plant settings of the check, merged onto the run's plant section (e.g. {element_length_m: 5.0e-5, elements_per_layer: 2}); each is validated like the plant's own and the finer simulation must fit `limits`. Empty (the default): no check."
-        type: object
-        default: {}
+        description: "Plant settings of the check, merged onto the run's plant section (e.g. {element_length_m: 5.0e-5, elements_per_layer: 2}); each is validated like the plant's own and the finer simulation must fit `limits`. null (the default): the plant's own converged settings (fea/plants/registry.py: the crawler's mesh of 25 um along x and 4 elements per layer; none for the swimmer and the hydrogel, which then run no check); {}: no check."
+        type: [object, "null"]
+        default: null
 $defs:
   half_cycle_range:
     description: "[low, high] of a half-cycle in hours, low < high (checked in analysis/pipeline/config/checks.py), each in [0.025, 100] h (analysis.cycle.waveforms.HALF_CYCLE_RANGE_H): a stirred bath follows a set-point change no faster than about a minute, so a half-cycle under 90 s is not a temperature the body sees; 100 h is far beyond every gel's swelling time."

@@ -9,7 +9,7 @@ from typing import Iterable, Mapping
 from analysis.pipeline.config.checks import check_run
 from analysis.pipeline.config.schema import ConfigError, load_schema, validate_config
 from fea.core.settings import read_yaml_file
-from fea.plants.registry import Plant
+from fea.plants.registry import PLANTS, Plant
 
 __all__ = ["GLOBAL_KEYS", "load_config_files", "deep_merge", "resolve_runs"]
 
@@ -66,6 +66,9 @@ def resolve_runs(config: dict, schema: dict | None = None,
         if bad:
             raise ConfigError(f"runs.{name} may not override the global key(s) {bad}")
         merged = validate_config(deep_merge(base, override), schema, where=f"runs.{name}")
+        if merged["fine_check"]["settings"] is None:  # left to the plant: its converged settings, or none
+            registry = PLANTS if plants is None else plants
+            merged["fine_check"]["settings"] = dict(registry[merged["plant"]].fine_settings)
         check_run(name, merged, plants)
         merged["cache_dir"] = full["cache_dir"]
         merged["run"] = name

@@ -1,6 +1,10 @@
+from pathlib import Path
+
 import pytest
 
-from analysis.pipeline.config import ConfigError, deep_merge, initial_box, resolve_runs
+from analysis.pipeline.config import ConfigError, deep_merge, initial_box, load_config_files, resolve_runs
+
+REPO = Path(__file__).resolve().parents[3]
 
 
 def test_defaults_fill_every_key():
@@ -69,3 +73,15 @@ def test_deep_merge_does_not_touch_inputs():
     base = {"a": {"b": 1, "c": [1]}}
     out = deep_merge(base, {"a": {"b": 2}})
     assert out == {"a": {"b": 2, "c": [1]}} and base == {"a": {"b": 1, "c": [1]}}
+
+
+def test_the_fine_check_defaults_to_the_plants_converged_settings():
+    from fea.plants.registry import CRAWLER_FINE_SETTINGS
+
+    crawler = resolve_runs(load_config_files([REPO / "config/config.yaml"]))["main"]
+    assert crawler["fine_check"]["settings"] == CRAWLER_FINE_SETTINGS  # null: the plant's own
+    swimmer = resolve_runs(load_config_files([REPO / "config/config.yaml", REPO / "config/swimmer.yaml"]))["main"]
+    assert swimmer["fine_check"]["settings"] == {}  # the analytic swimmer has none
+    off = load_config_files([REPO / "config/config.yaml"])
+    off["fine_check"] = {"settings": {}}
+    assert resolve_runs(off)["main"]["fine_check"]["settings"] == {}
