@@ -42,7 +42,7 @@ class Plant:
     #: memory estimated from the settings alone (:mod:`fea.core.resources`); None: no estimate, no check
     resources_function: str | None = None
     #: settings of the workflow's fine check of a run's answer when the config leaves it to the plant
-    #: (``fine_check.settings: null``): a converged discretisation; empty: no check
+    #: (``fine_check.settings: null``): a finer discretisation; empty: no check
     fine_settings: dict = field(default_factory=dict, hash=False)
 
     @property
@@ -97,7 +97,8 @@ class Plant:
         return self.simulate(schedule, self.settings_from_mapping(settings))
 
 
-#: the crawler's converged mesh (docs/crawler.md, "Mesh convergence"): its answer's fine check
+#: the crawler's finer mesh for its answer's fine check (docs/crawler.md, "Mesh convergence and the fine
+#: check": 3 % above the Richardson estimate on the nominal cycle, where the default mesh is 11 % above)
 CRAWLER_FINE_SETTINGS = {"element_length_m": 2.5e-5, "elements_per_layer": 4}
 
 PLANTS: dict[str, Plant] = {

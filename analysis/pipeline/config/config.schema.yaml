@@ -407,8 +407,8 @@ properties:
         default: 0.2
   fine_check:
     description: >
-      A check of the run's answer on finer plant settings (for the crawler a converged mesh: docs/crawler.md,
-      "Mesh convergence"): after the last iteration the final answer and the iteration-0 box centre are
+      A check of the run's answer on finer plant settings (for the crawler a finer mesh: docs/crawler.md,
+      "Mesh convergence and the fine check"): after the last iteration the final answer and the iteration-0 box centre are
       simulated again, periodically as they were verified, with `settings` merged onto the plant's section,
       and summary.md shows both displacements and the estimated discretisation error. It costs two
       verification runs on the finer settings and does not change the answer.
@@ -417,7 +417,7 @@ properties:
     default: {settings: null}
     properties:
       settings:
-        description: "Plant settings of the check, merged onto the run's plant section (e.g. {element_length_m: 5.0e-5, elements_per_layer: 2}); each is validated like the plant's own and the finer simulation must fit `limits`. null (the default): the plant's own converged settings (fea/plants/registry.py: the crawler's mesh of 25 um along x and 4 elements per layer; none for the swimmer and the hydrogel, which then run no check); {}: no check."
+        description: "Plant settings of the check, merged onto the run's plant section (e.g. {element_length_m: 5.0e-5, elements_per_layer: 2}); each is validated like the plant's own and the finer simulation must fit `limits`. null (the default): the plant's own finer settings (fea/plants/registry.py: the crawler's mesh of 25 um along x and 4 elements per layer; none for the swimmer and the hydrogel, which then run no check); {}: no check."
         type: [object, "null"]
         default: null
 $defs:
