@@ -14,5 +14,5 @@ waveform:
     t_cool: [1.0, 1.5]
     t_heat: [0.5, 1.0]
 fine_check:
-  settings:
-    element_length_m: 1.25e-4
+  levels:
+    - element_length_m: 1.25e-4

@@ -114,11 +114,10 @@ class RunLayout:
     def features(self, k: int | str = "{iter}", sim: str = "{sim}") -> str:
         return f"{self.iteration(k)}/features/{sim}.h5"
 
-    # the fine check of the run's answer (optional: fine_check.settings)
-    @property
-    def fine_settings(self) -> str:
-        """The plant settings of the fine check (the run's, with ``fine_check.settings`` merged on)."""
-        return f"{self.root}/fine_check/plant_settings.yaml"
+    # the fine check of the run's answer (optional: fine_check.levels)
+    def fine_settings(self, level: int | str = "{level}") -> str:
+        """The plant settings of fine-check level ``level`` (1, 2, ...: the run's, with the level's merged on)."""
+        return f"{self.root}/fine_check/level{level}/plant_settings.yaml"
 
     @property
     def fine_choice(self) -> str:
@@ -130,8 +129,8 @@ class RunLayout:
         return f"{self.root}/fine_check/fine_check.json"
 
     def fine_file(self, kind: str, sim: str = "{sim}") -> str:
-        """A fine-check simulation's ``schedules/{sim}.json``, ``records/{sim}.h5`` (and ``.json`` note) or
-        ``features/{sim}.h5``; ``sim`` is ``final`` or ``centre``."""
+        """A fine-check file: ``schedules/{final,centre}.json``, or a simulation's ``records/{sim}.h5`` (and
+        its ``.json`` note) or ``features/{sim}.h5``, ``sim`` being ``final_L<level>`` or ``centre_L<level>``."""
         ext = {"schedules": "json", "records": "h5", "notes": "json", "features": "h5"}[kind]
         folder = "records" if kind == "notes" else kind
         return f"{self.root}/fine_check/{folder}/{sim}.{ext}"

@@ -171,15 +171,24 @@ def _extrapolation_note(summary: RunSummary) -> str | None:
 
 
 def fine_check_table(check: FineCheck) -> Table:
-    """The run's answer and the iteration-0 centre on the run's plant settings and on the fine check's."""
-    changed = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in check.settings.items())
-    rows = tuple((c.label, f"{c.dx_verified_percent:.4f}", f"{c.dx_fine_percent:.4f}",
-                  _percent(c.discretisation_error) if c.discretisation_error is None
-                  else f"{100 * c.discretisation_error:+.2f} %", f"{c.F_verified:.4f}", f"{c.F_fine:.4f}")
-                 for c in (check.final, check.centre) if c is not None)
-    return Table(f"Fine check: the answer again with {changed}",
-                 ("cycle", "dx verified (%BL)", "dx on the finer settings (%BL)",
-                  "discretisation error of the run's dx", "F verified", "F on the finer settings"), rows)
+    """The run's answer and the iteration-0 centre on the run's plant settings and on each fine-check level."""
+    def settings(level: dict) -> str:
+        return ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in level.items())
+
+    rows = []
+    for c in (check.final, check.centre):
+        if c is None:
+            continue
+        extrapolated = ("n/a" if c.dx_extrapolated_percent is None else
+                        f"{c.dx_extrapolated_percent:.4f} (order {c.order:.2f})")
+        error = "n/a" if c.discretisation_error is None else f"{100 * c.discretisation_error:+.2f} %"
+        rows.append((c.label, f"{c.dx_verified_percent:.4f}", ", ".join(f"{v:.4f}" for v in c.dx_levels_percent),
+                     extrapolated, error, f"{c.F_verified:.4f}", f"{c.F_levels[-1]:.4f}"))
+    levels = "; ".join(f"level {n}: {settings(level)}" for n, level in enumerate(check.levels, start=1))
+    reference = "the extrapolation" if len(check.levels) == 2 else "the finest level"
+    return Table(f"Fine check: the answer on finer settings ({levels})",
+                 ("cycle", "dx verified (%BL)", "dx on the levels (%BL)", "dx extrapolated (%BL)",
+                  f"the run's dx against {reference}", "F verified", "F on the finest level"), tuple(rows))
 
 
 def run_tables(summary: RunSummary) -> list[Table]:

@@ -219,28 +219,33 @@ class Verification(ResultFile):
 
 @dataclass(frozen=True, kw_only=True)
 class FineCycle:
-    """One cycle of the fine check: its verified measurement on the run's settings and on the finer ones.
+    """One cycle of the fine check: its verified measurement on the run's settings and on each finer level.
 
-    ``discretisation_error`` is ``dx_verified_percent / dx_fine_percent - 1``, the relative error of the
-    run's displacement against the finer settings' (None when the finer one is 0)."""
+    With two levels, ``order`` and ``dx_extrapolated_percent`` are the Richardson extrapolation of the three
+    nested displacements (None when they do not converge monotonically, or with one level).
+    ``discretisation_error`` is the run's ``dx`` against the extrapolation, or against the finest level
+    without one: ``dx_verified_percent / reference - 1`` (None when the reference is 0)."""
 
     label: str
     params: dict[str, float]
     dx_verified_percent: float
     F_verified: float
-    dx_fine_percent: float
-    dx_fine_per_cycle: list[float]
-    F_fine: float
+    dx_levels_percent: list[float]
+    F_levels: list[float]
+    order: float | None
+    dx_extrapolated_percent: float | None
     discretisation_error: float | None
 
 
 @dataclass(frozen=True)
 class FineCheck(ResultFile):
     """``fine_check/fine_check.json``: the run's answer (``final``, iteration ``iteration``'s ``source``) and
-    the iteration-0 box centre simulated again with the plant settings ``settings`` changed."""
+    the iteration-0 box centre simulated again on each of ``levels`` (plant settings changed, coarse to fine,
+    refined by ``refinement_ratio`` from one to the next)."""
 
     FORMAT: ClassVar[str] = "gelcrawl-fine-check/1"
-    settings: dict
+    levels: list[dict]
+    refinement_ratio: float
     iteration: int
     source: str
     final: FineCycle

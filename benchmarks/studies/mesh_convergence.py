@@ -37,6 +37,7 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from analysis.report.convergence import richardson  # noqa: E402
 from fea.core.atomic import read_json, write_json_atomic, write_text_atomic  # noqa: E402
 
 log = logging.getLogger("mesh_convergence")
@@ -84,20 +85,6 @@ def run_case(params: list[float], mesh: tuple[int, int, int], eval_cycles: int, 
     return {"mesh": list(mesh), "dx_percent": float(np.mean(dx)), "dx_per_cycle_percent": dx.tolist(),
             "dof": stats["dof"], "cpu_s": cpu, "steps": stats["steps"],
             "newton_iterations": stats["newton_iterations"], "factorisations": stats["factorisations"]}
-
-
-def richardson(values: list[float], ratio: float = 2.0) -> dict:
-    """Observed order and extrapolated value of three values on meshes refined by ``ratio`` each time.
-
-    Returns ``order`` and ``extrapolated`` (``nan`` when the differences do not decrease monotonically,
-    where no order can be observed).
-    """
-    f1, f2, f3 = values
-    d12, d23 = f1 - f2, f2 - f3
-    if d12 == 0 or d23 == 0 or d23 / d12 <= 0 or abs(d23) >= abs(d12):
-        return {"order": math.nan, "extrapolated": math.nan}
-    order = math.log(d12 / d23) / math.log(ratio)
-    return {"order": order, "extrapolated": f3 - d23 / (ratio**order - 1)}
 
 
 def table(cycle: str, cases: dict[str, dict]) -> str:

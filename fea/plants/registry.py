@@ -41,9 +41,10 @@ class Plant:
     #: ``resources(settings, output_points) -> ResourceEstimate`` in ``module``: the simulation's DOFs and peak
     #: memory estimated from the settings alone (:mod:`fea.core.resources`); None: no estimate, no check
     resources_function: str | None = None
-    #: settings of the workflow's fine check of a run's answer when the config leaves it to the plant
-    #: (``fine_check.settings: null``): a finer discretisation; empty: no check
-    fine_settings: dict = field(default_factory=dict, hash=False)
+    #: the levels of the workflow's fine check of a run's answer when the config leaves them to the plant
+    #: (``fine_check.levels: null``): finer discretisations, coarse to fine, each refined twice from the one
+    #: before (the defaults the first); empty: no check
+    fine_levels: tuple = field(default=(), hash=False)
 
     @property
     def settings_type(self) -> type:
@@ -97,9 +98,10 @@ class Plant:
         return self.simulate(schedule, self.settings_from_mapping(settings))
 
 
-#: the crawler's finer mesh for its answer's fine check (docs/crawler.md, "Mesh convergence and the fine
-#: check": 3 % above the Richardson estimate on the nominal cycle, where the default mesh is 11 % above)
-CRAWLER_FINE_SETTINGS = {"element_length_m": 2.5e-5, "elements_per_layer": 4}
+#: the crawler's finer meshes for its answer's fine check, each halving the one before in both directions
+#: (docs/crawler.md, "Mesh convergence and the fine check": with the default mesh, three nested meshes)
+CRAWLER_FINE_LEVELS = ({"element_length_m": 5e-5, "elements_per_layer": 2},
+                       {"element_length_m": 2.5e-5, "elements_per_layer": 4})
 
 PLANTS: dict[str, Plant] = {
     "swimmer": Plant("swimmer", "fea.plants.swimmer", "SwimmerSettings", "simulate_swimmer"),
@@ -119,7 +121,7 @@ PLANTS: dict[str, Plant] = {
     # scales as one factor (Newton's iterates change at the solver's tolerances); revision 8: theta is zero in
     # the cured state (the cured axis from area centroids, as observed), per-segment contact statistics
     "crawler": Plant("crawler", "fea.plants.crawler", "CrawlerSettings", "simulate_crawler", revision=8,
-                     resources_function="crawler_resources", fine_settings=CRAWLER_FINE_SETTINGS),
+                     resources_function="crawler_resources", fine_levels=CRAWLER_FINE_LEVELS),
 }
 
 

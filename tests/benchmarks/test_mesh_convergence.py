@@ -1,26 +1,9 @@
-"""benchmarks.studies.mesh_convergence: the Richardson estimate and the cycles' names."""
-
-import math
+"""benchmarks.studies.mesh_convergence: the cycles' names and the table."""
 
 import numpy as np
 import pytest
 
-from benchmarks.studies.mesh_convergence import NOMINAL, cycle_params, richardson, table
-
-
-@pytest.mark.parametrize("order", [1.0, 1.5, 2.0])
-def test_richardson_recovers_a_power_law_exactly(order):
-    # f(h) = f0 + C h^p on h, h/2, h/4: the observed order is p and the extrapolation f0
-    f0, C, h = 1.09, -0.3, 0.1
-    values = [f0 + C * (h / 2**k) ** order for k in range(3)]
-    estimate = richardson(values)
-    assert estimate["order"] == pytest.approx(order, rel=1e-10)
-    assert estimate["extrapolated"] == pytest.approx(f0, rel=1e-12)
-
-
-def test_richardson_gives_no_estimate_without_monotone_convergence():
-    assert math.isnan(richardson([1.0, 1.1, 1.0])["extrapolated"])  # oscillating
-    assert math.isnan(richardson([1.0, 1.1, 1.3])["order"])  # diverging
+from benchmarks.studies.mesh_convergence import NOMINAL, cycle_params, table
 
 
 def test_cycles_are_the_nominal_one_or_seeded_box_draws():

@@ -180,8 +180,8 @@ def test_the_crawler_main_job_plans_the_dissertation_budget(workdir):
     counts = dict(line.split() for line in (out.stdout + out.stderr).splitlines()
                   if line.split()[:1] in (["simulate"], ["simulate_check"], ["simulate_fine"], ["crawler_figures"])
                   and len(line.split()) == 2)
-    # the fine check: the answer and the iteration-0 centre again on a finer mesh
-    assert counts == {"simulate": "48", "simulate_check": "5", "simulate_fine": "2", "crawler_figures": "1"}, counts
+    # the fine check: the answer and the iteration-0 centre again on two finer meshes
+    assert counts == {"simulate": "48", "simulate_check": "5", "simulate_fine": "4", "crawler_figures": "1"}, counts
 
 
 def test_hydrogel_plant_runs_the_tiny_config(workdir):

@@ -1,24 +1,33 @@
-# The fine check (fine_check.settings, off when empty): after the last iteration, the run's answer and the
-# iteration-0 box centre simulated again, periodically, on finer plant settings; the summary shows both.
+# The fine check (fine_check.levels; none when empty): after the last iteration, the run's answer and the
+# iteration-0 box centre simulated again, periodically, on each level of finer plant settings; the summary
+# shows every displacement and, with two levels, their Richardson extrapolation.
 
 
-def fine_check_on(run):
-    return bool(RUNS[run]["fine_check"]["settings"])
+def fine_levels(run):
+    """The fine check's levels, 1-based: [1, 2] for two levels ([] when the run has no check)."""
+    return list(range(1, len(RUNS[run]["fine_check"]["levels"]) + 1))
 
 
 def fine_check_input(wildcards):
     """The summary's input: the fine check's result when the run has one."""
-    return [layout(wildcards.run).fine_check] if fine_check_on(wildcards.run) else []
+    return [layout(wildcards.run).fine_check] if fine_levels(wildcards.run) else []
+
+
+def fine_features(which):
+    """Input function: the fine simulations' features of ``which`` (final or centre), level by level."""
+    return lambda w: [layout(w.run).fine_file("features", f"{which}_L{n}") for n in fine_levels(w.run)]
 
 
 rule fine_check_settings:
     localrule: True  # cheap: on a cluster, run it in the main Snakemake process
     output:
-        L.fine_settings,
+        L.fine_settings(),
+    wildcard_constraints:
+        level="[0-9]+",
     params:
-        settings=lambda w: {**run_cfg(w)[run_cfg(w)["plant"]], **run_cfg(w)["fine_check"]["settings"]},
+        settings=lambda w: {**run_cfg(w)[run_cfg(w)["plant"]], **run_cfg(w)["fine_check"]["levels"][int(w.level) - 1]},
     log:
-        L.log("fine_check_settings", None),
+        L.log("fine_check_settings_{level}", None),
     script:
         "../scripts/plant_settings.py"
 
@@ -44,14 +53,14 @@ rule fine_check_schedules:
 
 rule simulate_fine:
     input:
-        schedule=L.fine_file("schedules"),
-        settings=L.fine_settings,
+        schedule=lambda w: layout(w.run).fine_file("schedules", w.sim.split("_L")[0]),
+        settings=lambda w: layout(w.run).fine_settings(w.sim.split("_L")[1]),
     output:
         record=L.fine_file("records"),
         note=L.fine_file("notes"),
         features=L.fine_file("features"),
     wildcard_constraints:
-        sim="final|centre",
+        sim="(final|centre)_L[0-9]+",
     params:
         python=PYTHON,
         plant=lambda w: run_cfg(w)["plant"],
@@ -72,13 +81,14 @@ rule fine_check:
     input:
         verifications=per_iteration("verify"),
         first_box=lambda w: layout(w.run).box(0),
-        final=L.fine_file("features", "final"),
-        centre=L.fine_file("features", "centre"),
+        final=fine_features("final"),
+        centre=fine_features("centre"),
     output:
         L.fine_check,
     params:
         objective=objective,
-        settings=lambda w: run_cfg(w)["fine_check"]["settings"],
+        levels=lambda w: run_cfg(w)["fine_check"]["levels"],
+        ratio=lambda w: run_cfg(w)["fine_check"]["refinement_ratio"],
     log:
         L.log("fine_check", None),
     script:

@@ -229,15 +229,14 @@ def check_run(name: str, run: dict, plants: Mapping[str, Plant] | None = None) -
         raise ConfigError(f"{where}: {run['plant']}: {exc}") from None
     points = _check_grid(where, run, full, settings)
     _check_resources(where, run, plant, points)
-    fine = run["fine_check"]["settings"]
-    if fine:
-        fine_run = {**run, run["plant"]: {**run[run["plant"]], **fine}}
+    for n, level in enumerate(run["fine_check"]["levels"]):
+        at = f"{where}: fine_check.levels.{n}"
+        fine_run = {**run, run["plant"]: {**run[run["plant"]], **level}}
         try:
             fine_settings = plant.canonical_settings(fine_run[run["plant"]])
         except SettingsError as exc:
-            raise ConfigError(f"{where}: fine_check.settings: {run['plant']}: {exc}") from None
-        _check_resources(f"{where}: fine_check.settings", fine_run, plant,
-                         _check_grid(f"{where}: fine_check.settings", fine_run, full, fine_settings))
+            raise ConfigError(f"{at}: {run['plant']}: {exc}") from None
+        _check_resources(at, fine_run, plant, _check_grid(at, fine_run, full, fine_settings))
     _check_model_jobs(where, run, _longest_cycle_h(full) * 3600.0 / float(settings["output_dt_s"]))
 
 

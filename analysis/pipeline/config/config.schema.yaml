@@ -407,19 +407,28 @@ properties:
         default: 0.2
   fine_check:
     description: >
-      A check of the run's answer on finer plant settings (for the crawler a finer mesh: docs/crawler.md,
-      "Mesh convergence and the fine check"): after the last iteration the final answer and the iteration-0 box centre are
-      simulated again, periodically as they were verified, with `settings` merged onto the plant's section,
-      and summary.md shows both displacements and the estimated discretisation error. It costs two
-      verification runs on the finer settings and does not change the answer.
+      A check of the run's answer on finer plant settings (for the crawler finer meshes: docs/crawler.md,
+      "Mesh convergence and the fine check"): after the last iteration the final answer and the iteration-0
+      box centre are simulated again, periodically as they were verified, once per level of `levels`, each
+      level's settings merged onto the plant's section; summary.md shows every displacement, and with two
+      levels (three nested discretisations, the run's own the coarsest) their Richardson extrapolation and
+      the run's error against it. It costs two periodic runs per level and does not change the answer.
     type: object
     additionalProperties: false
-    default: {settings: null}
+    default: {levels: null, refinement_ratio: 2}
     properties:
-      settings:
-        description: "Plant settings of the check, merged onto the run's plant section (e.g. {element_length_m: 5.0e-5, elements_per_layer: 2}); each is validated like the plant's own and the finer simulation must fit `limits`. null (the default): the plant's own finer settings (fea/plants/registry.py: the crawler's mesh of 25 um along x and 4 elements per layer; none for the swimmer and the hydrogel, which then run no check); {}: no check."
-        type: [object, "null"]
+      levels:
+        description: "The finer settings, coarse to fine, each a mapping of plant settings merged onto the run's plant section (e.g. [{element_length_m: 5.0e-5, elements_per_layer: 2}]); each is validated like the plant's own and its simulations must fit `limits`. At most 3: a fourth nested crawler mesh would exceed any affordable size. null (the default): the plant's own levels (fea/plants/registry.py: for the crawler 50 um along x with 2 elements per layer, then 25 um with 4; none for the swimmer and the hydrogel, which then run no check); []: no check."
+        type: [array, "null"]
+        items: {type: object}
+        maxItems: 3
         default: null
+      refinement_ratio:
+        description: "The refinement ratio between consecutive discretisations (the run's and the levels), for the Richardson extrapolation of two levels: 2 for meshes halved in each direction. In (1, 16]: a ratio of 1 is no refinement, and above 16 three nested meshes could not fit `limits`."
+        type: number
+        exclusiveMinimum: 1
+        maximum: 16
+        default: 2
 $defs:
   half_cycle_range:
     description: "[low, high] of a half-cycle in hours, low < high (checked in analysis/pipeline/config/checks.py), each in [0.025, 100] h (analysis.cycle.waveforms.HALF_CYCLE_RANGE_H): a stirred bath follows a set-point change no faster than about a minute, so a half-cycle under 90 s is not a temperature the body sees; 100 h is far beyond every gel's swelling time."

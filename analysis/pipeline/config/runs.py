@@ -66,9 +66,9 @@ def resolve_runs(config: dict, schema: dict | None = None,
         if bad:
             raise ConfigError(f"runs.{name} may not override the global key(s) {bad}")
         merged = validate_config(deep_merge(base, override), schema, where=f"runs.{name}")
-        if merged["fine_check"]["settings"] is None:  # left to the plant: its converged settings, or none
+        if merged["fine_check"]["levels"] is None:  # left to the plant: its finer settings, or none
             registry = PLANTS if plants is None else plants
-            merged["fine_check"]["settings"] = dict(registry[merged["plant"]].fine_settings)
+            merged["fine_check"]["levels"] = [dict(level) for level in registry[merged["plant"]].fine_levels]
         check_run(name, merged, plants)
         merged["cache_dir"] = full["cache_dir"]
         merged["run"] = name

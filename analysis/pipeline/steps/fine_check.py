@@ -10,6 +10,7 @@ by side.
 from __future__ import annotations
 
 import logging
+import math
 from pathlib import Path
 
 import numpy as np
@@ -19,10 +20,11 @@ from analysis.features.extract import read_features
 from analysis.optimise.objective import Objective
 from analysis.pipeline.steps import by_iteration
 from analysis.pipeline.steps.verify import verified_objective, write_cycle_schedule
+from analysis.report.convergence import richardson
 from analysis.report.results import FineCheck, FineCycle, MeasuredCycle, Verification
 from fea.core.atomic import write_json_atomic
 
-__all__ = ["final_answer", "write_fine_schedules", "write_fine_check"]
+__all__ = ["final_answer", "write_fine_schedules", "fine_cycle", "write_fine_check"]
 
 log = logging.getLogger(__name__)
 
@@ -58,33 +60,56 @@ def write_fine_schedules(verifications: list[str], first_box: str, waveform: dic
     log.info("fine check of iteration %d's %s and of the iteration-0 centre", k, source)
 
 
-def _fine_cycle(label: str, params: dict[str, float], coarse: MeasuredCycle, fine: MeasuredCycle) -> FineCycle:
-    dx, dx_fine = coarse.dx_verified_percent, fine.dx_verified_percent
-    return FineCycle(label=label, params=params, dx_verified_percent=dx, F_verified=coarse.F_verified,
-                     dx_fine_percent=dx_fine, dx_fine_per_cycle=fine.dx_verified_per_cycle, F_fine=fine.F_verified,
-                     discretisation_error=dx / dx_fine - 1 if dx_fine else None)
+def fine_cycle(label: str, params: dict[str, float], coarse: MeasuredCycle, levels: list[MeasuredCycle],
+               ratio: float) -> FineCycle:
+    """A cycle's measurement on the run's settings beside its measurements on the finer ``levels``.
 
-
-def write_fine_check(verifications: list[str], first_box: str, final_features: str, centre_features: str,
-                     objective: Objective, settings: dict, out: str | Path) -> FineCheck:
-    """``fine_check.json``: the answer's and the centre's verified ``dx`` and ``F`` on both settings.
-
-    ``settings`` are the plant settings the check changed; the features are the fine simulations'.
+    With two levels the three displacements are extrapolated (:func:`analysis.report.convergence.richardson`)
+    and the run's error is taken against the extrapolation, else against the finest level.
     """
+    if not levels:
+        raise ValueError(f"the fine check of the {label} needs at least one finer level")
+    dx = coarse.dx_verified_percent
+    fine = [m.dx_verified_percent for m in levels]
+    estimate = richardson([dx, *fine], ratio) if len(fine) == 2 else None
+    extrapolated = None if estimate is None or math.isnan(estimate["extrapolated"]) else estimate["extrapolated"]
+    reference = fine[-1] if extrapolated is None else extrapolated
+    return FineCycle(label=label, params=params, dx_verified_percent=dx, F_verified=coarse.F_verified,
+                     dx_levels_percent=fine, F_levels=[m.F_verified for m in levels],
+                     order=None if extrapolated is None else estimate["order"], dx_extrapolated_percent=extrapolated,
+                     discretisation_error=dx / reference - 1 if reference else None)
+
+
+def write_fine_check(verifications: list[str], first_box: str, final_features: list[str],
+                     centre_features: list[str], objective: Objective, levels: list[dict], ratio: float,
+                     out: str | Path) -> FineCheck:
+    """``fine_check.json``: the answer's and the centre's verified ``dx`` and ``F`` on every level.
+
+    ``levels`` are the plant settings each level changed, coarse to fine, and the features the fine
+    simulations' in the same order; ``ratio`` the refinement ratio from one to the next.
+    """
+    if not len(final_features) == len(centre_features) == len(levels):
+        raise ValueError(f"{len(levels)} fine-check levels need as many final and centre simulations; got "
+                         f"{len(final_features)} and {len(centre_features)}")
     verified = {i: Verification.read(p[0]) for i, p in by_iteration(verifications).items()}
     k, source, params, coarse = final_answer(verified)
     centre = verified[min(verified)].centre
     box = Box.from_json(first_box)
+
+    def measured(paths: list[str]) -> list[MeasuredCycle]:
+        return [verified_objective(read_features(p), objective) for p in paths]
+
     doc = FineCheck(
-        settings=dict(settings), iteration=k, source=source,
-        final=_fine_cycle("final answer", params, coarse,
-                          verified_objective(read_features(final_features), objective)),
-        centre=None if centre is None else _fine_cycle(
+        levels=[dict(level) for level in levels], refinement_ratio=float(ratio), iteration=k, source=source,
+        final=fine_cycle("final answer", params, coarse, measured(final_features), ratio),
+        centre=None if centre is None else fine_cycle(
             "iteration-0 box centre", dict(zip(box.names, box.centre.tolist())), centre,
-            verified_objective(read_features(centre_features), objective)))
+            measured(centre_features), ratio))
     doc.write(out)
     for c in (doc.final, doc.centre):
         if c is not None:
-            log.info("fine check, %s: dx %.4f %%BL (%.4f on the run's settings), error %s", c.label, c.dx_fine_percent,
-                     c.dx_verified_percent, "n/a" if c.discretisation_error is None else f"{c.discretisation_error:+.2%}")
+            log.info("fine check, %s: dx %.4f %%BL on the run's settings, %s on the levels, extrapolated %s, "
+                     "error %s", c.label, c.dx_verified_percent, ", ".join(f"{v:.4f}" for v in c.dx_levels_percent),
+                     "n/a" if c.dx_extrapolated_percent is None else f"{c.dx_extrapolated_percent:.4f}",
+                     "n/a" if c.discretisation_error is None else f"{c.discretisation_error:+.2%}")
     return doc

@@ -76,12 +76,12 @@ def test_deep_merge_does_not_touch_inputs():
 
 
 def test_the_fine_check_defaults_to_the_plants_converged_settings():
-    from fea.plants.registry import CRAWLER_FINE_SETTINGS
+    from fea.plants.registry import CRAWLER_FINE_LEVELS
 
     crawler = resolve_runs(load_config_files([REPO / "config/config.yaml"]))["main"]
-    assert crawler["fine_check"]["settings"] == CRAWLER_FINE_SETTINGS  # null: the plant's own
+    assert crawler["fine_check"]["levels"] == list(CRAWLER_FINE_LEVELS)  # null: the plant's own
     swimmer = resolve_runs(load_config_files([REPO / "config/config.yaml", REPO / "config/swimmer.yaml"]))["main"]
-    assert swimmer["fine_check"]["settings"] == {}  # the analytic swimmer has none
+    assert swimmer["fine_check"]["levels"] == []  # the analytic swimmer has none
     off = load_config_files([REPO / "config/config.yaml"])
-    off["fine_check"] = {"settings": {}}
-    assert resolve_runs(off)["main"]["fine_check"]["settings"] == {}
+    off["fine_check"] = {"levels": []}
+    assert resolve_runs(off)["main"]["fine_check"]["levels"] == []

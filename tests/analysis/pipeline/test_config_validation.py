@@ -48,11 +48,12 @@ from analysis.pipeline.config import ConfigError, load_config_files, resolve_run
         ({"sampling": {"train_simulations": 10**9}},
          ["'sampling.train_simulations': 1000000000 is greater than the maximum of 1000", "[1, 1000]"]),
         ({"swimmer": {"substeps": 64, "output_dt_s": 10}}, ["'swimmer.substeps' = 64", "pose steps"]),
-        ({"fine_check": {"settings": {"substep": 16}}},
-         ["runs.main: fine_check.settings: swimmer: unknown swimmer setting(s) ['substep']", "'substeps'"]),
-        ({"fine_check": {"settings": {"substeps": 0}}}, ["fine_check.settings", "substeps", "0"]),
-        ({"fine_check": {"settings": {"output_dt_s": 0.001}}},
-         ["runs.main: fine_check.settings", "'swimmer.output_dt_s' = 0.001 s", "output points"]),
+        ({"fine_check": {"levels": [{"substeps": 8}, {"substep": 16}]}},
+         ["runs.main: fine_check.levels.1: swimmer: unknown swimmer setting(s) ['substep']", "'substeps'"]),
+        ({"fine_check": {"levels": [{"substeps": 0}]}}, ["fine_check.levels.0", "substeps", "0"]),
+        ({"fine_check": {"levels": [{"output_dt_s": 0.001}]}},
+         ["runs.main: fine_check.levels.0", "'swimmer.output_dt_s' = 0.001 s", "output points"]),
+        ({"fine_check": {"refinement_ratio": 1}}, ["'fine_check.refinement_ratio'", "1"]),
     ],
 )
 def test_semantic_errors_name_key_value_and_range(config, pieces, swimmer_run):

@@ -218,23 +218,31 @@ def test_the_summary_round_trips_and_checks_its_format_and_final(doc, tmp_path):
         typed(doc)
 
 
-def _fine_check(iteration, source, dx, dx_fine):
+def _fine_check(iteration, source, dx, dx_levels, extrapolated=None, order=None):
+    reference = dx_levels[-1] if extrapolated is None else extrapolated
     cycle = {"label": "final answer", "params": {"T_low": 20.0}, "dx_verified_percent": dx, "F_verified": dx - 0.3,
-             "dx_fine_percent": dx_fine, "dx_fine_per_cycle": [dx_fine], "F_fine": dx_fine - 0.3,
-             "discretisation_error": dx / dx_fine - 1}
-    return {"format": "gelcrawl-fine-check/1", "settings": {"substeps": 16}, "iteration": iteration,
+             "dx_levels_percent": dx_levels, "F_levels": [v - 0.3 for v in dx_levels], "order": order,
+             "dx_extrapolated_percent": extrapolated, "discretisation_error": dx / reference - 1}
+    levels = [{"substeps": 8 * 2**n} for n in range(len(dx_levels))]
+    return {"format": "gelcrawl-fine-check/1", "levels": levels, "refinement_ratio": 2.0, "iteration": iteration,
             "source": source, "final": cycle}
 
 
 def test_the_fine_check_is_a_table_and_must_be_of_the_answer(doc):
     final = typed(doc).final
-    doc["fine_check"] = _fine_check(final.iteration, final.source, 0.80, 0.75)
+    doc["fine_check"] = _fine_check(final.iteration, final.source, 0.80, [0.75])
+    table = next(t for t in run_tables(typed(doc)) if t.title.startswith("Fine check"))
+    assert table.title == "Fine check: the answer on finer settings (level 1: substeps = 8)"
+    assert table.header[4] == "the run's dx against the finest level"
+    assert table.rows == (("final answer", "0.8000", "0.7500", "n/a", "+6.67 %", "0.5000", "0.4500"),)
+    doc["fine_check"] = _fine_check(final.iteration, final.source, 0.80, [0.76, 0.74], extrapolated=0.72, order=1.0)
     summary = typed(doc)
     table = next(t for t in run_tables(summary) if t.title.startswith("Fine check"))
-    assert table.title == "Fine check: the answer again with substeps = 16"
-    assert table.rows == (("final answer", "0.8000", "0.7500", "+6.67 %", "0.5000", "0.4500"),)
+    assert table.title == "Fine check: the answer on finer settings (level 1: substeps = 8; level 2: substeps = 16)"
+    assert table.rows == (("final answer", "0.8000", "0.7600, 0.7400", "0.7200 (order 1.00)", "+11.11 %", "0.5000",
+                           "0.4400"),)
     assert RunSummary.from_json(json.loads(json.dumps(summary.to_json()))).fine_check == summary.fine_check
-    doc["fine_check"] = _fine_check(final.iteration + 7, "optimum", 0.80, 0.75)
+    doc["fine_check"] = _fine_check(final.iteration + 7, "optimum", 0.80, [0.75])
     with pytest.raises(ValueError, match=rf"the fine check re-simulated iteration {final.iteration + 7}'s optimum, "
                                          rf"but the run's answer is iteration {final.iteration}'s {final.source}"):
         typed(doc)
