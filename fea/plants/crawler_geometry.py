@@ -83,6 +83,15 @@ class CrawlerGeometry:
     elements_per_layer: int = bounded(1, low=1, high=64,
                                       doc="elements (at least) through every layer: from 1 (a Q2 element bends) "
                                           "to 64 (the mesh's size is bounded by the resource limits too)")
+    end_refinement: int = bounded(0, low=0, high=6,
+                                  doc="graded refinement at the segments' ends: the element next to each end is "
+                                      "halved this many times, each next one twice as long, up to the element "
+                                      "length; from 0 (uniform) to 6 (1/64 of the element length, below the "
+                                      "contact patch of a tipping bilayer)")
+    floor_refinement: int = bounded(0, low=0, high=6,
+                                    doc="graded refinement at the floor: the bottom row of elements is halved "
+                                        "this many times, each next row twice as thick, up to the element height; "
+                                        "from 0 (uniform) to 6")
 
     def __post_init__(self) -> None:
         positive = ("length_A_m", "passive_A_m", "active_A_m", "length_B_m", "passive_B_m", "active_B_m",
@@ -178,6 +187,21 @@ class CrawlerGeometry:
         return settings_to_mapping(self)
 
 
+def _graded(breaks: np.ndarray, size: float, halvings: int, at: np.ndarray) -> np.ndarray:
+    """``breaks`` with graded lines on both sides of each line of ``at`` (inside the span): at ``size / 2^k``
+    from it for k = 1 ... ``halvings``, and at ``size`` (no lines for ``halvings`` = 0)."""
+    if halvings == 0:
+        return breaks
+    offsets = size * 2.0 ** -np.arange(0, halvings + 1)
+    lines = [breaks] + [a + sign * offsets for a in at for sign in (-1.0, 1.0)]
+    values = np.concatenate(lines)
+    values = np.unique(values[(values > breaks[0]) & (values < breaks[-1])].tolist() + [breaks[0], breaks[-1]])
+    # graded lines within a sliver of a structural line are dropped: the structural line stays
+    keep = [v for v in values if v in breaks or np.min(np.abs(breaks - v)) > 0.5 * size * 2.0 ** -halvings]
+    merged = np.array(sorted(keep))
+    return merged[np.concatenate([[True], np.diff(merged) > 1e-9 * merged[-1]])]
+
+
 def crawler_grid(geometry: CrawlerGeometry) -> tuple:
     """The crawler's tensor grid of blocks: breaks, elements per block and the blocks' tags.
 
@@ -192,7 +216,8 @@ def crawler_grid(geometry: CrawlerGeometry) -> tuple:
         outside the body) and its segment index in :data:`SEGMENTS`.
     """
     g = geometry
-    xb, yb = g.x_breaks, g.y_breaks
+    xb = _graded(g.x_breaks, g.element_length_m, g.end_refinement, at=g.x_breaks)
+    yb = _graded(g.y_breaks, g.element_height_at(0.0), g.floor_refinement, at=np.array([0.0]))
     nx = [max(1, int(round(length / g.element_length_m))) for length in np.diff(xb)]
     ny = [max(1, int(np.ceil(height / g.element_height_at(y) * (1 - 1e-9))))
           for height, y in zip(np.diff(yb), 0.5 * (yb[:-1] + yb[1:]))]
@@ -200,7 +225,7 @@ def crawler_grid(geometry: CrawlerGeometry) -> tuple:
     layer = np.full((len(yc), len(xc)), -1)
     segment = np.full((len(yc), len(xc)), -1)
     for i, x in enumerate(xc):
-        seg = X_ORDER[int(np.searchsorted(xb, x) - 1)]
+        seg = X_ORDER[int(np.searchsorted(g.x_breaks, x) - 1)]
         for j, y in enumerate(yc):
             if seg == 1:
                 inside = g.linker_height_m < y < g.linker_height_m + g.linker_thickness_m

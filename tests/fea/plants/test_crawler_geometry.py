@@ -107,3 +107,32 @@ def test_every_layer_gets_its_elements_and_thick_layers_are_not_meshed_at_the_th
     if per_layer == 2:
         sel = (mesh.segment == SEGMENTS.index("A")) & (mesh.layer == PASSIVE)
         assert heights[sel].max() > 2 * g.linker_thickness_m / per_layer
+
+
+@pytest.mark.parametrize("end, floor", [(2, 0), (0, 3), (3, 2)])
+def test_graded_meshes_keep_the_regions_and_halve_the_elements_at_the_ends_and_the_floor(end, floor):
+    uniform = crawler_mesh(CrawlerGeometry())
+    g = CrawlerGeometry(end_refinement=end, floor_refinement=floor)
+    mesh = crawler_mesh(g)
+    area = _element_areas(mesh)
+    for seg in range(len(SEGMENTS)):
+        for material in (PASSIVE, ACTIVE):
+            sel = (mesh.segment == seg) & (mesh.layer == material)
+            before = _element_areas(uniform)[(uniform.segment == seg) & (uniform.layer == material)].sum()
+            assert area[sel].sum() == pytest.approx(before, rel=1e-12)
+    outer = boundary_edges(mesh)
+    length = np.linalg.norm(mesh.nodes[outer[:, 2]] - mesh.nodes[outer[:, 0]], axis=1).sum()
+    outer0 = boundary_edges(uniform)
+    assert length == pytest.approx(np.linalg.norm(uniform.nodes[outer0[:, 2]] - uniform.nodes[outer0[:, 0]],
+                                                  axis=1).sum(), rel=1e-12)  # conforming: the same perimeter
+    corners = mesh.nodes[mesh.elements[:, :4]]
+    width = corners[:, :, 0].max(axis=1) - corners[:, :, 0].min(axis=1)
+    height = corners[:, :, 1].max(axis=1) - corners[:, :, 1].min(axis=1)
+    left = corners[:, :, 0].min(axis=1)
+    for x_end in (0.0, g.length_B_m, g.length_B_m + g.linker_length_m):  # the element right of each end
+        next_to = np.isclose(left, x_end, atol=1e-12)
+        assert width[next_to].max() == pytest.approx(g.element_length_m * 2.0 ** -end, rel=1e-9)
+    bottom = np.isclose(corners[:, :, 1].min(axis=1), 0.0, atol=1e-15)
+    # the bottom row: the thinnest floor layer halved, unless the linker's underside (50 um) cuts it lower
+    expected = min(min(g.active_A_m, g.active_B_m) * 2.0 ** -floor, g.linker_height_m)
+    assert height[bottom].max() == pytest.approx(expected, rel=1e-9)
