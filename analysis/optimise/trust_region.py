@@ -16,7 +16,7 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["TrustRule", "trust_length", "trust_bounds"]
+__all__ = ["TrustRule", "TURBO", "trust_length", "trust_bounds"]
 
 
 @dataclass(frozen=True)
@@ -47,7 +47,11 @@ class TrustRule:
         return self.failures if self.failures is not None else max(4, int(p))
 
 
-def trust_length(F: Sequence[float], p: int, rule: TrustRule = TrustRule()) -> float:
+#: TuRBO's rule (the defaults of :class:`TrustRule`), the workflow's
+TURBO = TrustRule()
+
+
+def trust_length(F: Sequence[float], p: int, rule: TrustRule = TURBO) -> float:
     """The trust region's edge after the verified ``F`` of ``F``, in the order they ran.
 
     The first value sets the incumbent; each later one is a success or a failure against the incumbent
