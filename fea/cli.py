@@ -169,8 +169,8 @@ def _figures(args: argparse.Namespace) -> int:
 
 def _gait(args: argparse.Namespace) -> int:
     from fea.core.record import read_record  # deferred: with fea.viz
-    from fea.gait import gait_table, half_cycle_gait
-    from fea.viz import cycle_frames
+    from fea.gait import gait_table, half_cycle_gait  # deferred: the gait command only
+    from fea.viz import cycle_frames  # deferred: the gait command only
 
     if args.json is not None:
         check_output_file(args.json, "--json")

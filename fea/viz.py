@@ -151,7 +151,7 @@ def gait_figure(record: Record, cycle: int | None = None):
     the weight, above the bath temperature and the body's move (:mod:`fea.gait`)."""
     import matplotlib.pyplot as plt  # deferred: ~1.1 s (docs/design.md, section 10)
 
-    from fea.gait import SEGMENT_NAMES, half_cycle_gait, segment_contact, temperature_trend
+    from fea.gait import SEGMENT_NAMES, half_cycle_gait, segment_contact, temperature_trend  # deferred: this figure only
 
     frames = cycle_frames(record, cycle)
     contact = segment_contact(record)

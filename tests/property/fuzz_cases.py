@@ -145,6 +145,9 @@ def value_for(node: dict) -> st.SearchStrategy:
             options.append(_number(node, kind == "integer"))
         elif kind == "string":
             options.append(st.text(min_size=1, max_size=8))
+        elif kind == "object":  # a free mapping (a fine-check level): empty, or a key that may not exist
+            options.append(st.dictionaries(st.sampled_from(["substeps", "output_dt_s", "no_such_key"]),
+                                           st.integers(0, 100), max_size=2))
         elif kind == "array":
             items = node.get("items", {"type": "number"})
             size = dict(min_size=node.get("minItems", 0), max_size=node.get("maxItems", node.get("minItems", 0) + 3))

@@ -5,7 +5,7 @@ import re
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
-STEPS = ["box", "sample", "simulate", "fit", "optimise", "verify", "acquire", "summary", "plots"]
+STEPS = ["box", "sample", "simulate", "fit", "optimise", "verify", "acquire", "fine_check", "summary", "plots"]
 
 
 def test_rule_files_are_the_steps():

@@ -203,3 +203,19 @@ def _simulate_cmd(schedule, samples=""):
         " --cache {params.cache:q} --record {output.record:q} --provenance {output.note:q}"
         " --features {output.features:q} {params.features} {params.limits} 2> {log:q}"
     )
+
+
+# The fine check (fine_check.smk).
+def fine_levels(run):
+    """The fine check's levels, 1-based: [1, 2] for two levels ([] when the run has no check)."""
+    return list(range(1, len(RUNS[run]["fine_check"]["levels"]) + 1))
+
+
+def fine_check_input(wildcards):
+    """The summary's input: the fine check's result when the run has one."""
+    return [layout(wildcards.run).fine_check] if fine_levels(wildcards.run) else []
+
+
+def fine_features(which):
+    """Input function: the fine simulations' features of ``which`` (final or centre), level by level."""
+    return lambda w: [layout(w.run).fine_file("features", f"{which}_L{n}") for n in fine_levels(w.run)]

@@ -3,21 +3,6 @@
 # shows every displacement and, with two levels, their Richardson extrapolation.
 
 
-def fine_levels(run):
-    """The fine check's levels, 1-based: [1, 2] for two levels ([] when the run has no check)."""
-    return list(range(1, len(RUNS[run]["fine_check"]["levels"]) + 1))
-
-
-def fine_check_input(wildcards):
-    """The summary's input: the fine check's result when the run has one."""
-    return [layout(wildcards.run).fine_check] if fine_levels(wildcards.run) else []
-
-
-def fine_features(which):
-    """Input function: the fine simulations' features of ``which`` (final or centre), level by level."""
-    return lambda w: [layout(w.run).fine_file("features", f"{which}_L{n}") for n in fine_levels(w.run)]
-
-
 rule fine_check_settings:
     localrule: True  # cheap: on a cluster, run it in the main Snakemake process
     output:
@@ -29,7 +14,7 @@ rule fine_check_settings:
     log:
         L.log("fine_check_settings_{level}", None),
     script:
-        "../scripts/plant_settings.py"
+        "../scripts/fine_check_settings.py"
 
 
 rule fine_check_schedules:

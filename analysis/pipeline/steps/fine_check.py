@@ -19,14 +19,20 @@ from analysis.cycle.box import Box
 from analysis.features.extract import read_features
 from analysis.optimise.objective import Objective
 from analysis.pipeline.steps import by_iteration
+from analysis.pipeline.steps.simulate import write_plant_settings
 from analysis.pipeline.steps.verify import verified_objective, write_cycle_schedule
 from analysis.report.convergence import richardson
 from analysis.report.results import FineCheck, FineCycle, MeasuredCycle, Verification
 from fea.core.atomic import write_json_atomic
 
-__all__ = ["final_answer", "write_fine_schedules", "fine_cycle", "write_fine_check"]
+__all__ = ["write_fine_settings", "final_answer", "write_fine_schedules", "fine_cycle", "write_fine_check"]
 
 log = logging.getLogger(__name__)
+
+
+def write_fine_settings(settings: dict, out: str | Path) -> None:
+    """A fine-check level's plant settings file: the run's plant section with the level's settings merged on."""
+    write_plant_settings(settings, out)
 
 
 def final_answer(verifications: dict[int, Verification]) -> tuple[int, str, dict[str, float], MeasuredCycle]:

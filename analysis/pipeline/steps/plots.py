@@ -65,9 +65,9 @@ def write_crawler_figures(summary_path: str, records: list[str], out: dict[str, 
     (``records/{optimum,acqNN}.h5``); ``out`` maps each name of :data:`CRAWLER_FIGURES` to a PNG path and
     ``crawler_animation`` to a GIF path.
     """
-    from fea.core.record import read_record  # deferred: the figures only
-    from fea.viz import animate_record, area_loop_figure, displacement_figure, gait_figure, save_figure, \
-        snapshots_figure
+    from fea.core.record import read_record  # deferred: the crawler's figures only
+    from fea.viz import (animate_record, area_loop_figure, displacement_figure,  # deferred: matplotlib, crawler only
+                         gait_figure, save_figure, snapshots_figure)
 
     missing = (set(CRAWLER_FIGURES) | {"crawler_animation"}) - set(out)
     if missing:

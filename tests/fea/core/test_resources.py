@@ -28,7 +28,7 @@ REPO = Path(__file__).resolve().parents[3]
 
 def _random_mapping(cls, rng, skip=()):
     """A mapping drawn from the whole box of the settings dataclass ``cls``: numbers and counts log-uniform
-    (linear when the range reaches 0 or below), strings among their choices."""
+    (uniform when the range reaches 0 or below), strings among their choices."""
     hints = typing.get_type_hints(cls)
     out = {}
     for f in dataclasses.fields(cls):
@@ -37,6 +37,8 @@ def _random_mapping(cls, rng, skip=()):
             continue
         if hint is str:
             out[f.name] = str(rng.choice(meta["choices"]))
+        elif hint is int and meta["low"] <= 0:  # a count that may be 0 (a refinement level): uniform
+            out[f.name] = int(rng.integers(meta["low"], meta["high"] + 1))
         elif hint is int:  # log-uniform too: small counts as often as large ones
             out[f.name] = min(int(np.exp(rng.uniform(np.log(meta["low"]), np.log(meta["high"] + 1)))), meta["high"])
         elif hint is float:
