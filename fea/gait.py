@@ -18,11 +18,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from fea.core.record import Record
+from fea.plants.crawler_geometry import SEGMENTS
 
-__all__ = ["SEGMENT_NAMES", "SegmentContact", "segment_contact", "temperature_trend", "half_cycle_gait"]
+__all__ = ["SEGMENT_NAMES", "SegmentContact", "segment_contact", "temperature_trend", "half_cycle_gait",
+           "gait_table"]
 
-#: the segments, in the order of the record's ``segment_*`` statistics
-SEGMENT_NAMES = ("A", "linker", "B")
+#: the segments, in the order of the record's ``segment_*`` statistics (the crawler mesh's segment tags)
+SEGMENT_NAMES = SEGMENTS
 
 #: a segment touches the floor when it carries more than this share of the weight (the floor's own 1 %
 #: threshold is on the traction; a point under a few nanometres of penalty carries next to nothing)
