@@ -8,6 +8,16 @@ below, and a small white-noise term (the measured ``F`` has a ripple: cycle boun
 output samples). :func:`propose` maximises the expected improvement over the best verified ``F`` in the
 box's unit cube or a rectangle of it.
 
+The sampled simulations' cycles can join the process as a second, noisy source: each perturbed cycle of a
+training or test simulation is a measured ``F`` at its own parameters, though not a periodic one (it starts
+from the state the cycle before it left). On the crawler's first four training simulations their ``F``
+correlates with the periodic ``F`` at the same parameters at 0.79 (rank 0.80), with no mean offset and an
+RMS difference of 0.37 % body length per cycle (docs/benchmarks.md): one such cycle is worth less than a
+verification but costs a quarter of one. They enter with one extra variance, the candidate of
+:data:`SAMPLED_NOISE_FRACTIONS` of highest marginal likelihood, and stay only if with them the process predicts
+each verified cycle left out better than without them; the incumbent and the trust region use verified cycles
+only.
+
 Coordinates are box-normalised, ``z = (p - low) / width``, so the length scales are fractions of the box.
 """
 
@@ -18,6 +28,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from scipy.linalg import solve_triangular
 from scipy.optimize import minimize
 from scipy.stats import norm, qmc
 from sklearn.exceptions import ConvergenceWarning
@@ -27,7 +38,11 @@ from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
 LENGTH_SCALE_BOUNDS = (0.05, 20.0)
 """Bounds of each length scale, unit-cube fractions: below a twentieth of the box a process only interpolates."""
 
-__all__ = ["Prior", "ResidualGP", "Proposal", "expected_improvement", "propose"]
+__all__ = ["Prior", "ResidualGP", "Proposal", "expected_improvement", "propose", "SAMPLED_NOISE_FRACTIONS"]
+
+SAMPLED_NOISE_FRACTIONS = (0.01, 0.03, 0.1, 0.3, 1.0)
+"""Candidate variances of a sampled cycle's ``F`` about the periodic ``F``, as fractions of the variance of all
+the process's ``F``, among which the marginal likelihood chooses."""
 
 FD_STEP = 1e-3
 """Finite-difference step of the expected improvement's gradient, in unit-cube coordinates."""
@@ -53,6 +68,15 @@ def expected_improvement(mean: np.ndarray, sd: np.ndarray, best: float) -> np.nd
     u = (mean[pos] - best) / sd[pos]
     out[pos] = sd[pos] * (u * norm.cdf(u) + norm.pdf(u))
     return out
+
+
+def _leave_one_out_log_density(gp: GaussianProcessRegressor, n: int) -> float:
+    """Sum of the log predictive densities of the first ``n`` training points of a fitted process, each left out
+    (closed form: mean residual ``[K^-1 y]_i / [K^-1]_ii``, variance ``1 / [K^-1]_ii``)."""
+    L_inv = solve_triangular(gp.L_, np.eye(gp.L_.shape[0]), lower=True)
+    precision = np.sum(L_inv[:, :n] ** 2, axis=0)
+    residual = gp.alpha_[:n] / precision
+    return float(np.sum(0.5 * np.log(precision / (2 * np.pi)) - 0.5 * residual ** 2 * precision))
 
 
 class ResidualGP:
@@ -93,7 +117,12 @@ class ResidualGP:
     prior_shift_, prior_scale_ : float
         ``a`` and ``b`` of the prior's mean ``a + b prior(z)`` (0 and 1 unless ``scale_prior``).
     z_, F_ : ndarray
-        The training points (n, p) and their verified ``F`` (n,).
+        The verified points (n, p) and their ``F`` (n,).
+    z_sampled_, F_sampled_ : ndarray
+        The sampled cycles' points (m, p) and ``F`` (m,); m = 0 without them.
+    sampled_noise_ : float or None
+        The variance the sampled cycles entered with, (% body length per cycle)^2; None without them or when
+        the process predicts the verified cycles better without them (they were left out).
     hyperparameters_fitted_ : bool
         Whether the kernel's hyperparameters maximise the marginal likelihood (from ``p + 2`` points) or
         are the initial ones.
@@ -124,13 +153,21 @@ class ResidualGP:
         return np.broadcast_to(np.asarray(self.gp_.kernel_.k1.k2.length_scale, dtype=float),
                                (self.z_.shape[1],)).copy()
 
-    def fit(self, z: np.ndarray, F: np.ndarray) -> ResidualGP:
-        """Fit to unit-cube points ``z`` (n, p) with verified ``F`` (n,), n >= 1.
+    def fit(self, z: np.ndarray, F: np.ndarray, z_sampled: np.ndarray | None = None,
+            F_sampled: np.ndarray | None = None) -> ResidualGP:
+        """Fit to unit-cube points ``z`` (n, p) with verified ``F`` (n,), n >= 1, and optionally sampled cycles.
+
+        Parameters
+        ----------
+        z, F : ndarray, shapes (n, p) and (n,)
+            Verified cycles.
+        z_sampled, F_sampled : ndarray, shapes (m, p) and (m,), optional
+            Sampled (non-periodic) cycles: a second source with its own noise (module docstring).
 
         Raises
         ------
         ValueError
-            If the shapes disagree, there is no point, or a value is not finite.
+            If the shapes disagree, there is no verified point, or a value is not finite.
         """
         z, F = np.atleast_2d(np.asarray(z, dtype=float)), np.asarray(F, dtype=float).ravel()
         if z.shape[0] != F.shape[0] or z.shape[0] == 0:
@@ -139,6 +176,13 @@ class ResidualGP:
         if not (np.isfinite(z).all() and np.isfinite(F).all()):
             raise ValueError("verified points and F must be finite")
         n, p = z.shape
+        zs = np.zeros((0, p)) if z_sampled is None else np.atleast_2d(np.asarray(z_sampled, dtype=float))
+        Fs = np.zeros(0) if F_sampled is None else np.asarray(F_sampled, dtype=float).ravel()
+        if zs.shape != (Fs.shape[0], p):
+            raise ValueError(f"need sampled points of shape (m, {p}) and m values, got points of shape {zs.shape} "
+                             f"and {Fs.shape[0]} values")
+        if not (np.isfinite(zs).all() and np.isfinite(Fs).all()):
+            raise ValueError("sampled points and F must be finite")
         m = self._raw_prior(z)
         self.prior_shift_, self.prior_scale_ = 0.0, 1.0
         if self.scale_prior and n >= 3 and np.ptp(m) > 0:
@@ -146,24 +190,43 @@ class ResidualGP:
             if b < 0:  # a model that ranks the cycles backwards is no shape: keep only its level
                 b, a = 0.0, float(F.mean())
             self.prior_shift_, self.prior_scale_ = float(a), float(b)
-        r = F - self.prior_mean(z)
-        self.offset_ = float(r.mean())
-        # the amplitude: the residuals' spread, or with too few points for it their mean square
-        scale = max(float(np.var(r)) if n >= p + 2 else float(np.mean(r ** 2)), 1e-8)
-        ard = n >= self.isotropic_below * p
-        kernel = (ConstantKernel(scale, (1e-10, 1e2))
-                  * Matern(np.full(p, self.length_scale) if ard else self.length_scale, LENGTH_SCALE_BOUNDS, nu=2.5)
-                  + WhiteKernel(float(np.clip(1e-4 * scale, *self.noise_bounds)), self.noise_bounds))
-        # fewer than p + 2 points cannot pin p + 2 hyperparameters: keep the initial ones
-        fit_hyper = n >= p + 2
-        self.hyperparameters_fitted_ = fit_hyper
-        gp = GaussianProcessRegressor(kernel, normalize_y=False, optimizer="fmin_l_bfgs_b" if fit_hyper else None,
-                                      n_restarts_optimizer=self.restarts if fit_hyper else 0, random_state=self.seed)
-        with warnings.catch_warnings():
-            # a hyperparameter on its bound (a flat direction: a length scale of 20 boxes) is a fit, not a failure
-            warnings.simplefilter("ignore", ConvergenceWarning)
-            self.gp_ = gp.fit(z, r - self.offset_)
+        z_all = np.vstack([z, zs])
+        r_all = np.concatenate([F, Fs]) - self.prior_mean(z_all)
+        ard = n >= self.isotropic_below * p  # the sampled cycles are too noisy to pin p length scales
+        # the sampled cycles' variance is the candidate of highest marginal likelihood; they then stay only if
+        # with them the process predicts each verified cycle left out better than without them
+        fits = []
+        for fraction in (None,) + (SAMPLED_NOISE_FRACTIONS if Fs.size else ()):
+            rows = n if fraction is None else n + Fs.size
+            r = r_all[:rows]
+            offset = float(r.mean())
+            # the amplitude: the residuals' spread, or with too few points for it their mean square
+            scale = max(float(np.var(r)) if rows >= p + 2 else float(np.mean(r ** 2)), 1e-8)
+            kernel = (ConstantKernel(scale, (1e-10, 1e2))
+                      * Matern(np.full(p, self.length_scale) if ard else self.length_scale, LENGTH_SCALE_BOUNDS,
+                               nu=2.5)
+                      + WhiteKernel(float(np.clip(1e-4 * scale, *self.noise_bounds)), self.noise_bounds))
+            noise = None if fraction is None else fraction * max(float(np.var(r)), 1e-8)
+            alpha = 1e-10 if noise is None else np.concatenate([np.full(n, 1e-10), np.full(Fs.size, noise)])
+            # fewer than p + 2 points cannot pin p + 2 hyperparameters: keep the initial ones
+            fit_hyper = rows >= p + 2
+            gp = GaussianProcessRegressor(kernel, alpha=alpha, normalize_y=False,
+                                          optimizer="fmin_l_bfgs_b" if fit_hyper else None,
+                                          n_restarts_optimizer=self.restarts if fit_hyper else 0,
+                                          random_state=self.seed)
+            with warnings.catch_warnings():
+                # a hyperparameter on its bound (a flat direction: a length scale of 20 boxes) is a fit, not a failure
+                warnings.simplefilter("ignore", ConvergenceWarning)
+                gp.fit(z_all[:rows], r - offset)
+            fits.append((gp, noise, offset, fit_hyper))
+        best = fits[0]
+        if Fs.size:
+            with_sampled = max(fits[1:], key=lambda fit: fit[0].log_marginal_likelihood_value_)
+            if _leave_one_out_log_density(with_sampled[0], n) > _leave_one_out_log_density(best[0], n):
+                best = with_sampled
+        self.gp_, self.sampled_noise_, self.offset_, self.hyperparameters_fitted_ = best
         self.z_, self.F_ = z, F
+        self.z_sampled_, self.F_sampled_ = zs, Fs
         return self
 
     def predict(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -162,7 +162,9 @@ class Acquisition(ResultFile):
     """``acquisitions/acqNN.json``: the next cycle to verify, where the expected improvement over the best
     verified ``F`` is highest, and what the Gaussian process says there (``F`` in % body length per cycle).
     ``trust_length`` is the trust region's edge (box fractions), None when the whole box was searched;
-    ``believed`` the earlier proposals of its batch in the process's data, None outside a batch."""
+    ``believed`` the earlier proposals of its batch in the process's data, None outside a batch;
+    ``sampled`` the sampled simulations' cycles in the process's data and ``sampled_noise`` the variance
+    they entered with ((% body length per cycle)^2), both None when the process used verified cycles only."""
 
     FORMAT: ClassVar[str] = "gelcrawl-acquisition/1"
     names: list[str]
@@ -178,6 +180,8 @@ class Acquisition(ResultFile):
     wall_time_s: float
     trust_length: float | None = field(default=None, metadata=OMIT_NONE)
     believed: int | None = field(default=None, metadata=OMIT_NONE)
+    sampled: int | None = field(default=None, metadata=OMIT_NONE)
+    sampled_noise: float | None = field(default=None, metadata=OMIT_NONE)
 
     @property
     def params(self) -> dict[str, float]:

@@ -1,6 +1,7 @@
 """Acquisitions in the workflow: each iteration verifies its optimum, then the expected-improvement maximisers one
 after the other or (here) in batches, in a trust region around the best verified cycle, and with box_centre:
-incumbent the next box is centred on the best verified cycle."""
+incumbent the next box is centred on the best verified cycle; with acquisition_sampled_cycles the sampled
+simulations' cycles join the process."""
 
 import json
 import subprocess
@@ -18,7 +19,7 @@ from fea.core.record import read_record
 pytestmark = pytest.mark.workflow
 
 SETTINGS = {"optimisation": {"acquisitions": 2, "box_centre": "incumbent", "acquisition_region": "trust_region",
-                             "acquisition_batch": 2}}
+                             "acquisition_batch": 2, "acquisition_sampled_cycles": True}}
 
 
 @pytest.fixture(scope="module")
@@ -55,6 +56,25 @@ def test_each_iteration_verifies_its_acquisitions(acquired):
             record = read_record(it / "records" / f"acq0{j}.h5")
             assert record.cycle_start_s.shape[0] == cycles
             assert np.isfinite(a["F_verified"])
+
+
+def test_the_sampled_cycles_in_the_box_join_every_process(acquired):
+    from analysis.features.extract import read_features
+
+    for k in (0, 1):
+        it = acquired / "results/main" / f"iter{k}"
+        box = Box.from_json(it / "box.json")
+        inside = 0
+        for j in range(k + 1):
+            for path in sorted((acquired / "results/main" / f"iter{j}" / "features").glob("t*.h5")):
+                f = read_features(path)
+                x = f.cycle_params[f.warmup_cycles:]
+                inside += int(np.all((x >= box.low - 1e-9) & (x <= box.high + 1e-9), axis=1).sum())
+        assert inside > 0
+        for j in (0, 1):
+            proposal = _read(it / "acquisitions" / f"acq0{j}.json")
+            assert proposal["sampled"] == inside
+            assert proposal.get("sampled_noise") is None or proposal["sampled_noise"] > 0
 
 
 def test_the_next_box_is_centred_on_the_incumbent(acquired):

@@ -11,6 +11,7 @@ rule acquire:
         box=L.box(),
         verified=verified_before,
         pending=pending_before,
+        sampled=sampled_before,
     output:
         proposal=L.acquisition(),
         schedule=L.schedule(),

@@ -115,6 +115,15 @@ def verified_before(wildcards):
     return [lay.features(i, sim) for i, sim in sims]
 
 
+def sampled_before(wildcards):
+    """With ``optimisation.acquisition_sampled_cycles``: features of every sampled (training and test) simulation
+    of iterations 0..k, whose cycles join acquisition ``acqJ``'s process as a noisy second source; else none."""
+    if not run_cfg(wildcards)["optimisation"]["acquisition_sampled_cycles"]:
+        return []
+    lay = layout(wildcards.run)
+    return [lay.features(i, sim) for i in range(int(wildcards.iter) + 1) for sim in simulated(wildcards.run, i)]
+
+
 def pending_before(wildcards):
     """Proposals of acquisition ``acqJ``'s batch before it (not simulated yet: their believed F stands in)."""
     k, j, lay, cfg = int(wildcards.iter), int(wildcards.sim[3:]), layout(wildcards.run), run_cfg(wildcards)

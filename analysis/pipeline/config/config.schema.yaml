@@ -365,6 +365,10 @@ properties:
         minimum: 1
         maximum: 16
         default: 1
+      acquisition_sampled_cycles:
+        description: "Whether the acquisitions' Gaussian process also takes every cycle after the warm-up of the sampled (training and test) simulations of this and earlier iterations, inside the box, as a measured F: a second source with one extra variance that its marginal likelihood chooses (a perturbed cycle starts from the state the cycle before it left, so it is not a periodic F). The incumbent and the trust region stay those of the verified cycles. false: verified cycles only."
+        type: boolean
+        default: false
       box_centre:
         description: "Where each later iteration's box is centred: optimum (the previous iteration's model optimum) or incumbent (the best verified cycle of all earlier iterations: optimum, centre or acquisition)."
         enum: [optimum, incumbent]

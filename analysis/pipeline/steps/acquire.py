@@ -18,7 +18,7 @@ from analysis.optimise.trust_region import trust_bounds, trust_length
 from analysis.pipeline.steps.verify import verified_objective, write_cycle_schedule
 from analysis.report.results import Acquisition
 
-__all__ = ["PRIORS", "REGIONS", "verified_points", "write_acquisition"]
+__all__ = ["PRIORS", "REGIONS", "verified_points", "sampled_points", "write_acquisition"]
 
 #: the acquisitions' prior means: the model's F, the model's F scaled to the verified F, or zero
 PRIORS = ("model", "scaled_model", "none")
@@ -39,9 +39,33 @@ def verified_points(features: list[str], objective: Objective) -> tuple[np.ndarr
     return np.array(params, dtype=float), np.array(F, dtype=float)
 
 
+def sampled_points(features: list[str], objective: Objective) -> tuple[np.ndarray, np.ndarray]:
+    """The parameters (m, p) and measured ``F`` (m,) of every cycle after the warm-up of sampled (training or
+    test) simulations' features files: each cycle's own displacement scored with its own cycle time."""
+    params, F = [], []
+    for path in features:
+        f = read_features(path)
+        cycles = f.cycle_params[f.warmup_cycles:]
+        params.append(cycles)
+        F.append(objective(f.dx_percent[f.warmup_cycles:], cycles))
+    if not params:
+        return np.zeros((0, 0)), np.zeros(0)
+    return np.vstack(params).astype(float), np.concatenate(F).astype(float)
+
+
+def _sampled_note(doc: Acquisition) -> str:
+    """How the sampled cycles entered the process, for the log line."""
+    if doc.sampled is None:
+        return ""
+    if doc.sampled_noise is None:
+        return f" ({doc.sampled} sampled cycles left out: they predicted the verified ones worse)"
+    return f" and {doc.sampled} sampled cycles (variance {doc.sampled_noise:.3g})"
+
+
 def write_acquisition(model_path: str, box_path: str, verified: list[str], objective: Objective, prior: str,
                       prediction_cycles: int, waveform: dict, schedule_cycles: int, seed: int, out: str | Path,
-                      schedule_out: str | Path, region: str = "box", pending: list[str] = ()) -> Acquisition:
+                      schedule_out: str | Path, region: str = "box", pending: list[str] = (),
+                      sampled: list[str] = ()) -> Acquisition:
     """Propose the next cycle of the iteration's box; write its proposal and its periodic schedule.
 
     Parameters
@@ -72,6 +96,10 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
         Proposals (``acqNN.json``) of this acquisition's batch that are not simulated yet: each joins the
         process's data at its own predicted mean ``F`` (the kriging believer), so that this proposal goes
         elsewhere. They change neither the incumbent nor the trust region.
+    sampled : list of str
+        Features of sampled (training and test) simulations whose cycles join the process as a second,
+        noisy source (:class:`analysis.optimise.acquisition.ResidualGP`); those outside the box are left out.
+        They change neither the incumbent nor the trust region.
 
     Raises
     ------
@@ -98,7 +126,15 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
     z_data = np.vstack([np.clip(z[inside], 0.0, 1.0)]
                        + [np.clip((np.asarray(a.x) - box.low) / width, 0.0, 1.0)[None] for a in believed])
     F_data = np.concatenate([F[inside], [a.F_mean for a in believed]])
-    gp = ResidualGP(model_prior, seed=seed, scale_prior=prior == "scaled_model").fit(z_data, F_data)
+    z_sampled = F_sampled = None
+    if sampled:
+        sampled_params, sampled_F = sampled_points(list(sampled), objective)
+        zs = (sampled_params - box.low) / width
+        keep = np.all((zs >= -1e-9) & (zs <= 1 + 1e-9), axis=1)
+        if keep.any():
+            z_sampled, F_sampled = np.clip(zs[keep], 0.0, 1.0), sampled_F[keep]
+    gp = ResidualGP(model_prior, seed=seed, scale_prior=prior == "scaled_model").fit(z_data, F_data, z_sampled,
+                                                                                      F_sampled)
     low = high = length = None
     if region == "trust_region":
         free = box.width > 0
@@ -113,10 +149,13 @@ def write_acquisition(model_path: str, box_path: str, verified: list[str], objec
                       F_mean=proposal.mean, F_sd=proposal.sd, F_prior=proposal.prior, best_F=proposal.best,
                       prior=prior, points=int(inside.sum()), kernel=str(gp.gp_.kernel_),
                       wall_time_s=time.perf_counter() - start, trust_length=length,
-                      believed=len(believed) if believed else None)
+                      believed=len(believed) if believed else None,
+                      sampled=None if z_sampled is None else int(len(F_sampled)),
+                      sampled_noise=None if z_sampled is None else gp.sampled_noise_)
     doc.write(out)
     log.info("acquisition %s: expected improvement %.3g over F %.4f; GP F %.4f +- %.4f (prior %.4f) from %d "
-             "verified cycles; kernel %s; trust region edge %s", {k: round(v, 4) for k, v in doc.params.items()},
-             doc.expected_improvement, doc.best_F, doc.F_mean, doc.F_sd, doc.F_prior, doc.points, doc.kernel,
-             "none (the box)" if length is None else f"{length:.4g}")
+             "verified cycles%s; kernel %s; trust region edge %s", {k: round(v, 4) for k, v in doc.params.items()},
+             doc.expected_improvement, doc.best_F, doc.F_mean, doc.F_sd, doc.F_prior, doc.points,
+             _sampled_note(doc),
+             doc.kernel, "none (the box)" if length is None else f"{length:.4g}")
     return doc

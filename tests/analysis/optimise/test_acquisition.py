@@ -114,3 +114,43 @@ def test_below_ten_points_per_parameter_the_length_scale_is_shared():
     z = rng.uniform(size=(20, 2))  # 10 per parameter: one length scale each, the flat one long
     own = ResidualGP().fit(z, f(z)).length_scales_
     assert own[1] > 3 * own[0]
+
+
+def _bowl(z):
+    return 1.0 - np.sum((np.atleast_2d(z) - np.array([0.7, 0.3])) ** 2, axis=1)
+
+
+def test_faithful_sampled_cycles_sharpen_the_process_and_get_a_small_variance():
+    rng = np.random.default_rng(11)
+    z, zs = rng.uniform(size=(3, 2)), rng.uniform(size=(40, 2))
+    test = rng.uniform(size=(200, 2))
+    alone = ResidualGP(seed=0).fit(z, _bowl(z))
+    both = ResidualGP(seed=0).fit(z, _bowl(z), zs, _bowl(zs) + rng.normal(0, 0.01, 40))
+    error = lambda gp: float(np.sqrt(np.mean((gp.predict(test)[0] - _bowl(test)) ** 2)))  # noqa: E731
+    # three verified points cannot place the bowl's top; forty good samples can
+    assert error(both) < 0.2 * error(alone)
+    # the smallest candidate variance: 0.01 of the spread of all F
+    assert both.sampled_noise_ == pytest.approx(0.01 * np.var(np.concatenate([_bowl(z), both.F_sampled_])))
+    # the verified cycles are still the process's own points: the incumbent is theirs
+    assert both.z_.shape == (3, 2) and both.z_sampled_.shape == (40, 2) and alone.sampled_noise_ is None
+
+
+def test_sampled_cycles_unrelated_to_F_are_left_out():
+    rng = np.random.default_rng(12)
+    z, zs = rng.uniform(size=(12, 2)), rng.uniform(size=(40, 2))
+    test = rng.uniform(size=(200, 2))
+    alone = ResidualGP(seed=0).fit(z, _bowl(z))
+    noise = rng.normal(0.8, 0.3, 40)  # a measurement of something else
+    both = ResidualGP(seed=0).fit(z, _bowl(z), zs, noise)
+    # with them the left-out verified cycles are predicted worse, so the process is the verified one's
+    assert both.sampled_noise_ is None
+    assert both.predict(test)[0] == pytest.approx(alone.predict(test)[0], abs=1e-12)
+    assert both.z_sampled_.shape == (40, 2)
+
+
+def test_bad_sampled_input_is_named():
+    with pytest.raises(ValueError, match=r"sampled points of shape \(m, 2\) and m values, got points of shape "
+                                         r"\(4, 2\) and 3 values"):
+        ResidualGP().fit(np.zeros((2, 2)), np.zeros(2), np.zeros((4, 2)), np.zeros(3))
+    with pytest.raises(ValueError, match="sampled points and F must be finite"):
+        ResidualGP().fit(np.zeros((2, 2)), np.zeros(2), np.zeros((1, 2)), np.array([np.inf]))
