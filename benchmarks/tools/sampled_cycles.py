@@ -55,21 +55,28 @@ def export(task: Path, out: Path) -> dict:
     return doc
 
 
-def compare(folders: list[Path], sampled: Path, seed: int = 0) -> dict:
-    """Agreement of the sampled cycles' ``F`` with a process of every verified cycle under ``folders``."""
+def compare(folders: list[Path], sampled: Path, plant: str = "crawler", seed: int = 0,
+            max_verified: int = 500) -> dict:
+    """Agreement of the sampled cycles' ``F`` with a process of every verified cycle under ``folders``, in the
+    default box of ``plant`` (the main config, with ``config/<plant>.yaml`` for another plant); at most
+    ``max_verified`` of them, drawn at random (a process's cost grows with the cube of its points)."""
     from sklearn.gaussian_process import GaussianProcessRegressor
     from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
 
     doc = json.loads(sampled.read_text())
     if doc.get("format") != FORMAT:
         raise ValueError(f"{sampled}: expected a {FORMAT} file, got format {doc.get('format')!r}")
-    run = resolve_runs(load_config_files([REPO / "config" / "config.yaml"]))["main"]
+    overlay = [] if plant == "crawler" else [REPO / "config" / f"{plant}.yaml"]
+    run = resolve_runs(load_config_files([REPO / "config" / "config.yaml", *overlay]))["main"]
     box = full_box(run["waveform"])
     if list(box.names) != doc["names"]:
         raise ValueError(f"{sampled}: parameters {doc['names']}, the box's are {list(box.names)}")
     params, F = verified_cycles(folders, len(box.names))
     if len(F) < 20:
         raise ValueError(f"{len(F)} verified cycles under {[str(f) for f in folders]}; at least 20 are needed")
+    if len(F) > max_verified:
+        keep = np.sort(np.random.default_rng(seed).choice(len(F), max_verified, replace=False))
+        params, F = params[keep], F[keep]
     z = (params - box.low) / box.width
     zs = (np.asarray(doc["params"], dtype=float) - box.low) / box.width
     Fs = np.asarray(doc["F"], dtype=float)
@@ -105,12 +112,14 @@ def main(argv: list[str] | None = None) -> int:
     co = sub.add_parser("compare", help="the sampled cycles against a process of the verified cycles")
     co.add_argument("folders", nargs="+", type=Path, help="study folders with verified cycles (searched recursively)")
     co.add_argument("--sampled", type=Path, required=True, help="a file written by export")
+    co.add_argument("--plant", default="crawler", help="the plant whose default box normalises the cycles")
+    co.add_argument("--max-verified", type=int, default=500, help="verified cycles used at most (default 500)")
     args = parser.parse_args(argv)
     if args.command == "export":
         doc = export(args.task, args.out)
         print(f"{len(doc['F'])} sampled cycles -> {args.out}")
         return 0
-    r = compare(args.folders, args.sampled)
+    r = compare(args.folders, args.sampled, args.plant, max_verified=args.max_verified)
     print(f"{r['sampled']} sampled cycles against a process of {r['verified']} verified cycles:\n"
           f"  correlation {r['correlation']:.3f}, rank correlation {r['rank_correlation']:.3f}\n"
           f"  mean offset (sampled - periodic) {r['mean_offset']:+.3f}, RMS difference {r['rms_difference']:.3f}"
