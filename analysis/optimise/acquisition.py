@@ -10,7 +10,7 @@ box's unit cube or a rectangle of it.
 
 The sampled simulations' cycles can join the process as a second, noisy source: each perturbed cycle of a
 training or test simulation is a measured ``F`` at its own parameters, though not a periodic one (it starts
-from the state the cycle before it left). On the crawler's first four training simulations their ``F``
+from the state the cycle before it left). On the crawler's first 4 training and 1 test simulations their ``F``
 correlates with the periodic ``F`` at the same parameters at 0.80 (rank 0.80), with no mean offset and an
 RMS difference of 0.37 % body length per cycle (docs/benchmarks.md): one such cycle is worth less than a
 verification but costs a quarter of one. They enter with one extra variance, the candidate of
