@@ -119,6 +119,8 @@ def main(argv: list[str] | None = None) -> int:
         doc = export(args.task, args.out)
         print(f"{len(doc['F'])} sampled cycles -> {args.out}")
         return 0
+    if args.max_verified < 20:
+        parser.error(f"--max-verified {args.max_verified}: expected at least 20 verified cycles")
     r = compare(args.folders, args.sampled, args.plant, max_verified=args.max_verified)
     print(f"{r['sampled']} sampled cycles against a process of {r['verified']} verified cycles:\n"
           f"  correlation {r['correlation']:.3f}, rank correlation {r['rank_correlation']:.3f}\n"

@@ -45,3 +45,9 @@ def test_bad_files_are_named(study, tmp_path):
         compare([study / "study"], bad)
     with pytest.raises(FileNotFoundError, match="is not a loop task folder"):
         main(["export", str(tmp_path), "--out", str(tmp_path / "x.json")])
+
+
+def test_too_few_verified_cycles_to_use_is_named(study, capsys):
+    with pytest.raises(SystemExit):
+        main(["compare", str(study / "study"), "--sampled", str(study / "sampled.json"), "--max-verified", "5"])
+    assert "--max-verified 5: expected at least 20 verified cycles" in capsys.readouterr().err
